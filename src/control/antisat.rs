@@ -1,0 +1,60 @@
+//! The anti-saturation auxiliary system of Eq. 27 and the remark after it.
+
+/// How λ is initialised when saturation starts while λ is inactive.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "snake_case")]
+pub enum LambdaJump {
+    /// λ0 = Δu/b, as the remark after Eq. 27 prints (default).
+    #[default]
+    DuOverB,
+    /// λ0 = Δu, matching the scaling of Eq. 28.
+    Du,
+}
+
+/// Eq. 27: `λ' = −kλ − g/λ + Δu` for |λ| ≥ ε, else 0, with
+/// `g = |z2·b·Δu| + Δu²/2` and `Δu = ū − u`.
+#[inline(always)]
+pub fn lambda_dot(lam: f64, z2: f64, b: f64, du: f64, k: f64, eps: f64) -> f64 {
+    if lam.abs() < eps {
+        return 0.0;
+    }
+    let g = (z2 * b * du).abs() + 0.5 * du * du;
+    -k * lam - g / lam + du
+}
+
+/// One forward-Euler step of Eq. 27 with a zero-crossing guard: a step that
+/// would cross zero or land inside |λ| < ε sets λ = 0 (−g/λ is stiff near 0).
+/// An inactive λ (|λ| < ε) is left as it is.
+#[inline(always)]
+pub fn lambda_step(lam: f64, z2: f64, b: f64, du: f64, k: f64, eps: f64, dt: f64) -> f64 {
+    if lam.abs() < eps {
+        return lam;
+    }
+    let next = lam + dt * lambda_dot(lam, z2, b, du, k, eps);
+    if next * lam <= 0.0 || next.abs() < eps {
+        0.0
+    } else {
+        next
+    }
+}
+
+/// The jump that (re)starts the auxiliary system: when λ is inactive and
+/// `u0 + λ` lies outside the limits, λ becomes Δu/b (or Δu), with Δu computed
+/// from `u0 + λ`. Returns the λ to use in u = u0 + λ (Eq. 28).
+#[inline(always)]
+pub fn lambda_trigger(lam: f64, u0: f64, b: f64, limit: &crate::model::Range, jump: LambdaJump, eps: f64) -> f64 {
+    if lam.abs() >= eps {
+        return lam;
+    }
+    let trial = u0 + lam;
+    let sat = limit.sat(trial);
+    if sat == trial {
+        return lam;
+    }
+    let du = sat - trial;
+    match jump {
+        LambdaJump::DuOverB => du / b,
+        LambdaJump::Du => du,
+    }
+}

@@ -1,0 +1,60 @@
+//! The backstepping baseline: Table 2's k1, k2 without the filter, RBF or λ.
+
+use super::{AxisInput, AxisLaw, AxisOutput};
+use crate::model::Range;
+use serde::{Deserialize, Serialize};
+
+/// Backstepping gains of one subsystem.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct BacksteppingGains {
+    /// First surface gain k1.
+    pub k1: f64,
+    /// Second surface gain k2.
+    pub k2: f64,
+}
+
+impl Default for BacksteppingGains {
+    fn default() -> Self {
+        Self::POSITION
+    }
+}
+
+impl BacksteppingGains {
+    /// Table 2, x, y, z.
+    pub const POSITION: Self = Self { k1: 1.2, k2: 4.0 };
+    /// Table 2, φ, θ, ψ.
+    pub const ATTITUDE: Self = Self { k1: 10.0, k2: 10.0 };
+}
+
+/// Backstepping law.
+#[derive(Clone, Copy, Debug)]
+pub struct BacksteppingAxis {
+    gains: BacksteppingGains,
+}
+
+impl BacksteppingAxis {
+    /// A backstepping law with the given gains.
+    pub fn new(gains: BacksteppingGains) -> Self {
+        Self { gains }
+    }
+}
+
+impl AxisLaw for BacksteppingAxis {
+    /// ```text
+    /// z1 = x1 − xd,  x̄2 = −k1 z1 + ẋd            (Eq. 15, no filter)
+    /// x̄2' = −k1 (x2 − ẋd) + ẍd,  z2 = x2 − x̄2
+    /// u = (−f + x̄2' − k2 z2 − z1)/b
+    /// ```
+    #[inline]
+    fn step(&mut self, i: &AxisInput, limit: &Range, _dt: f64) -> AxisOutput {
+        let (k1, k2) = (self.gains.k1, self.gains.k2);
+        let z1 = i.x1 - i.xd;
+        let xbar2 = -k1 * z1 + i.xd_dot;
+        let xbar2_dot = -k1 * (i.x2 - i.xd_dot) + i.xd_ddot;
+        let z2 = i.x2 - xbar2;
+        let u_cmd = (-i.f + xbar2_dot - k2 * z2 - z1) / i.b;
+        AxisOutput { u_cmd, u: limit.sat(u_cmd), lam: 0.0, dhat: 0.0, filter: 0.0 }
+    }
+}

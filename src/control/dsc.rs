@@ -1,0 +1,157 @@
+//! The proposed controller on one subsystem: dynamic surface control with a
+//! first-order filter, the RBF disturbance estimate and the anti-saturation
+//! auxiliary system (Eqs. 11–28).
+
+use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
+use super::rbf::RbfBasis;
+use super::{AxisInput, AxisLaw, AxisOutput};
+use crate::model::Range;
+use serde::{Deserialize, Serialize};
+
+/// Table 2 gains of one subsystem, plus the RBF adaptation gain Γ (= γ·I).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct DscGains {
+    /// Surface gain k1 of Eq. 15.
+    pub k1: f64,
+    /// Surface gain k2 of Eq. 25.
+    pub k2: f64,
+    /// Filter time constant τ of Eq. 16, s.
+    pub tau: f64,
+    /// Auxiliary-system gain k of Eq. 27.
+    pub k: f64,
+    /// Leakage η of Eq. 24.
+    pub eta: f64,
+    /// Adaptation gain γ, Γ = γ·I (Eq. 24); not given by the paper.
+    pub gamma: f64,
+}
+
+impl Default for DscGains {
+    fn default() -> Self {
+        Self::TABLE2_XY
+    }
+}
+
+impl DscGains {
+    /// Table 2, x and y loops (Γ = 0.1·I).
+    pub const TABLE2_XY: Self = Self { k1: 1.2, k2: 4.0, tau: 0.02, k: 80.0, eta: 0.02, gamma: 0.1 };
+    /// Table 2, z loop (Γ = 0.1·I).
+    pub const TABLE2_Z: Self = Self { k1: 1.2, k2: 4.0, tau: 0.02, k: 80.0, eta: 0.04, gamma: 0.1 };
+    /// Table 2, φ, θ, ψ loops (Γ = 1.0·I).
+    pub const TABLE2_ATT: Self = Self { k1: 10.0, k2: 10.0, tau: 0.02, k: 100.0, eta: 0.4, gamma: 1.0 };
+}
+
+/// Initial value of the Eq. 16 filter state a.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "snake_case")]
+pub enum FilterStart {
+    /// a(0) = x̄2(0), as printed (default): nothing saturates in scenario C.
+    #[default]
+    Xbar2,
+    /// a(0) = 0, a Simulink first-order block's zero state: reproduces Fig. 9.
+    Zero,
+}
+
+/// Switches of the proposed controller that the paper leaves open.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DscOptions {
+    /// Use the RBF estimate Δ̂ (off: "proposed without RBF", Δ̂ ≡ 0).
+    pub rbf: bool,
+    /// Use the anti-saturation auxiliary system λ.
+    pub anti_saturation: bool,
+    /// Filter initial state.
+    pub filter_start: FilterStart,
+    /// λ jump at the trigger.
+    pub lambda_jump: LambdaJump,
+    /// Dead zone ε of Eq. 27.
+    pub epsilon: f64,
+}
+
+/// The proposed law on one subsystem, with its states a, θ̂, λ.
+#[derive(Clone, Debug)]
+pub struct DscAxis {
+    gains: DscGains,
+    opts: DscOptions,
+    basis: RbfBasis,
+    /// Filter state a; `None` until the first step sets a(0).
+    a: Option<f64>,
+    theta: Vec<f64>,
+    lam: f64,
+}
+
+impl DscAxis {
+    /// A fresh law (θ̂(0) = 0, λ(0) = 0, a(0) set at the first step).
+    pub fn new(gains: DscGains, opts: DscOptions, basis: RbfBasis) -> Self {
+        let n = basis.len();
+        Self { gains, opts, basis, a: None, theta: vec![0.0; n], lam: 0.0 }
+    }
+
+    /// Current filter state a (None before the first step).
+    pub fn filter_state(&self) -> Option<f64> {
+        self.a
+    }
+
+    /// Current RBF weights θ̂.
+    pub fn weights(&self) -> &[f64] {
+        &self.theta
+    }
+
+    /// Current auxiliary state λ.
+    pub fn lambda(&self) -> f64 {
+        self.lam
+    }
+}
+
+impl AxisLaw for DscAxis {
+    /// ```text
+    /// z1 = x1 − xd                                   (11)
+    /// x̄2 = −k1 z1 + ẋd                               (15)
+    /// ȧ  = (x̄2 − a)/τ                                (16)
+    /// z2 = x2 − a                                    (17)
+    /// Δ̂  = θ̂ᵀ ξ(e),  e = (x1 − xd, x2 − ẋd)          (23)
+    /// u0 = (−f + ȧ − Δ̂ − k2 z2 − z1)/b               (25)
+    /// u  = u0 + λ,  ū = sat(u)                        (28), (26)
+    /// θ̂' = Γ (ξ(e) z2 − η θ̂)                         (24)
+    /// λ' = −kλ − g/λ + Δu  (|λ| ≥ ε),  Δu = ū − u     (27)
+    /// ```
+    /// a, θ̂ and λ advance by forward Euler after the output is computed; ȧ in
+    /// (25) is the slope of that Euler step.
+    #[inline]
+    fn step(&mut self, i: &AxisInput, limit: &Range, dt: f64) -> AxisOutput {
+        let g = &self.gains;
+        let z1 = i.x1 - i.xd;
+        let xbar2 = -g.k1 * z1 + i.xd_dot;
+        let a = *self.a.get_or_insert(match self.opts.filter_start {
+            FilterStart::Xbar2 => xbar2,
+            FilterStart::Zero => 0.0,
+        });
+        let a_dot = (xbar2 - a) / g.tau;
+        let z2 = i.x2 - a;
+        let dhat = if self.opts.rbf {
+            let e = [z1, i.x2 - i.xd_dot];
+            self.basis.estimate_and_adapt(e, &mut self.theta, z2, g.gamma, g.eta, dt)
+        } else {
+            0.0
+        };
+        let u0 = (-i.f + a_dot - dhat - g.k2 * z2 - z1) / i.b;
+        let (u_cmd, lam) = if self.opts.anti_saturation {
+            let lam = lambda_trigger(self.lam, u0, i.b, limit, self.opts.lambda_jump, self.opts.epsilon);
+            (u0 + lam, lam)
+        } else {
+            (u0, 0.0)
+        };
+        let u = limit.sat(u_cmd);
+        let a_next = a + dt * a_dot;
+        self.a = Some(a_next);
+        if self.opts.anti_saturation {
+            self.lam = lambda_step(lam, z2, i.b, u - u_cmd, g.k, self.opts.epsilon, dt);
+        }
+        AxisOutput { u_cmd, u, lam, dhat, filter: a_next }
+    }
+
+    fn weight_norm(&self) -> f64 {
+        crate::math::sqrt(self.theta.iter().map(|t| t * t).sum())
+    }
+}

@@ -1,0 +1,54 @@
+//! The PD baseline (also the law LQR uses with its Riccati gains).
+
+use super::{AxisInput, AxisLaw, AxisOutput};
+use crate::model::Range;
+use serde::{Deserialize, Serialize};
+
+/// Proportional and derivative gains of one subsystem.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct PdGains {
+    /// Proportional gain kp (1/s²).
+    pub kp: f64,
+    /// Derivative gain kd (1/s).
+    pub kd: f64,
+}
+
+impl Default for PdGains {
+    fn default() -> Self {
+        Self::POSITION
+    }
+}
+
+impl PdGains {
+    /// Defaults for x, y, z: (2, 3), as the paper's Table 4 − Table 3 offsets imply.
+    pub const POSITION: Self = Self { kp: 2.0, kd: 3.0 };
+    /// Defaults for φ, θ, ψ: (25, 10).
+    pub const ATTITUDE: Self = Self { kp: 25.0, kd: 10.0 };
+}
+
+/// `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity
+/// feed-forward, f = −g) and `u = v/b` elsewhere (no model cancellation).
+#[derive(Clone, Copy, Debug)]
+pub struct PdAxis {
+    gains: PdGains,
+    cancel_drift: bool,
+}
+
+impl PdAxis {
+    /// A PD law; `cancel_drift` adds the −f feed-forward (true on the z loop only).
+    pub fn new(gains: PdGains, cancel_drift: bool) -> Self {
+        Self { gains, cancel_drift }
+    }
+}
+
+impl AxisLaw for PdAxis {
+    #[inline]
+    fn step(&mut self, i: &AxisInput, limit: &Range, _dt: f64) -> AxisOutput {
+        let v = self.gains.kp * (i.xd - i.x1) + self.gains.kd * (i.xd_dot - i.x2);
+        let v = if self.cancel_drift { v - i.f } else { v };
+        let u_cmd = v / i.b;
+        AxisOutput { u_cmd, u: limit.sat(u_cmd), lam: 0.0, dhat: 0.0, filter: 0.0 }
+    }
+}

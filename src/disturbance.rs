@@ -1,0 +1,80 @@
+//! The time-varying disturbance of Eq. 50.
+
+use crate::axes::PerAxis;
+use crate::math;
+use serde::{Deserialize, Serialize};
+
+/// `Δ(t) = scale · (bias + amplitude · sin(omega·t))` on each subsystem, as an
+/// acceleration (m/s² on x, y, z; rad/s² on φ, θ, ψ). Eq. 50 is the default:
+/// biases 0.5, 0.5, 0.5 (x, y, z) and 0.3, 0.5, 1.0 (φ, θ, ψ), amplitude 0.1, ω = 1 rad/s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct Disturbance {
+    /// Off means Δ ≡ 0 (the paper's Table 3 run).
+    pub enabled: bool,
+    /// Multiplies the whole disturbance.
+    pub scale: f64,
+    /// Constant part per subsystem.
+    pub bias: PerAxis<f64>,
+    /// Sine amplitude per subsystem.
+    pub amplitude: PerAxis<f64>,
+    /// Angular frequency of the sine, rad/s.
+    pub omega: f64,
+}
+
+impl Default for Disturbance {
+    fn default() -> Self {
+        Self::eq50()
+    }
+}
+
+impl Disturbance {
+    /// Eq. 50.
+    pub fn eq50() -> Self {
+        Self {
+            enabled: true,
+            scale: 1.0,
+            bias: PerAxis { x: 0.5, y: 0.5, z: 0.5, phi: 0.3, theta: 0.5, psi: 1.0 },
+            amplitude: PerAxis::all(0.1),
+            omega: 1.0,
+        }
+    }
+    /// No disturbance.
+    pub fn none() -> Self {
+        Self { enabled: false, ..Self::eq50() }
+    }
+}
+
+/// A disturbance ready to evaluate in the step loop (scale folded in).
+#[derive(Clone, Debug)]
+pub struct DisturbanceEval {
+    on: bool,
+    omega: f64,
+    /// scale·bias in plant order Δ1..Δ6 (φ, θ, ψ, x, y, z).
+    bias: [f64; 6],
+    amp: [f64; 6],
+}
+
+impl DisturbanceEval {
+    /// Prepares `d` for evaluation.
+    pub fn new(d: &Disturbance) -> Self {
+        let plant = |p: &PerAxis<f64>| [p.phi, p.theta, p.psi, p.x, p.y, p.z];
+        let (b, a) = (plant(&d.bias), plant(&d.amplitude));
+        Self {
+            on: d.enabled && d.scale != 0.0,
+            omega: d.omega,
+            bias: core::array::from_fn(|i| d.scale * b[i]),
+            amp: core::array::from_fn(|i| d.scale * a[i]),
+        }
+    }
+    /// Δ1..Δ6 at time t (plant order: φ, θ, ψ, x, y, z).
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> [f64; 6] {
+        if !self.on {
+            return [0.0; 6];
+        }
+        let s = math::sin(self.omega * t);
+        core::array::from_fn(|i| self.bias[i] + self.amp[i] * s)
+    }
+}

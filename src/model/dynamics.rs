@@ -1,0 +1,134 @@
+use crate::math;
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters (Table 1). SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Mass, kg (0.65).
+    pub m: f64,
+    /// Arm length, m (0.23); only rotor-speed views use it (Eq. 4).
+    pub l: f64,
+    /// Gravity, m/s² (9.81).
+    pub g: f64,
+    /// Roll inertia, kg·m² (7.5e-3).
+    pub ix: f64,
+    /// Pitch inertia, kg·m² (7.5e-3).
+    pub iy: f64,
+    /// Yaw inertia, kg·m² (1.3e-2).
+    pub iz: f64,
+    /// Lift coefficient, N·s² (3.13e-5); rotor-speed views only.
+    pub b: f64,
+    /// Drag coefficient, N·m·s² (7.5e-7); rotor-speed views only.
+    pub d: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self { m: 0.65, l: 0.23, g: 9.81, ix: 7.5e-3, iy: 7.5e-3, iz: 1.3e-2, b: 3.13e-5, d: 7.5e-7 }
+    }
+}
+
+/// Number of state variables.
+pub const STATE_LEN: usize = 12;
+
+/// The 12 plant states in the paper's order: φ, θ, ψ (rad), x, y, z (m), then
+/// their rates. Euler-angle rates are used as printed (no body-rate conversion).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct State {
+    pub phi: f64,
+    pub theta: f64,
+    pub psi: f64,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub phi_dot: f64,
+    pub theta_dot: f64,
+    pub psi_dot: f64,
+    pub x_dot: f64,
+    pub y_dot: f64,
+    pub z_dot: f64,
+}
+
+/// Names of the state fields, in the paper's order.
+pub const STATE_NAMES: [&str; STATE_LEN] = [
+    "phi", "theta", "psi", "x", "y", "z", "phi_dot", "theta_dot", "psi_dot", "x_dot", "y_dot", "z_dot",
+];
+
+impl State {
+    /// The state as an array in the paper's order.
+    #[inline(always)]
+    pub fn to_array(&self) -> [f64; STATE_LEN] {
+        [
+            self.phi, self.theta, self.psi, self.x, self.y, self.z, self.phi_dot, self.theta_dot,
+            self.psi_dot, self.x_dot, self.y_dot, self.z_dot,
+        ]
+    }
+    /// The inverse of [`State::to_array`].
+    #[inline(always)]
+    pub fn from_array(a: &[f64; STATE_LEN]) -> Self {
+        Self {
+            phi: a[0],
+            theta: a[1],
+            psi: a[2],
+            x: a[3],
+            y: a[4],
+            z: a[5],
+            phi_dot: a[6],
+            theta_dot: a[7],
+            psi_dot: a[8],
+            x_dot: a[9],
+            y_dot: a[10],
+            z_dot: a[11],
+        }
+    }
+    /// Field names in the paper's order.
+    pub const fn names() -> [&'static str; STATE_LEN] {
+        STATE_NAMES
+    }
+}
+
+/// Plant inputs: thrust U1 (N) and torques U2, U3, U4 (N·m).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct Inputs {
+    pub u1: f64,
+    pub u2: f64,
+    pub u3: f64,
+    pub u4: f64,
+}
+
+/// Eq. 5: the time derivative of the state, for inputs `u` and disturbance
+/// accelerations `d` = Δ1..Δ6 (rad/s² for φ, θ, ψ; m/s² for x, y, z).
+///
+/// ```text
+/// φ̈ = (U2 + (Ix − Iz) θ̇ ψ̇)/Ix + Δ1      ẍ = (sψ sφ + cψ sθ cφ) U1/m + Δ4
+/// θ̈ = (U3 + (Iz − Ix) φ̇ ψ̇)/Iy + Δ2      ÿ = (−cψ sφ + sψ sθ cφ) U1/m + Δ5
+/// ψ̈ = (U4 + (Ix − Iy) θ̇ φ̇)/Iz + Δ3      z̈ = cθ cφ U1/m − g + Δ6
+/// ```
+#[inline(always)]
+pub fn derivative(p: &Params, s: &[f64; STATE_LEN], u: &Inputs, d: &[f64; 6]) -> [f64; STATE_LEN] {
+    let (sphi, cphi) = math::sin_cos(s[0]);
+    let (sth, cth) = math::sin_cos(s[1]);
+    let (spsi, cpsi) = math::sin_cos(s[2]);
+    let (phid, thd, psid) = (s[6], s[7], s[8]);
+    let um = u.u1 / p.m;
+    [
+        phid,
+        thd,
+        psid,
+        s[9],
+        s[10],
+        s[11],
+        (u.u2 + (p.ix - p.iz) * thd * psid) / p.ix + d[0],
+        (u.u3 + (p.iz - p.ix) * phid * psid) / p.iy + d[1],
+        (u.u4 + (p.ix - p.iy) * thd * phid) / p.iz + d[2],
+        (spsi * sphi + cpsi * sth * cphi) * um + d[3],
+        (-cpsi * sphi + spsi * sth * cphi) * um + d[4],
+        cth * cphi * um - p.g + d[5],
+    ]
+}

@@ -1,0 +1,99 @@
+//! The reference trajectory (Eqs. 49 and 51), with analytic derivatives.
+
+use crate::math;
+use serde::{Deserialize, Serialize};
+
+/// `r(t) = offset + rate·t + amp·sin(omega·t + phase)`, which covers every
+/// reference in the paper. Value, first and second derivative are analytic.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct Signal {
+    /// Constant part (m or rad).
+    pub offset: f64,
+    /// Ramp slope (per second).
+    pub rate: f64,
+    /// Sine amplitude.
+    pub amp: f64,
+    /// Sine angular frequency, rad/s.
+    pub omega: f64,
+    /// Sine phase, rad.
+    pub phase: f64,
+}
+
+/// A signal value with its first and second time derivatives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// r(t)
+    pub r: f64,
+    /// ṙ(t)
+    pub dr: f64,
+    /// r̈(t)
+    pub ddr: f64,
+}
+
+impl Signal {
+    /// A constant.
+    pub const fn constant(c: f64) -> Self {
+        Self { offset: c, rate: 0.0, amp: 0.0, omega: 0.0, phase: 0.0 }
+    }
+    /// `amp·sin(omega·t + phase)`.
+    pub const fn sine(amp: f64, omega: f64, phase: f64) -> Self {
+        Self { offset: 0.0, rate: 0.0, amp, omega, phase }
+    }
+    /// `offset + rate·t`.
+    pub const fn ramp(offset: f64, rate: f64) -> Self {
+        Self { offset, rate, amp: 0.0, omega: 0.0, phase: 0.0 }
+    }
+    /// Value and analytic derivatives at `t`.
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> Sample {
+        let base = self.offset + self.rate * t;
+        if self.amp == 0.0 {
+            return Sample { r: base, dr: self.rate, ddr: 0.0 };
+        }
+        let (s, c) = math::sin_cos(self.omega * t + self.phase);
+        Sample {
+            r: base + self.amp * s,
+            dr: self.rate + self.amp * self.omega * c,
+            ddr: -self.amp * self.omega * self.omega * s,
+        }
+    }
+}
+
+/// Desired x, y, z and yaw. Roll and pitch commands come from the outer loop (Eq. 7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct Reference {
+    /// xd(t), m.
+    pub x: Signal,
+    /// yd(t), m.
+    pub y: Signal,
+    /// zd(t), m.
+    pub z: Signal,
+    /// ψd(t), rad.
+    pub psi: Signal,
+}
+
+impl Reference {
+    /// Eq. 49: xd = 0.5 sin(0.5t + 0.5), yd = 0.5 sin(0.5t), zd = 2 + 0.1t, ψd = π/6.
+    pub fn eq49() -> Self {
+        Self {
+            x: Signal::sine(0.5, 0.5, 0.5),
+            y: Signal::sine(0.5, 0.5, 0.0),
+            z: Signal::ramp(2.0, 0.1),
+            psi: Signal::constant(core::f64::consts::FRAC_PI_6),
+        }
+    }
+    /// Eq. 51: as Eq. 49 with zd = 9 + 0.1t (the saturation experiment).
+    pub fn eq51() -> Self {
+        Self { z: Signal::ramp(9.0, 0.1), ..Self::eq49() }
+    }
+}
+
+impl Default for Reference {
+    fn default() -> Self {
+        Self::eq49()
+    }
+}

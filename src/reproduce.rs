@@ -1,0 +1,247 @@
+//! `rotorlab reproduce`: the paper's Tables 3 and 4 and the saturation
+//! experiment, beside the paper's numbers and an independent implementation's
+//! (spec section 8), and the points where the paper is wrong or silent.
+
+use crate::axes::AXES;
+use crate::control::dsc::FilterStart;
+use crate::error::ConfigError;
+use crate::scenarios::{self, CONTROLLERS};
+use crate::sim::simulate;
+use serde::Serialize;
+
+/// Column order of the IAE tables (the catalogue's controller ids).
+pub const TABLE_CONTROLLERS: [&str; 5] = ["pd", "lqr", "backstepping", "proposed-no-rbf", "proposed"];
+
+/// Rows x, y, z, φ, θ, ψ; columns as [`TABLE_CONTROLLERS`]. The paper's Table 3
+/// has no "no RBF" column.
+const PAPER_TABLE3: [[Option<f64>; 5]; 6] = [
+    [Some(1.673), Some(5.209), Some(0.65), None, Some(0.798)],
+    [Some(1.03), Some(4.526), Some(0.237), None, Some(0.166)],
+    [Some(2.502), Some(5.933), Some(2.019), None, Some(1.908)],
+    [Some(0.061), Some(0.057), Some(0.018), None, Some(0.027)],
+    [Some(0.157), Some(0.105), Some(0.018), None, Some(0.053)],
+    [Some(0.549), Some(0.155), Some(0.09), None, Some(0.13)],
+];
+const PAPER_TABLE4: [[Option<f64>; 5]; 6] = [
+    [Some(11.54), Some(8.554), Some(5.548), Some(3.071), Some(1.119)],
+    [Some(7.675), Some(5.531), Some(4.35), Some(2.501), Some(0.541)],
+    [Some(8.567), Some(3.141), Some(6.128), Some(3.88), Some(2.217)],
+    [Some(0.425), Some(0.31), Some(0.101), Some(0.108), Some(0.032)],
+    [Some(0.696), Some(0.55), Some(0.156), Some(0.194), Some(0.08)],
+    [Some(1.631), Some(1.129), Some(0.382), Some(0.394), Some(0.204)],
+];
+/// An independent implementation of the spec (its section 8), same layout.
+const INDEPENDENT_TABLE3: [[f64; 5]; 6] = [
+    [1.394, 1.493, 0.3151, 0.3182, 0.3223],
+    [1.107, 1.219, 0.09196, 0.09845, 0.113],
+    [3.05, 2.403, 1.81, 1.777, 1.714],
+    [0.02129, 0.01159, 0.01403, 0.008227, 0.009446],
+    [0.0359, 0.02992, 0.02607, 0.01878, 0.02065],
+    [0.2094, 0.1503, 0.1037, 0.09331, 0.1064],
+];
+const INDEPENDENT_TABLE4: [[f64; 5]; 6] = [
+    [10.32, 9.941, 2.897, 2.897, 0.7158],
+    [7.19, 7.353, 2.496, 2.504, 0.5598],
+    [8.96, 9.04, 3.958, 3.937, 1.957],
+    [0.382, 0.2952, 0.1025, 0.09777, 0.03053],
+    [0.6012, 0.4828, 0.1691, 0.1614, 0.06065],
+    [1.341, 1.075, 0.3898, 0.3808, 0.1876],
+];
+
+/// One number beside its references.
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    /// rotorlab's value.
+    pub rotorlab: f64,
+    /// The paper's value, if it gives one.
+    pub paper: Option<f64>,
+    /// (rotorlab − paper)/paper.
+    pub paper_rel_diff: Option<f64>,
+    /// The independent implementation's value (spec section 8).
+    pub independent: f64,
+    /// (rotorlab − independent)/independent.
+    pub independent_rel_diff: f64,
+}
+
+impl Cell {
+    fn new(rotorlab: f64, paper: Option<f64>, independent: f64) -> Self {
+        Self {
+            rotorlab,
+            paper,
+            paper_rel_diff: paper.map(|p| (rotorlab - p) / p),
+            independent,
+            independent_rel_diff: (rotorlab - independent) / independent,
+        }
+    }
+}
+
+/// One DoF's row of an IAE table.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// x, y, z, phi, theta or psi.
+    pub dof: &'static str,
+    /// One cell per controller, in [`TABLE_CONTROLLERS`] order.
+    pub cells: Vec<Cell>,
+}
+
+/// Table 3 or 4.
+#[derive(Clone, Debug, Serialize)]
+pub struct IaeTable {
+    /// "Table 3" or "Table 4".
+    pub name: &'static str,
+    /// Scenario id.
+    pub scenario: &'static str,
+    /// Controller ids, the column order.
+    pub controllers: Vec<&'static str>,
+    /// Controller labels, the column headings.
+    pub labels: Vec<&'static str>,
+    /// Rows x … ψ.
+    pub rows: Vec<Row>,
+}
+
+/// One run of the saturation experiment.
+#[derive(Clone, Debug, Serialize)]
+pub struct SaturationRow {
+    /// Description of the variant.
+    pub label: &'static str,
+    /// Filter start.
+    pub filter_start: FilterStart,
+    /// Anti-saturation on?
+    pub anti_saturation: bool,
+    /// Peak U1 commanded, N.
+    pub u1_cmd_peak: Cell,
+    /// Peak U1 applied, N.
+    pub u1_applied_peak: Cell,
+    /// Time U1 spent saturated, s.
+    pub u1_time_saturated: f64,
+}
+
+/// A point where the paper is wrong or leaves a choice open, and the config
+/// option that concerns it.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PaperNote {
+    /// What the paper does.
+    pub text: &'static str,
+    /// The config field(s) concerned.
+    pub option: &'static str,
+}
+
+/// The spec's section 7, which the CLI and the page both show.
+pub const PAPER_NOTES: [PaperNote; 9] = [
+    PaperNote {
+        text: "Eq. 48's ±1.32 on Ux, Uy is twice what Eq. 47 implies (0.661). It never binds in these runs; rotorlab keeps 1.32 as printed.",
+        option: "limits.uxy",
+    },
+    PaperNote {
+        text: "With the filter started at a(0) = x̄2(0), as printed, nothing saturates (peak U1 in scenario C ≈ 40.6 N). Fig. 9 needs a(0) = 0, which scenario C uses.",
+        option: "controller.proposed.filter_start",
+    },
+    PaperNote {
+        text: "Eq. 27 can only shrink |λ|: the only correction is the jump λ = Δu/b when saturation starts, which decays within ~0.1 s. The applied U1 stays within 107 N because of the actuator limit, not because of λ.",
+        option: "controller.proposed.anti_saturation",
+    },
+    PaperNote {
+        text: "The scaling of λ is inconsistent between Eq. 28 (outside 1/b), Eq. 32 and the remark λ0 = Δu/b; rotorlab jumps to Δu/b by default.",
+        option: "controller.proposed.lambda_jump",
+    },
+    PaperNote {
+        text: "With η = 0.4 the attitude RBF estimates settle ~27 % short of the true disturbance (leakage bias), against the paper's \"small error\" (Fig. 8).",
+        option: "controller.proposed.gains.*.eta",
+    },
+    PaperNote {
+        text: "The paper gives no RBF centres, width, count or Γ. rotorlab uses a 5×5 grid on {−2, …, 2}, width 2, Γ = 0.1·I (x, y, z) and 1.0·I (φ, θ, ψ).",
+        option: "controller.proposed.rbf_centres, rbf_width, gains.*.gamma",
+    },
+    PaperNote {
+        text: "φd and θd have no analytic derivative; rotorlab uses a backward difference (options: zero, dirty derivative).",
+        option: "cascade.attitude_ref_derivative",
+    },
+    PaperNote {
+        text: "Eq. 7 does not say whether ψ is measured or desired; rotorlab uses the measured yaw.",
+        option: "cascade.yaw_in_eq7",
+    },
+    PaperNote {
+        text: "The paper's LQR column and Table 3's x and attitude values are not reproduced by any reading tried; its backstepping position numbers imply lower gains than Table 2. PD gains are inferred from the Table 4 − Table 3 offsets.",
+        option: "controller.pd, controller.lqr, controller.backstepping",
+    },
+];
+
+/// A qualitative claim of the paper and whether rotorlab's numbers bear it out.
+#[derive(Clone, Debug, Serialize)]
+pub struct Claim {
+    /// The claim.
+    pub text: String,
+    /// Whether it holds here.
+    pub holds: bool,
+}
+
+/// Everything `reproduce` prints.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reproduction {
+    /// Table 3 (scenario A).
+    pub table3: IaeTable,
+    /// Table 4 (scenario B).
+    pub table4: IaeTable,
+    /// Scenario C, peak U1.
+    pub saturation: Vec<SaturationRow>,
+    /// The paper's claims, checked.
+    pub claims: Vec<Claim>,
+    /// Spec section 7.
+    pub notes: Vec<PaperNote>,
+}
+
+fn table(name: &'static str, scenario: &'static str, paper: &[[Option<f64>; 5]; 6], indep: &[[f64; 5]; 6]) -> Result<(IaeTable, Vec<[f64; 6]>), ConfigError> {
+    let mut iae = Vec::new();
+    for c in TABLE_CONTROLLERS {
+        let r = simulate(&scenarios::config(scenario, c)?)?;
+        iae.push(r.metrics.iae.as_array().map(|v| *v));
+    }
+    let rows = (0..6)
+        .map(|d| Row { dof: AXES[d], cells: (0..5).map(|c| Cell::new(iae[c][d], paper[d][c], indep[d][c])).collect() })
+        .collect();
+    let labels = TABLE_CONTROLLERS
+        .iter()
+        .map(|id| CONTROLLERS.iter().find(|p| p.id == *id).map_or(*id, |p| p.label))
+        .collect();
+    Ok((IaeTable { name, scenario, controllers: TABLE_CONTROLLERS.to_vec(), labels, rows }, iae))
+}
+
+/// Runs every experiment of the paper.
+pub fn reproduce() -> Result<Reproduction, ConfigError> {
+    let (table3, _) = table("Table 3", "A", &PAPER_TABLE3, &INDEPENDENT_TABLE3)?;
+    let (table4, iae4) = table("Table 4", "B", &PAPER_TABLE4, &INDEPENDENT_TABLE4)?;
+
+    let variants: [(&'static str, FilterStart, bool, f64, f64); 3] = [
+        ("a(0) = 0, without anti-saturation (Fig. 9)", FilterStart::Zero, false, 366.5, 107.0),
+        ("a(0) = 0, with anti-saturation (Fig. 10)", FilterStart::Zero, true, 197.8, 107.0),
+        ("a(0) = x̄2(0) as printed, with anti-saturation", FilterStart::Xbar2, true, 40.57, 40.57),
+    ];
+    let mut saturation = Vec::new();
+    for (label, fs, on, ind_cmd, ind_app) in variants {
+        let mut cfg = scenarios::config("C", "proposed")?;
+        cfg.controller.proposed.filter_start = fs;
+        cfg.controller.proposed.anti_saturation = on;
+        let m = simulate(&cfg)?.metrics;
+        saturation.push(SaturationRow {
+            label,
+            filter_start: fs,
+            anti_saturation: on,
+            u1_cmd_peak: Cell::new(m.peak_cmd.u1, None, ind_cmd),
+            u1_applied_peak: Cell::new(m.peak_applied.u1, Some(107.0).filter(|_| fs == FilterStart::Zero), ind_app),
+            u1_time_saturated: m.time_saturated.u1,
+        });
+    }
+
+    let best = 4; // "proposed" column
+    let lowest = (0..6).all(|d| (0..5).filter(|&c| c != best).all(|c| iae4[best][d] < iae4[c][d]));
+    let worse_without = (0..6).all(|d| iae4[3][d] > iae4[best][d]);
+    let claims = vec![
+        Claim { text: "Under the disturbance (Table 4) the proposed controller with RBF has the lowest IAE of all five in every DoF".into(), holds: lowest },
+        Claim { text: "Without the RBF estimate the proposed controller is worse in every DoF (Table 4)".into(), holds: worse_without },
+        Claim {
+            text: "Without anti-saturation the commanded U1 exceeds 107 N; the applied U1 never does (Figs. 9–10)".into(),
+            holds: saturation[0].u1_cmd_peak.rotorlab > 107.0 && saturation.iter().all(|s| s.u1_applied_peak.rotorlab <= 107.0),
+        },
+    ];
+    Ok(Reproduction { table3, table4, saturation, claims, notes: PAPER_NOTES.to_vec() })
+}

@@ -1,0 +1,347 @@
+//! The one config every face reads: the CLI's `--config` JSON, the Wasm
+//! `simulate(config)` object and the page's state are all this shape. Omitted
+//! fields take their defaults; [`SimConfig::default`] is the paper's Table 4 run
+//! (scenario B) with the proposed controller.
+
+use crate::axes::PerAxis;
+use crate::control::antisat::LambdaJump;
+use crate::control::backstepping::BacksteppingGains;
+use crate::control::cascade::CascadeOptions;
+use crate::control::dsc::{DscGains, FilterStart};
+use crate::control::lqr::LqrWeights;
+use crate::control::pd::PdGains;
+use crate::disturbance::Disturbance;
+use crate::error::ConfigError;
+use crate::model::{Limits, Params, State};
+use crate::reference::Reference;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// Longest simulated time, s.
+pub const MAX_DURATION: f64 = 600.0;
+/// Smallest and largest step, s.
+pub const DT_RANGE: (f64, f64) = (1e-5, 1e-2);
+/// Most integration steps in one run.
+pub const MAX_STEPS: u64 = 3_000_000;
+/// Most trace rows in one run.
+pub const MAX_TRACE_ROWS: u64 = 60_000;
+/// Most RBF centres per input (N = n² neurons per loop).
+pub const MAX_RBF_CENTRES: usize = 15;
+
+/// Which law runs on the six subsystems.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// DSC + RBF + anti-saturation (Eqs. 11–28); RBF and λ can be switched off.
+    #[default]
+    Proposed,
+    /// PD.
+    Pd,
+    /// LQR on each double integrator.
+    Lqr,
+    /// Backstepping.
+    Backstepping,
+}
+
+/// Settings of the proposed controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct ProposedConfig {
+    /// Use the RBF disturbance estimate (off = "proposed without RBF").
+    pub rbf: bool,
+    /// Use the anti-saturation auxiliary system.
+    pub anti_saturation: bool,
+    /// Filter start a(0) of Eq. 16.
+    pub filter_start: FilterStart,
+    /// λ jump when saturation starts (Eq. 27 remark).
+    pub lambda_jump: LambdaJump,
+    /// Dead zone ε of Eq. 27.
+    pub epsilon: f64,
+    /// RBF centre coordinates, the same on both inputs (tensor grid, N = n²).
+    pub rbf_centres: Vec<f64>,
+    /// RBF width w of Eq. 22.
+    pub rbf_width: f64,
+    /// Table 2 gains and Γ per loop.
+    pub gains: PerAxis<DscGains>,
+}
+
+impl Default for ProposedConfig {
+    fn default() -> Self {
+        Self {
+            rbf: true,
+            anti_saturation: true,
+            filter_start: FilterStart::Xbar2,
+            lambda_jump: LambdaJump::DuOverB,
+            epsilon: 1e-6,
+            rbf_centres: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+            rbf_width: 2.0,
+            gains: PerAxis {
+                x: DscGains::TABLE2_XY,
+                y: DscGains::TABLE2_XY,
+                z: DscGains::TABLE2_Z,
+                phi: DscGains::TABLE2_ATT,
+                theta: DscGains::TABLE2_ATT,
+                psi: DscGains::TABLE2_ATT,
+            },
+        }
+    }
+}
+
+/// Settings of the PD baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct PdConfig {
+    /// (kp, kd) per loop.
+    pub gains: PerAxis<PdGains>,
+}
+
+impl Default for PdConfig {
+    fn default() -> Self {
+        Self { gains: PerAxis::split(PdGains::POSITION, PdGains::ATTITUDE) }
+    }
+}
+
+/// Settings of the LQR baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct LqrConfig {
+    /// Q = diag(q_pos, q_vel), R per loop.
+    pub weights: PerAxis<LqrWeights>,
+}
+
+impl Default for LqrConfig {
+    fn default() -> Self {
+        Self { weights: PerAxis::split(LqrWeights::POSITION, LqrWeights::ATTITUDE) }
+    }
+}
+
+/// Settings of the backstepping baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct BacksteppingConfig {
+    /// (k1, k2) per loop.
+    pub gains: PerAxis<BacksteppingGains>,
+}
+
+impl Default for BacksteppingConfig {
+    fn default() -> Self {
+        Self { gains: PerAxis::split(BacksteppingGains::POSITION, BacksteppingGains::ATTITUDE) }
+    }
+}
+
+/// The controller to run, with the settings of every controller kept side by
+/// side, so switching `kind` (or overlaying several controllers on one run)
+/// keeps each one's settings.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// Which controller runs.
+    pub kind: ControllerKind,
+    /// The proposed controller.
+    pub proposed: ProposedConfig,
+    /// PD.
+    pub pd: PdConfig,
+    /// LQR.
+    pub lqr: LqrConfig,
+    /// Backstepping.
+    pub backstepping: BacksteppingConfig,
+}
+
+/// When a run counts as diverged and stops.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct DivergenceLimits {
+    /// |φ| or |θ| beyond this (degrees) stops the run (Eq. 5's Euler angles are singular at 90°).
+    pub max_tilt_deg: f64,
+    /// |x|, |y| or |z| beyond this (m) stops the run.
+    pub max_position: f64,
+}
+
+impl Default for DivergenceLimits {
+    fn default() -> Self {
+        Self { max_tilt_deg: 85.0, max_position: 1e4 }
+    }
+}
+
+/// A whole simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Simulated time T, s (30).
+    pub duration: f64,
+    /// Integration and control step, s (1e-3).
+    pub dt: f64,
+    /// Record every n-th step in the trace (10: 100 Hz at dt = 1e-3).
+    pub record_every: u32,
+    /// State at t = 0 (at rest at the origin).
+    pub initial_state: State,
+    /// Table 1.
+    pub params: Params,
+    /// Eqs. 45 and 48.
+    pub limits: Limits,
+    /// Eq. 49 (or 51).
+    pub reference: Reference,
+    /// Eq. 50.
+    pub disturbance: Disturbance,
+    /// Options of the cascade the paper leaves open.
+    pub cascade: CascadeOptions,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// When to stop a run as diverged.
+    pub divergence: DivergenceLimits,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            duration: 30.0,
+            dt: 1e-3,
+            record_every: 10,
+            initial_state: State::default(),
+            params: Params::default(),
+            limits: Limits::default(),
+            reference: Reference::eq49(),
+            disturbance: Disturbance::eq50(),
+            cascade: CascadeOptions::default(),
+            controller: ControllerConfig::default(),
+            divergence: DivergenceLimits::default(),
+        }
+    }
+}
+
+impl SimConfig {
+    /// Number of integration steps N = round(T/dt).
+    pub fn steps(&self) -> u64 {
+        let n = (self.duration / self.dt).round();
+        if n.is_finite() && n >= 0.0 {
+            n as u64
+        } else {
+            0
+        }
+    }
+
+    /// Number of trace rows.
+    pub fn trace_rows(&self) -> u64 {
+        self.steps().div_ceil(u64::from(self.record_every.max(1)))
+    }
+
+    /// This config as a JSON value with every field present.
+    pub fn to_value(&self) -> Value {
+        serde_json::to_value(self).unwrap_or(Value::Null)
+    }
+
+    /// Parses a (possibly partial) config from JSON text, over `base`.
+    pub fn from_json_over(base: &SimConfig, text: &str) -> Result<SimConfig, ConfigError> {
+        let overlay: Value = serde_json::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "(root)".into(),
+            message: format!("not valid JSON: {e}"),
+        })?;
+        Self::from_value_over(base, overlay)
+    }
+
+    /// Deep-merges `overlay` into `base` and parses the result. Objects merge key
+    /// by key; anything else replaces. Unknown fields and wrong types are errors
+    /// naming their path. The result is not yet validated.
+    pub fn from_value_over(base: &SimConfig, overlay: Value) -> Result<SimConfig, ConfigError> {
+        if !overlay.is_object() {
+            return Err(ConfigError::Parse {
+                path: "(root)".into(),
+                message: format!("expected a JSON object, got {}", type_name(&overlay)),
+            });
+        }
+        let mut merged = base.to_value();
+        merge(&mut merged, overlay);
+        Self::from_full_value(merged)
+    }
+
+    /// Parses a JSON value with serde, reporting the failing field's path.
+    pub fn from_full_value(v: Value) -> Result<SimConfig, ConfigError> {
+        let probe = v.clone();
+        serde_path_to_error::deserialize(v).map_err(|e| {
+            let path = e.path().to_string();
+            let mut message = e.inner().to_string();
+            if let Some(Value::Null) = lookup(&probe, &path) {
+                message.push_str(" (null, NaN, Infinity and undefined are not numbers)");
+            }
+            ConfigError::Parse { path: if path == "." { "(root)".into() } else { path }, message }
+        })
+    }
+
+    /// Sets one field by its dotted path (`controller.proposed.gains.z.k1`),
+    /// as the CLI's `--set PATH=VALUE` does. `value` is read as JSON, or as a
+    /// string when it is not valid JSON.
+    pub fn with_set(&self, path: &str, value: &str) -> Result<SimConfig, ConfigError> {
+        let mut v = self.to_value();
+        let parsed: Value = serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
+        // Walk immutably first, to say exactly where a path goes wrong.
+        let mut here = &v;
+        let mut walked = String::new();
+        for key in path.split('.') {
+            if !walked.is_empty() {
+                walked.push('.');
+            }
+            walked.push_str(key);
+            here = match here {
+                Value::Object(map) => map.get(key).ok_or_else(|| ConfigError::Parse {
+                    path: walked.clone(),
+                    message: format!("no such field; known here: {}", map.keys().cloned().collect::<Vec<_>>().join(", ")),
+                })?,
+                Value::Array(items) => key.parse::<usize>().ok().and_then(|i| items.get(i)).ok_or_else(|| ConfigError::Parse {
+                    path: walked.clone(),
+                    message: format!("index out of range 0..{}", items.len()),
+                })?,
+                _ => return Err(ConfigError::Parse { path: walked, message: "not an object".into() }),
+            };
+        }
+        let pointer: String = path.split('.').map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1"))).collect();
+        let Some(slot) = v.pointer_mut(&pointer) else {
+            return Err(ConfigError::Parse { path: path.into(), message: "no such field".into() });
+        };
+        *slot = parsed;
+        Self::from_full_value(v)
+    }
+}
+
+fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+fn lookup<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
+    path.split('.').try_fold(v, |v, k| match v {
+        Value::Object(m) => m.get(k),
+        Value::Array(a) => k.parse::<usize>().ok().and_then(|i| a.get(i)),
+        _ => None,
+    })
+}
+
+/// Recursive merge: objects key by key, everything else replaced.
+fn merge(base: &mut Value, overlay: Value) {
+    match (base, overlay) {
+        (Value::Object(b), Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}

@@ -1,0 +1,11 @@
+//! Configuration, validation, the step loop and its trace.
+
+pub mod config;
+pub mod runner;
+pub mod trace;
+pub mod validate;
+
+pub use config::{ControllerKind, SimConfig};
+pub use runner::{simulate, Divergence, RunResult};
+pub use trace::Trace;
+pub use validate::validate;
