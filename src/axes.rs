@@ -23,7 +23,14 @@ pub struct PerAxis<T> {
 impl<T: Clone> PerAxis<T> {
     /// Position loops get `pos`, attitude loops `att`.
     pub fn split(pos: T, att: T) -> Self {
-        Self { x: pos.clone(), y: pos.clone(), z: pos, phi: att.clone(), theta: att.clone(), psi: att }
+        Self {
+            x: pos.clone(),
+            y: pos.clone(),
+            z: pos,
+            phi: att.clone(),
+            theta: att.clone(),
+            psi: att,
+        }
     }
     /// The same value on all six.
     pub fn all(v: T) -> Self {
@@ -38,11 +45,25 @@ impl<T> PerAxis<T> {
     }
     /// Mutable access in loop order.
     pub fn as_array_mut(&mut self) -> [&mut T; 6] {
-        [&mut self.x, &mut self.y, &mut self.z, &mut self.phi, &mut self.theta, &mut self.psi]
+        [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.phi,
+            &mut self.theta,
+            &mut self.psi,
+        ]
     }
     /// Builds from a function of the loop index (0 = x … 5 = ψ).
     pub fn from_fn(mut f: impl FnMut(usize) -> T) -> Self {
-        Self { x: f(0), y: f(1), z: f(2), phi: f(3), theta: f(4), psi: f(5) }
+        Self {
+            x: f(0),
+            y: f(1),
+            z: f(2),
+            phi: f(3),
+            theta: f(4),
+            psi: f(5),
+        }
     }
     /// `(name, value)` pairs in loop order.
     pub fn iter(&self) -> impl Iterator<Item = (&'static str, &T)> {
@@ -50,6 +71,13 @@ impl<T> PerAxis<T> {
     }
     /// Applies `f` to every value.
     pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerAxis<U> {
-        PerAxis { x: f(&self.x), y: f(&self.y), z: f(&self.z), phi: f(&self.phi), theta: f(&self.theta), psi: f(&self.psi) }
+        PerAxis {
+            x: f(&self.x),
+            y: f(&self.y),
+            z: f(&self.z),
+            phi: f(&self.phi),
+            theta: f(&self.theta),
+            psi: f(&self.psi),
+        }
     }
 }

@@ -35,14 +35,24 @@ impl Disturbance {
         Self {
             enabled: true,
             scale: 1.0,
-            bias: PerAxis { x: 0.5, y: 0.5, z: 0.5, phi: 0.3, theta: 0.5, psi: 1.0 },
+            bias: PerAxis {
+                x: 0.5,
+                y: 0.5,
+                z: 0.5,
+                phi: 0.3,
+                theta: 0.5,
+                psi: 1.0,
+            },
             amplitude: PerAxis::all(0.1),
             omega: 1.0,
         }
     }
     /// No disturbance.
     pub fn none() -> Self {
-        Self { enabled: false, ..Self::eq50() }
+        Self {
+            enabled: false,
+            ..Self::eq50()
+        }
     }
 }
 

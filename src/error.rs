@@ -35,8 +35,16 @@ pub enum ConfigError {
 
 impl ConfigError {
     /// An out-of-range value.
-    pub fn invalid(path: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        Self::Invalid { path: path.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn invalid(
+        path: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
     /// The dotted field path this error concerns.
     pub fn path(&self) -> &str {

@@ -20,7 +20,14 @@ pub struct PerInput {
 
 impl PerInput {
     fn from_array(a: [f64; 6]) -> Self {
-        Self { u1: a[0], u2: a[1], u3: a[2], u4: a[3], ux: a[4], uy: a[5] }
+        Self {
+            u1: a[0],
+            u2: a[1],
+            u3: a[2],
+            u4: a[3],
+            ux: a[4],
+            uy: a[5],
+        }
     }
 }
 
@@ -65,7 +72,14 @@ impl Accumulator {
     /// Adds step k: tracking errors `e`, inputs commanded/applied (u1..u4, ux, uy),
     /// and the estimate error Δ̂ − Δ per loop.
     #[inline(always)]
-    pub(crate) fn add(&mut self, t: f64, e: &[f64; 6], cmd: &[f64; 6], applied: &[f64; 6], est_err: &[f64; 6]) {
+    pub(crate) fn add(
+        &mut self,
+        t: f64,
+        e: &[f64; 6],
+        cmd: &[f64; 6],
+        applied: &[f64; 6],
+        est_err: &[f64; 6],
+    ) {
         for i in 0..6 {
             let a = e[i].abs();
             self.abs[i] += a;
@@ -89,7 +103,9 @@ impl Accumulator {
             rms: axes(&|i| crate::math::sqrt(self.sq[i] / n)),
             peak_cmd: PerInput::from_array(self.peak_cmd),
             peak_applied: PerInput::from_array(self.peak_applied),
-            time_saturated: PerInput::from_array(core::array::from_fn(|i| self.sat_steps[i] as f64 * dt)),
+            time_saturated: PerInput::from_array(core::array::from_fn(|i| {
+                self.sat_steps[i] as f64 * dt
+            })),
             rbf_error_rms: with_rbf.then(|| axes(&|i| crate::math::sqrt(self.est_sq[i] / n))),
             steps: self.steps,
         }

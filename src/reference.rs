@@ -35,22 +35,44 @@ pub struct Sample {
 impl Signal {
     /// A constant.
     pub const fn constant(c: f64) -> Self {
-        Self { offset: c, rate: 0.0, amp: 0.0, omega: 0.0, phase: 0.0 }
+        Self {
+            offset: c,
+            rate: 0.0,
+            amp: 0.0,
+            omega: 0.0,
+            phase: 0.0,
+        }
     }
     /// `amp·sin(omega·t + phase)`.
     pub const fn sine(amp: f64, omega: f64, phase: f64) -> Self {
-        Self { offset: 0.0, rate: 0.0, amp, omega, phase }
+        Self {
+            offset: 0.0,
+            rate: 0.0,
+            amp,
+            omega,
+            phase,
+        }
     }
     /// `offset + rate·t`.
     pub const fn ramp(offset: f64, rate: f64) -> Self {
-        Self { offset, rate, amp: 0.0, omega: 0.0, phase: 0.0 }
+        Self {
+            offset,
+            rate,
+            amp: 0.0,
+            omega: 0.0,
+            phase: 0.0,
+        }
     }
     /// Value and analytic derivatives at `t`.
     #[inline(always)]
     pub fn at(&self, t: f64) -> Sample {
         let base = self.offset + self.rate * t;
         if self.amp == 0.0 {
-            return Sample { r: base, dr: self.rate, ddr: 0.0 };
+            return Sample {
+                r: base,
+                dr: self.rate,
+                ddr: 0.0,
+            };
         }
         let (s, c) = math::sin_cos(self.omega * t + self.phase);
         Sample {
@@ -88,7 +110,10 @@ impl Reference {
     }
     /// Eq. 51: as Eq. 49 with zd = 9 + 0.1t (the saturation experiment).
     pub fn eq51() -> Self {
-        Self { z: Signal::ramp(9.0, 0.1), ..Self::eq49() }
+        Self {
+            z: Signal::ramp(9.0, 0.1),
+            ..Self::eq49()
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! `rotorlab reproduce`: the paper's Tables 3 and 4 and the saturation
 //! experiment, beside the paper's numbers and an independent implementation's
 //! (spec section 8), and the points where the paper is wrong or silent.
+#![allow(clippy::approx_constant)] // Table 4 prints 3.141; it is not π
 
 use crate::axes::AXES;
 use crate::control::dsc::FilterStart;
@@ -10,7 +11,8 @@ use crate::sim::simulate;
 use serde::Serialize;
 
 /// Column order of the IAE tables (the catalogue's controller ids).
-pub const TABLE_CONTROLLERS: [&str; 5] = ["pd", "lqr", "backstepping", "proposed-no-rbf", "proposed"];
+pub const TABLE_CONTROLLERS: [&str; 5] =
+    ["pd", "lqr", "backstepping", "proposed-no-rbf", "proposed"];
 
 /// Rows x, y, z, φ, θ, ψ; columns as [`TABLE_CONTROLLERS`]. The paper's Table 3
 /// has no "no RBF" column.
@@ -23,12 +25,48 @@ const PAPER_TABLE3: [[Option<f64>; 5]; 6] = [
     [Some(0.549), Some(0.155), Some(0.09), None, Some(0.13)],
 ];
 const PAPER_TABLE4: [[Option<f64>; 5]; 6] = [
-    [Some(11.54), Some(8.554), Some(5.548), Some(3.071), Some(1.119)],
-    [Some(7.675), Some(5.531), Some(4.35), Some(2.501), Some(0.541)],
-    [Some(8.567), Some(3.141), Some(6.128), Some(3.88), Some(2.217)],
-    [Some(0.425), Some(0.31), Some(0.101), Some(0.108), Some(0.032)],
-    [Some(0.696), Some(0.55), Some(0.156), Some(0.194), Some(0.08)],
-    [Some(1.631), Some(1.129), Some(0.382), Some(0.394), Some(0.204)],
+    [
+        Some(11.54),
+        Some(8.554),
+        Some(5.548),
+        Some(3.071),
+        Some(1.119),
+    ],
+    [
+        Some(7.675),
+        Some(5.531),
+        Some(4.35),
+        Some(2.501),
+        Some(0.541),
+    ],
+    [
+        Some(8.567),
+        Some(3.141),
+        Some(6.128),
+        Some(3.88),
+        Some(2.217),
+    ],
+    [
+        Some(0.425),
+        Some(0.31),
+        Some(0.101),
+        Some(0.108),
+        Some(0.032),
+    ],
+    [
+        Some(0.696),
+        Some(0.55),
+        Some(0.156),
+        Some(0.194),
+        Some(0.08),
+    ],
+    [
+        Some(1.631),
+        Some(1.129),
+        Some(0.382),
+        Some(0.394),
+        Some(0.204),
+    ],
 ];
 /// An independent implementation of the spec (its section 8), same layout.
 const INDEPENDENT_TABLE3: [[f64; 5]; 6] = [
@@ -190,20 +228,44 @@ pub struct Reproduction {
     pub notes: Vec<PaperNote>,
 }
 
-fn table(name: &'static str, scenario: &'static str, paper: &[[Option<f64>; 5]; 6], indep: &[[f64; 5]; 6]) -> Result<(IaeTable, Vec<[f64; 6]>), ConfigError> {
+fn table(
+    name: &'static str,
+    scenario: &'static str,
+    paper: &[[Option<f64>; 5]; 6],
+    indep: &[[f64; 5]; 6],
+) -> Result<(IaeTable, Vec<[f64; 6]>), ConfigError> {
     let mut iae = Vec::new();
     for c in TABLE_CONTROLLERS {
         let r = simulate(&scenarios::config(scenario, c)?)?;
         iae.push(r.metrics.iae.as_array().map(|v| *v));
     }
     let rows = (0..6)
-        .map(|d| Row { dof: AXES[d], cells: (0..5).map(|c| Cell::new(iae[c][d], paper[d][c], indep[d][c])).collect() })
+        .map(|d| Row {
+            dof: AXES[d],
+            cells: (0..5)
+                .map(|c| Cell::new(iae[c][d], paper[d][c], indep[d][c]))
+                .collect(),
+        })
         .collect();
     let labels = TABLE_CONTROLLERS
         .iter()
-        .map(|id| CONTROLLERS.iter().find(|p| p.id == *id).map_or(*id, |p| p.label))
+        .map(|id| {
+            CONTROLLERS
+                .iter()
+                .find(|p| p.id == *id)
+                .map_or(*id, |p| p.label)
+        })
         .collect();
-    Ok((IaeTable { name, scenario, controllers: TABLE_CONTROLLERS.to_vec(), labels, rows }, iae))
+    Ok((
+        IaeTable {
+            name,
+            scenario,
+            controllers: TABLE_CONTROLLERS.to_vec(),
+            labels,
+            rows,
+        },
+        iae,
+    ))
 }
 
 /// Runs every experiment of the paper.
@@ -212,9 +274,27 @@ pub fn reproduce() -> Result<Reproduction, ConfigError> {
     let (table4, iae4) = table("Table 4", "B", &PAPER_TABLE4, &INDEPENDENT_TABLE4)?;
 
     let variants: [(&'static str, FilterStart, bool, f64, f64); 3] = [
-        ("a(0) = 0, without anti-saturation (Fig. 9)", FilterStart::Zero, false, 366.5, 107.0),
-        ("a(0) = 0, with anti-saturation (Fig. 10)", FilterStart::Zero, true, 197.8, 107.0),
-        ("a(0) = x̄2(0) as printed, with anti-saturation", FilterStart::Xbar2, true, 40.57, 40.57),
+        (
+            "a(0) = 0, without anti-saturation (Fig. 9)",
+            FilterStart::Zero,
+            false,
+            366.5,
+            107.0,
+        ),
+        (
+            "a(0) = 0, with anti-saturation (Fig. 10)",
+            FilterStart::Zero,
+            true,
+            197.8,
+            107.0,
+        ),
+        (
+            "a(0) = x̄2(0) as printed, with anti-saturation",
+            FilterStart::Xbar2,
+            true,
+            40.57,
+            40.57,
+        ),
     ];
     let mut saturation = Vec::new();
     for (label, fs, on, ind_cmd, ind_app) in variants {
@@ -227,13 +307,21 @@ pub fn reproduce() -> Result<Reproduction, ConfigError> {
             filter_start: fs,
             anti_saturation: on,
             u1_cmd_peak: Cell::new(m.peak_cmd.u1, None, ind_cmd),
-            u1_applied_peak: Cell::new(m.peak_applied.u1, Some(107.0).filter(|_| fs == FilterStart::Zero), ind_app),
+            u1_applied_peak: Cell::new(
+                m.peak_applied.u1,
+                Some(107.0).filter(|_| fs == FilterStart::Zero),
+                ind_app,
+            ),
             u1_time_saturated: m.time_saturated.u1,
         });
     }
 
     let best = 4; // "proposed" column
-    let lowest = (0..6).all(|d| (0..5).filter(|&c| c != best).all(|c| iae4[best][d] < iae4[c][d]));
+    let lowest = (0..6).all(|d| {
+        (0..5)
+            .filter(|&c| c != best)
+            .all(|c| iae4[best][d] < iae4[c][d])
+    });
     let worse_without = (0..6).all(|d| iae4[3][d] > iae4[best][d]);
     let claims = vec![
         Claim { text: "Under the disturbance (Table 4) the proposed controller with RBF has the lowest IAE of all five in every DoF".into(), holds: lowest },
@@ -243,5 +331,11 @@ pub fn reproduce() -> Result<Reproduction, ConfigError> {
             holds: saturation[0].u1_cmd_peak.rotorlab > 107.0 && saturation.iter().all(|s| s.u1_applied_peak.rotorlab <= 107.0),
         },
     ];
-    Ok(Reproduction { table3, table4, saturation, claims, notes: PAPER_NOTES.to_vec() })
+    Ok(Reproduction {
+        table3,
+        table4,
+        saturation,
+        claims,
+        notes: PAPER_NOTES.to_vec(),
+    })
 }

@@ -80,9 +80,21 @@ pub const SCENARIOS: [Scenario; 3] = [
 
 /// The five controllers the paper compares.
 pub const CONTROLLERS: [ControllerPreset; 5] = [
-    ControllerPreset { id: "pd", label: "PD", apply: |c| c.controller.kind = ControllerKind::Pd },
-    ControllerPreset { id: "lqr", label: "LQR", apply: |c| c.controller.kind = ControllerKind::Lqr },
-    ControllerPreset { id: "backstepping", label: "Backstepping", apply: |c| c.controller.kind = ControllerKind::Backstepping },
+    ControllerPreset {
+        id: "pd",
+        label: "PD",
+        apply: |c| c.controller.kind = ControllerKind::Pd,
+    },
+    ControllerPreset {
+        id: "lqr",
+        label: "LQR",
+        apply: |c| c.controller.kind = ControllerKind::Lqr,
+    },
+    ControllerPreset {
+        id: "backstepping",
+        label: "Backstepping",
+        apply: |c| c.controller.kind = ControllerKind::Backstepping,
+    },
     ControllerPreset {
         id: "proposed-no-rbf",
         label: "Proposed, no RBF",
@@ -102,25 +114,31 @@ pub const CONTROLLERS: [ControllerPreset; 5] = [
 ];
 
 fn names<T>(items: &[T], id: impl Fn(&T) -> &'static str) -> String {
-    items.iter().map(|i| id(i)).collect::<Vec<_>>().join(", ")
+    items.iter().map(id).collect::<Vec<_>>().join(", ")
 }
 
 /// Looks a scenario up by id (case-insensitive).
 pub fn scenario(id: &str) -> Result<&'static Scenario, ConfigError> {
-    SCENARIOS.iter().find(|s| s.id.eq_ignore_ascii_case(id)).ok_or_else(|| ConfigError::Unknown {
-        what: "scenario",
-        name: id.to_string(),
-        allowed: names(&SCENARIOS, |s| s.id),
-    })
+    SCENARIOS
+        .iter()
+        .find(|s| s.id.eq_ignore_ascii_case(id))
+        .ok_or_else(|| ConfigError::Unknown {
+            what: "scenario",
+            name: id.to_string(),
+            allowed: names(&SCENARIOS, |s| s.id),
+        })
 }
 
 /// Looks a controller preset up by id.
 pub fn controller(id: &str) -> Result<&'static ControllerPreset, ConfigError> {
-    CONTROLLERS.iter().find(|c| c.id == id).ok_or_else(|| ConfigError::Unknown {
-        what: "controller",
-        name: id.to_string(),
-        allowed: names(&CONTROLLERS, |c| c.id),
-    })
+    CONTROLLERS
+        .iter()
+        .find(|c| c.id == id)
+        .ok_or_else(|| ConfigError::Unknown {
+            what: "controller",
+            name: id.to_string(),
+            allowed: names(&CONTROLLERS, |c| c.id),
+        })
 }
 
 /// The full config of a catalogued run.
@@ -132,5 +150,7 @@ pub fn config(scenario_id: &str, controller_id: &str) -> Result<SimConfig, Confi
 
 /// Every catalogued run: each scenario with each controller, as `(scenario, controller)` ids.
 pub fn catalogue() -> impl Iterator<Item = (&'static str, &'static str)> {
-    SCENARIOS.iter().flat_map(|s| CONTROLLERS.iter().map(move |c| (s.id, c.id)))
+    SCENARIOS
+        .iter()
+        .flat_map(|s| CONTROLLERS.iter().map(move |c| (s.id, c.id)))
 }

@@ -24,7 +24,12 @@ const SINGLE: f64 = 1e-12;
 const CLOSED: f64 = 1e-8;
 
 fn inputs(u: &[f64]) -> Inputs {
-    Inputs { u1: u[0], u2: u[1], u3: u[2], u4: u[3] }
+    Inputs {
+        u1: u[0],
+        u2: u[1],
+        u3: u[2],
+        u4: u[3],
+    }
 }
 
 fn arr<const N: usize>(v: &Value) -> [f64; N] {
@@ -38,7 +43,13 @@ fn dynamics_eq5() {
     let p = Params::default();
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
         let d = derivative(&p, &arr(&c["state"]), &inputs(&fs(&c["U"])), &arr(&c["D"]));
-        close_all(&format!("case {i}"), &d, &fs(&c["state_dot"]), SINGLE, 1e-12);
+        close_all(
+            &format!("case {i}"),
+            &d,
+            &fs(&c["state_dot"]),
+            SINGLE,
+            1e-12,
+        );
     }
 }
 
@@ -50,8 +61,19 @@ fn rk4_step_eq50() {
     let dist = DisturbanceEval::new(&Disturbance::eq50());
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
         let u = inputs(&fs(&c["U"]));
-        let y = rk4_step(|t, y| derivative(&p, y, &u, &dist.at(t)), f(&c["t"]), &arr(&c["state"]), f(&c["dt"]));
-        close_all(&format!("case {i}"), &y, &fs(&c["next_state"]), SINGLE, 1e-12);
+        let y = rk4_step(
+            |t, y| derivative(&p, y, &u, &dist.at(t)),
+            f(&c["t"]),
+            &arr(&c["state"]),
+            f(&c["dt"]),
+        );
+        close_all(
+            &format!("case {i}"),
+            &y,
+            &fs(&c["next_state"]),
+            SINGLE,
+            1e-12,
+        );
     }
 }
 
@@ -61,9 +83,27 @@ fn attitude_eq6_eq7() {
     let v = json(include_str!("vectors/attitude_eq7.json"));
     for (i, c) in v["eq7_cases"].as_array().unwrap().iter().enumerate() {
         let psi = f(&c["psi"]);
-        let (phi_d, theta_d) = eq7(f(&c["Ux"]), f(&c["Uy"]), rotorlab::math::sin(psi), rotorlab::math::cos(psi), 30f64.to_radians());
-        close(&format!("eq7 {i} phi_d"), phi_d, f(&c["phi_d"]), SINGLE, 1e-12);
-        close(&format!("eq7 {i} theta_d"), theta_d, f(&c["theta_d"]), SINGLE, 1e-12);
+        let (phi_d, theta_d) = eq7(
+            f(&c["Ux"]),
+            f(&c["Uy"]),
+            rotorlab::math::sin(psi),
+            rotorlab::math::cos(psi),
+            30f64.to_radians(),
+        );
+        close(
+            &format!("eq7 {i} phi_d"),
+            phi_d,
+            f(&c["phi_d"]),
+            SINGLE,
+            1e-12,
+        );
+        close(
+            &format!("eq7 {i} theta_d"),
+            theta_d,
+            f(&c["theta_d"]),
+            SINGLE,
+            1e-12,
+        );
     }
     for (i, c) in v["eq6_cases"].as_array().unwrap().iter().enumerate() {
         let (ux, uy) = eq6(f(&c["phi"]), f(&c["theta"]), f(&c["psi"]));
@@ -77,7 +117,10 @@ fn attitude_eq6_eq7() {
 fn rbf_basis_eq22() {
     let v = json(include_str!("vectors/rbf_basis.json"));
     let cfg = SimConfig::default();
-    let mut basis = RbfBasis::new(&cfg.controller.proposed.rbf_centres, cfg.controller.proposed.rbf_width);
+    let mut basis = RbfBasis::new(
+        &cfg.controller.proposed.rbf_centres,
+        cfg.controller.proposed.rbf_width,
+    );
     assert_eq!(f(&v["width"]), cfg.controller.proposed.rbf_width);
     let centres: Vec<Vec<f64>> = v["centres"].as_array().unwrap().iter().map(fs).collect();
     let ours: Vec<Vec<f64>> = basis.centres().iter().map(|c| c.to_vec()).collect();
@@ -96,9 +139,29 @@ fn antisat_eq27() {
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
         let g = |k: &str| f(&c[k]);
         let ld = lambda_dot(g("lam"), g("z2"), g("b"), g("du"), g("k"), g("eps"));
-        close(&format!("case {i} lam_dot"), ld, g("lam_dot"), SINGLE, 1e-12);
-        let ln = lambda_step(g("lam"), g("z2"), g("b"), g("du"), g("k"), g("eps"), g("dt"));
-        close(&format!("case {i} lam_next"), ln, g("lam_next"), SINGLE, 1e-12);
+        close(
+            &format!("case {i} lam_dot"),
+            ld,
+            g("lam_dot"),
+            SINGLE,
+            1e-12,
+        );
+        let ln = lambda_step(
+            g("lam"),
+            g("z2"),
+            g("b"),
+            g("du"),
+            g("k"),
+            g("eps"),
+            g("dt"),
+        );
+        close(
+            &format!("case {i} lam_next"),
+            ln,
+            g("lam_next"),
+            SINGLE,
+            1e-12,
+        );
     }
 }
 
@@ -112,14 +175,32 @@ fn reference_disturbance_gains() {
         let t = f(&c["t"]);
         for (name, sig) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("psi", &r.psi)] {
             let s = sig.at(t);
-            close_all(&format!("t={t} {name}"), &[s.r, s.dr, s.ddr], &fs(&c["ref"][name]), SINGLE, 1e-12);
+            close_all(
+                &format!("t={t} {name}"),
+                &[s.r, s.dr, s.ddr],
+                &fs(&c["ref"][name]),
+                SINGLE,
+                1e-12,
+            );
         }
-        close_all(&format!("t={t} dist"), &dist.at(t), &fs(&c["dist"]), SINGLE, 1e-12);
+        close_all(
+            &format!("t={t} dist"),
+            &dist.at(t),
+            &fs(&c["dist"]),
+            SINGLE,
+            1e-12,
+        );
     }
     let cfg = SimConfig::default();
     for (axis, w) in cfg.controller.lqr.weights.iter() {
         let k = double_integrator_gains(w).unwrap();
-        close_all(&format!("lqr {axis}"), &[k.kp, k.kd], &fs(&v["lqr_gains"][axis]), SINGLE, 0.0);
+        close_all(
+            &format!("lqr {axis}"),
+            &[k.kp, k.kd],
+            &fs(&v["lqr_gains"][axis]),
+            SINGLE,
+            0.0,
+        );
     }
     for (axis, g) in cfg.controller.pd.gains.iter() {
         assert_eq!(vec![g.kp, g.kd], fs(&v["pd_gains"][axis]), "pd {axis}");
@@ -130,27 +211,93 @@ fn reference_disturbance_gains() {
 #[wasm_bindgen_test(unsupported = test)]
 fn dsc_axis_steps() {
     let v = json(include_str!("vectors/dsc_axis.json"));
-    let opts = DscOptions { rbf: true, anti_saturation: true, filter_start: FilterStart::Zero, lambda_jump: LambdaJump::DuOverB, epsilon: 1e-6 };
+    let opts = DscOptions {
+        rbf: true,
+        anti_saturation: true,
+        filter_start: FilterStart::Zero,
+        lambda_jump: LambdaJump::DuOverB,
+        epsilon: 1e-6,
+    };
     let cfg = SimConfig::default();
     let p = &cfg.controller.proposed;
-    let mut law = DscAxis::new(DscGains::TABLE2_Z, opts, RbfBasis::new(&p.rbf_centres, p.rbf_width));
+    let mut law = DscAxis::new(
+        DscGains::TABLE2_Z,
+        opts,
+        RbfBasis::new(&p.rbf_centres, p.rbf_width),
+    );
     let limit = Range::new(0.0, 107.0);
     for (i, s) in v["steps"].as_array().unwrap().iter().enumerate() {
         let inp = &s["inputs"];
         let g = |k: &str| f(&inp[k]);
-        let input = AxisInput { x1: g("x1"), x2: g("x2"), xd: g("xd"), xd_dot: g("xd_dot"), xd_ddot: 0.0, f: g("f"), b: g("b") };
+        let input = AxisInput {
+            x1: g("x1"),
+            x2: g("x2"),
+            xd: g("xd"),
+            xd_dot: g("xd_dot"),
+            xd_ddot: 0.0,
+            f: g("f"),
+            b: g("b"),
+        };
         if let Some(a) = s["a_before"].as_f64() {
-            close(&format!("step {i} a_before"), law.filter_state().unwrap(), a, SINGLE, 1e-12);
+            close(
+                &format!("step {i} a_before"),
+                law.filter_state().unwrap(),
+                a,
+                SINGLE,
+                1e-12,
+            );
         }
         let out = law.step(&input, &limit, g("dt"));
         let o = &s["out"];
-        close(&format!("step {i} u_command"), out.u_cmd, f(&o["u_command"]), SINGLE, 1e-12);
-        close(&format!("step {i} u_applied"), out.u, f(&o["u_applied"]), SINGLE, 1e-12);
-        close(&format!("step {i} lam"), out.lam, f(&o["lam"]), SINGLE, 1e-12);
-        close(&format!("step {i} dhat"), out.dhat, f(&o["dhat"]), 1e-9, 1e-12);
-        close(&format!("step {i} a_after"), law.filter_state().unwrap(), f(&s["a_after"]), SINGLE, 1e-12);
-        close(&format!("step {i} lam_after"), law.lambda(), f(&s["lam_after"]), SINGLE, 1e-12);
-        close_all(&format!("step {i} theta_hat"), law.weights(), &fs(&s["theta_hat_after"]), 1e-9, 1e-20);
+        close(
+            &format!("step {i} u_command"),
+            out.u_cmd,
+            f(&o["u_command"]),
+            SINGLE,
+            1e-12,
+        );
+        close(
+            &format!("step {i} u_applied"),
+            out.u,
+            f(&o["u_applied"]),
+            SINGLE,
+            1e-12,
+        );
+        close(
+            &format!("step {i} lam"),
+            out.lam,
+            f(&o["lam"]),
+            SINGLE,
+            1e-12,
+        );
+        close(
+            &format!("step {i} dhat"),
+            out.dhat,
+            f(&o["dhat"]),
+            1e-9,
+            1e-12,
+        );
+        close(
+            &format!("step {i} a_after"),
+            law.filter_state().unwrap(),
+            f(&s["a_after"]),
+            SINGLE,
+            1e-12,
+        );
+        close(
+            &format!("step {i} lam_after"),
+            law.lambda(),
+            f(&s["lam_after"]),
+            SINGLE,
+            1e-12,
+        );
+        close_all(
+            &format!("step {i} theta_hat"),
+            law.weights(),
+            &fs(&s["theta_hat_after"]),
+            1e-9,
+            1e-20,
+        );
     }
 }
 
@@ -166,7 +313,20 @@ fn closed_loop(text: &str, controller: &str) {
     let col = |n: &str| run.trace.column(n).unwrap_or_else(|| panic!("column {n}"));
     let samples = v["samples"].as_array().unwrap();
     assert_eq!(run.trace.len(), samples.len());
-    let state_cols = ["phi", "theta", "psi", "x", "y", "z", "phi_dot", "theta_dot", "psi_dot", "x_dot", "y_dot", "z_dot"];
+    let state_cols = [
+        "phi",
+        "theta",
+        "psi",
+        "x",
+        "y",
+        "z",
+        "phi_dot",
+        "theta_dot",
+        "psi_dot",
+        "x_dot",
+        "y_dot",
+        "z_dot",
+    ];
     for (k, s) in samples.iter().enumerate() {
         let w = |what: &str| format!("{controller} t={} {what}", f(&s["t"]));
         close(&w("t"), col("t")[k], f(&s["t"]), CLOSED, 1e-12);
@@ -175,27 +335,69 @@ fn closed_loop(text: &str, controller: &str) {
         }
         for (i, name) in ["u1", "u2", "u3", "u4"].iter().enumerate() {
             close(&w(name), col(name)[k], fs(&s["U"])[i], CLOSED, 1e-9);
-            close(&w(&format!("{name}_cmd")), col(&format!("{name}_cmd"))[k], fs(&s["U_cmd"])[i], CLOSED, 1e-9);
+            close(
+                &w(&format!("{name}_cmd")),
+                col(&format!("{name}_cmd"))[k],
+                fs(&s["U_cmd"])[i],
+                CLOSED,
+                1e-9,
+            );
         }
         close(&w("phi_d"), col("phi_ref")[k], f(&s["phi_d"]), CLOSED, 1e-9);
-        close(&w("theta_d"), col("theta_ref")[k], f(&s["theta_d"]), CLOSED, 1e-9);
-        close(&w("dphi_d"), col("phi_ref_dot")[k], f(&s["dphi_d"]), CLOSED, 1e-7);
-        close(&w("dtheta_d"), col("theta_ref_dot")[k], f(&s["dtheta_d"]), CLOSED, 1e-7);
+        close(
+            &w("theta_d"),
+            col("theta_ref")[k],
+            f(&s["theta_d"]),
+            CLOSED,
+            1e-9,
+        );
+        close(
+            &w("dphi_d"),
+            col("phi_ref_dot")[k],
+            f(&s["dphi_d"]),
+            CLOSED,
+            1e-7,
+        );
+        close(
+            &w("dtheta_d"),
+            col("theta_ref_dot")[k],
+            f(&s["dtheta_d"]),
+            CLOSED,
+            1e-7,
+        );
         close(&w("Ux"), col("ux")[k], f(&s["Ux"]), CLOSED, 1e-9);
         close(&w("Uy"), col("uy")[k], f(&s["Uy"]), CLOSED, 1e-9);
         let axes = ["x", "y", "z", "phi", "theta", "psi"];
         for (group, key) in [("lam", "lam"), ("dhat", "dhat"), ("filter", "a_next")] {
             if let Some(list) = s.get(key) {
                 for (axis, want) in axes.iter().zip(fs(list)) {
-                    close(&w(&format!("{group}_{axis}")), col(&format!("{group}_{axis}"))[k], want, CLOSED, 1e-9);
+                    close(
+                        &w(&format!("{group}_{axis}")),
+                        col(&format!("{group}_{axis}"))[k],
+                        want,
+                        CLOSED,
+                        1e-9,
+                    );
                 }
             }
         }
     }
     for (axis, got) in run.metrics.iae.iter() {
-        close(&format!("{controller} iae {axis}"), *got, f(&v["iae"][axis]), CLOSED, 0.0);
+        close(
+            &format!("{controller} iae {axis}"),
+            *got,
+            f(&v["iae"][axis]),
+            CLOSED,
+            0.0,
+        );
     }
-    close_all(&format!("{controller} final state"), &run.final_state.to_array(), &fs(&v["final_state"]), CLOSED, 1e-9);
+    close_all(
+        &format!("{controller} final state"),
+        &run.final_state.to_array(),
+        &fs(&v["final_state"]),
+        CLOSED,
+        1e-9,
+    );
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -208,13 +410,22 @@ fn closed_loop_b_lqr() {
 }
 #[wasm_bindgen_test(unsupported = test)]
 fn closed_loop_b_backstepping() {
-    closed_loop(include_str!("vectors/closed_loop_B_backstepping.json"), "backstepping");
+    closed_loop(
+        include_str!("vectors/closed_loop_B_backstepping.json"),
+        "backstepping",
+    );
 }
 #[wasm_bindgen_test(unsupported = test)]
 fn closed_loop_b_proposed_no_rbf() {
-    closed_loop(include_str!("vectors/closed_loop_B_proposed_noRBF.json"), "proposed-no-rbf");
+    closed_loop(
+        include_str!("vectors/closed_loop_B_proposed_noRBF.json"),
+        "proposed-no-rbf",
+    );
 }
 #[wasm_bindgen_test(unsupported = test)]
 fn closed_loop_b_proposed() {
-    closed_loop(include_str!("vectors/closed_loop_B_proposed.json"), "proposed");
+    closed_loop(
+        include_str!("vectors/closed_loop_B_proposed.json"),
+        "proposed",
+    );
 }

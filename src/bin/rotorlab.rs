@@ -1,1 +1,389 @@
+//! `rotorlab`: the command line for researchers. Reproduces the paper's tables,
+//! runs one configured simulation, prints effective configs and the catalogue.
+//! Bad input exits with status 2 and a message naming the field, the value and
+//! what is allowed.
+
+#[cfg(target_arch = "wasm32")]
 fn main() {}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    cli::main()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+mod cli {
+    use clap::{Args, Parser, Subcommand, ValueEnum};
+    use rotorlab::reproduce::{reproduce, Cell, IaeTable, Reproduction};
+    use rotorlab::scenarios::{self, CONTROLLERS, SCENARIOS};
+    use rotorlab::sim::config::{DT_RANGE, MAX_DURATION, MAX_STEPS, MAX_TRACE_ROWS};
+    use rotorlab::{simulate, SimConfig};
+    use std::io::Write;
+    use std::process::ExitCode;
+
+    #[derive(Parser)]
+    #[command(
+        name = "rotorlab",
+        version,
+        about = "Zhou & Tian's adaptive DSC quadrotor controller, its baselines and the paper's experiments"
+    )]
+    struct Cli {
+        #[command(subcommand)]
+        cmd: Cmd,
+    }
+
+    #[derive(Subcommand)]
+    enum Cmd {
+        /// Print Tables 3 and 4 and the saturation experiment beside the paper's numbers.
+        Reproduce {
+            /// Print JSON instead of tables.
+            #[arg(long)]
+            json: bool,
+        },
+        /// Run one simulation and print its metrics (and trace).
+        Run(RunArgs),
+        /// Print the full effective config (every default filled in) for editing and --config.
+        Config(Select),
+        /// List the catalogue of scenarios and controllers.
+        Scenarios {
+            /// Print JSON.
+            #[arg(long)]
+            json: bool,
+        },
+    }
+
+    #[derive(Args)]
+    struct Select {
+        /// Scenario id from the catalogue (A, B, C).
+        #[arg(long, short, default_value = "B")]
+        scenario: String,
+        /// Controller: proposed, proposed-no-rbf, pd, lqr, backstepping.
+        #[arg(long, short, default_value = "proposed")]
+        controller: String,
+        /// A config JSON file; its fields override the selected scenario's (omitted fields keep it).
+        #[arg(long)]
+        config: Option<std::path::PathBuf>,
+        /// Override one field by its dotted path, e.g. --set controller.proposed.gains.z.k1=2 (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    }
+
+    #[derive(Clone, Copy, ValueEnum)]
+    enum Format {
+        /// Human-readable metrics.
+        Summary,
+        /// Metrics, divergence and trace columns as JSON.
+        Json,
+        /// The trace as CSV (metrics go to stderr).
+        Csv,
+    }
+
+    #[derive(Args)]
+    struct RunArgs {
+        #[command(flatten)]
+        select: Select,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "summary")]
+        format: Format,
+        /// Write to this file instead of stdout.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Comma-separated trace columns to keep (default all; "none" for metrics only).
+        #[arg(long)]
+        columns: Option<String>,
+    }
+
+    /// A failure with its exit status.
+    struct Fail(u8, String);
+
+    impl From<rotorlab::ConfigError> for Fail {
+        fn from(e: rotorlab::ConfigError) -> Self {
+            Fail(2, e.to_string())
+        }
+    }
+
+    pub fn main() -> ExitCode {
+        let cli = Cli::parse();
+        let r = match cli.cmd {
+            Cmd::Reproduce { json } => cmd_reproduce(json),
+            Cmd::Run(a) => cmd_run(a),
+            Cmd::Config(s) => effective(&s).and_then(|c| emit(None, &pretty(&c.to_value()))),
+            Cmd::Scenarios { json } => cmd_scenarios(json),
+        };
+        match r {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(Fail(code, msg)) => {
+                eprintln!("error: {msg}");
+                ExitCode::from(code)
+            }
+        }
+    }
+
+    fn pretty(v: &impl serde::Serialize) -> String {
+        serde_json::to_string_pretty(v).unwrap_or_default() + "\n"
+    }
+
+    fn emit(out: Option<&std::path::Path>, text: &str) -> Result<(), Fail> {
+        match out {
+            Some(p) => std::fs::write(p, text)
+                .map_err(|e| Fail(1, format!("cannot write {}: {e}", p.display()))),
+            None => {
+                let mut o = std::io::stdout().lock();
+                // A closed pipe (`| head`) is not an error worth a message.
+                let _ = o.write_all(text.as_bytes()).and_then(|_| o.flush());
+                Ok(())
+            }
+        }
+    }
+
+    /// Scenario + controller, then --config, then each --set, in that order.
+    fn effective(s: &Select) -> Result<SimConfig, Fail> {
+        let mut cfg = scenarios::config(&s.scenario, &s.controller)?;
+        if let Some(path) = &s.config {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Fail(2, format!("--config {}: cannot read: {e}", path.display())))?;
+            cfg = SimConfig::from_json_over(&cfg, &text)
+                .map_err(|e| Fail(2, format!("--config {}: {e}", path.display())))?;
+        }
+        for item in &s.set {
+            let Some((path, value)) = item.split_once('=') else {
+                return Err(Fail(
+                    2,
+                    format!("--set {item}: expected PATH=VALUE, e.g. --set dt=0.0005"),
+                ));
+            };
+            cfg = cfg
+                .with_set(path.trim(), value.trim())
+                .map_err(|e| Fail(2, format!("--set {item}: {e}")))?;
+        }
+        rotorlab::sim::validate(&cfg)?;
+        Ok(cfg)
+    }
+
+    fn cmd_run(a: RunArgs) -> Result<(), Fail> {
+        let cfg = effective(&a.select)?;
+        let mut run = simulate(&cfg)?;
+        let digest = run.digest();
+        if let Some(cols) = &a.columns {
+            let keep: Vec<&str> = cols
+                .split(',')
+                .map(str::trim)
+                .filter(|c| !c.is_empty() && *c != "none")
+                .collect();
+            let names = run.trace.names().to_vec();
+            if let Some(bad) = keep.iter().find(|k| !names.iter().any(|n| n == *k)) {
+                return Err(Fail(
+                    2,
+                    format!(
+                        "--columns: unknown column '{bad}'; known: {}",
+                        names.join(", ")
+                    ),
+                ));
+            }
+            run.trace.retain(|n| keep.contains(&n));
+        }
+        if let Some(d) = &run.diverged {
+            eprintln!(
+                "warning: the run diverged at t = {:.3} s (step {}): {}",
+                d.t, d.step, d.reason
+            );
+        }
+        let text = match a.format {
+            Format::Json => {
+                let mut v = serde_json::to_value(&run).unwrap_or_default();
+                if let Some(m) = v.as_object_mut() {
+                    m.insert("scenario".into(), a.select.scenario.clone().into());
+                    m.insert("controller".into(), a.select.controller.clone().into());
+                    m.insert("digest".into(), digest.into());
+                }
+                pretty(&v)
+            }
+            Format::Csv => {
+                eprintln!("{}", summary_line(&run));
+                run.trace.to_csv()
+            }
+            Format::Summary => summary(&a.select, &run),
+        };
+        emit(a.out.as_deref(), &text)
+    }
+
+    fn summary_line(run: &rotorlab::RunResult) -> String {
+        let i = &run.metrics.iae;
+        format!(
+            "IAE x {} y {} z {} phi {} theta {} psi {}",
+            i.x, i.y, i.z, i.phi, i.theta, i.psi
+        )
+    }
+
+    fn summary(s: &Select, run: &rotorlab::RunResult) -> String {
+        let m = &run.metrics;
+        let mut o = format!(
+            "scenario {} · controller {} · {} steps · digest {}\n\n",
+            s.scenario,
+            s.controller,
+            m.steps,
+            run.digest()
+        );
+        o += &format!(
+            "{:<6} {:>14} {:>14} {:>14} {:>14}\n",
+            "DoF", "IAE", "ISE", "ITAE", "RMS"
+        );
+        for ((((name, iae), (_, ise)), (_, itae)), (_, rms)) in m
+            .iae
+            .iter()
+            .zip(m.ise.iter())
+            .zip(m.itae.iter())
+            .zip(m.rms.iter())
+        {
+            o += &format!("{name:<6} {iae:>14.6} {ise:>14.6} {itae:>14.6} {rms:>14.6}\n");
+        }
+        o += &format!(
+            "\n{:<6} {:>14} {:>14} {:>14}\n",
+            "input", "peak |cmd|", "peak |applied|", "saturated (s)"
+        );
+        let rows = [
+            ("U1", m.peak_cmd.u1, m.peak_applied.u1, m.time_saturated.u1),
+            ("U2", m.peak_cmd.u2, m.peak_applied.u2, m.time_saturated.u2),
+            ("U3", m.peak_cmd.u3, m.peak_applied.u3, m.time_saturated.u3),
+            ("U4", m.peak_cmd.u4, m.peak_applied.u4, m.time_saturated.u4),
+            ("Ux", m.peak_cmd.ux, m.peak_applied.ux, m.time_saturated.ux),
+            ("Uy", m.peak_cmd.uy, m.peak_applied.uy, m.time_saturated.uy),
+        ];
+        for (n, c, a, t) in rows {
+            o += &format!("{n:<6} {c:>14.4} {a:>14.4} {t:>14.3}\n");
+        }
+        if let Some(e) = &m.rbf_error_rms {
+            o += "\nRBF estimate error, RMS of Δ̂ − Δ:";
+            for (n, v) in e.iter() {
+                o += &format!(" {n} {v:.4}");
+            }
+            o += "\n";
+        }
+        match &run.diverged {
+            Some(d) => {
+                o += &format!(
+                    "\nDIVERGED at t = {:.3} s (step {}): {}\n",
+                    d.t, d.step, d.reason
+                )
+            }
+            None => o += "\nno divergence\n",
+        }
+        o
+    }
+
+    fn pct(x: f64) -> String {
+        format!("{:+.1}%", 100.0 * x)
+    }
+
+    fn cell(c: &Cell) -> String {
+        match (c.paper, c.paper_rel_diff) {
+            (Some(p), Some(d)) => format!("{:.4} ({p}, {})", c.rotorlab, pct(d)),
+            _ => format!("{:.4} (—)", c.rotorlab),
+        }
+    }
+
+    fn print_table(t: &IaeTable) -> String {
+        let w = 24;
+        let mut o = format!(
+            "{} — IAE, scenario {}: rotorlab (paper, rotorlab vs paper)\n",
+            t.name, t.scenario
+        );
+        o += &format!("{:<6}", "DoF");
+        for l in &t.labels {
+            o += &format!("{l:>w$}");
+        }
+        o += "\n";
+        let mut worst: f64 = 0.0;
+        for r in &t.rows {
+            o += &format!("{:<6}", r.dof);
+            for c in &r.cells {
+                o += &format!("{:>w$}", cell(c));
+                worst = worst.max(c.independent_rel_diff.abs());
+            }
+            o += "\n";
+        }
+        o += &format!(
+            "largest difference from the independent implementation (spec §8): {:.3}%\n\n",
+            100.0 * worst
+        );
+        o
+    }
+
+    fn print_reproduction(r: &Reproduction) -> String {
+        let mut o = String::from(
+            "rotorlab reproduce: Zhou & Tian's experiments, T = 30 s, dt = 1e-3, spec defaults\n\
+             (the paper's value in brackets; spec §8 holds an independent implementation's numbers)\n\n",
+        );
+        o += &print_table(&r.table3);
+        o += &print_table(&r.table4);
+        o += "Saturation experiment (scenario C, zd = 9 + 0.1t): peak U1, N — rotorlab (independent)\n";
+        o += &format!(
+            "{:<50} {:>20} {:>20} {:>12}\n",
+            "variant", "commanded", "applied", "saturated"
+        );
+        for s in &r.saturation {
+            o += &format!(
+                "{:<50} {:>20} {:>20} {:>11.3}s\n",
+                s.label,
+                format!(
+                    "{:.2} ({})",
+                    s.u1_cmd_peak.rotorlab, s.u1_cmd_peak.independent
+                ),
+                format!(
+                    "{:.2} ({})",
+                    s.u1_applied_peak.rotorlab, s.u1_applied_peak.independent
+                ),
+                s.u1_time_saturated
+            );
+        }
+        o += "The paper gives no number here, only that U1 exceeds 107 N without the module (Fig. 9) and stays within it with it (Fig. 10).\n\n";
+        o += "The paper's claims, checked:\n";
+        for c in &r.claims {
+            o += &format!(
+                "  [{}] {}\n",
+                if c.holds { "holds" } else { "FAILS" },
+                c.text
+            );
+        }
+        o += "\nWhere the paper is wrong or silent (each is a config option):\n";
+        for n in &r.notes {
+            o += &format!("  - {} [{}]\n", n.text, n.option);
+        }
+        o
+    }
+
+    fn cmd_reproduce(json: bool) -> Result<(), Fail> {
+        let r = reproduce()?;
+        emit(
+            None,
+            &if json {
+                pretty(&r)
+            } else {
+                print_reproduction(&r)
+            },
+        )
+    }
+
+    fn cmd_scenarios(json: bool) -> Result<(), Fail> {
+        if json {
+            let v = serde_json::json!({ "scenarios": SCENARIOS, "controllers": CONTROLLERS });
+            return emit(None, &pretty(&v));
+        }
+        let mut o = String::from("Scenarios (--scenario):\n");
+        for s in &SCENARIOS {
+            o += &format!(
+                "  {}  {} [{}]\n     {}\n",
+                s.id, s.title, s.paper, s.description
+            );
+        }
+        o += "\nControllers (--controller):\n";
+        for c in &CONTROLLERS {
+            o += &format!("  {:<16} {}\n", c.id, c.label);
+        }
+        o += &format!(
+            "\nLimits: duration ≤ {MAX_DURATION} s, dt in [{}, {}] s, at most {MAX_STEPS} steps and {MAX_TRACE_ROWS} trace rows.\n",
+            DT_RANGE.0, DT_RANGE.1
+        );
+        emit(None, &o)
+    }
+}

@@ -43,7 +43,14 @@ pub fn lambda_step(lam: f64, z2: f64, b: f64, du: f64, k: f64, eps: f64, dt: f64
 /// `u0 + λ` lies outside the limits, λ becomes Δu/b (or Δu), with Δu computed
 /// from `u0 + λ`. Returns the λ to use in u = u0 + λ (Eq. 28).
 #[inline(always)]
-pub fn lambda_trigger(lam: f64, u0: f64, b: f64, limit: &crate::model::Range, jump: LambdaJump, eps: f64) -> f64 {
+pub fn lambda_trigger(
+    lam: f64,
+    u0: f64,
+    b: f64,
+    limit: &crate::model::Range,
+    jump: LambdaJump,
+    eps: f64,
+) -> f64 {
     if lam.abs() >= eps {
         return lam;
     }

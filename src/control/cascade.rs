@@ -2,7 +2,7 @@
 
 use super::{AxisInput, AxisLaw, AxisOutput};
 use crate::math;
-use crate::model::{Inputs, Limits, Params, Range, State};
+use crate::model::{AngleTrig, Inputs, Limits, Params, Range, State};
 use crate::reference::Sample;
 use serde::{Deserialize, Serialize};
 
@@ -47,7 +47,11 @@ pub struct CascadeOptions {
 
 impl Default for CascadeOptions {
     fn default() -> Self {
-        Self { attitude_ref_derivative: AttitudeRefDerivative::Backward, dirty_tau: 0.02, yaw_in_eq7: YawInEq7::Measured }
+        Self {
+            attitude_ref_derivative: AttitudeRefDerivative::Backward,
+            dirty_tau: 0.02,
+            yaw_in_eq7: YawInEq7::Measured,
+        }
     }
 }
 
@@ -57,7 +61,10 @@ pub fn eq6(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
     let (sphi, cphi) = math::sin_cos(phi);
     let (sth, _) = math::sin_cos(theta);
     let (spsi, cpsi) = math::sin_cos(psi);
-    (cphi * sth * cpsi + sphi * spsi, cphi * sth * spsi - sphi * cpsi)
+    (
+        cphi * sth * cpsi + sphi * spsi,
+        cphi * sth * spsi - sphi * cpsi,
+    )
 }
 
 /// Eq. 7: `φd = asin(Ux sψ − Uy cψ)`, `θd = asin((Ux cψ + Uy sψ)/cos φd)`, each
@@ -67,7 +74,9 @@ pub fn eq6(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
 pub fn eq7(ux: f64, uy: f64, spsi: f64, cpsi: f64, max_tilt: f64) -> (f64, f64) {
     let tilt = Range::symmetric(max_tilt);
     let phi_d = tilt.sat(math::asin((ux * spsi - uy * cpsi).clamp(-1.0, 1.0)));
-    let theta_d = tilt.sat(math::asin(((ux * cpsi + uy * spsi) / math::cos(phi_d)).clamp(-1.0, 1.0)));
+    let theta_d = tilt.sat(math::asin(
+        ((ux * cpsi + uy * spsi) / math::cos(phi_d)).clamp(-1.0, 1.0),
+    ));
     (phi_d, theta_d)
 }
 
@@ -85,7 +94,15 @@ struct CommandDerivative {
 
 impl CommandDerivative {
     fn new(mode: AttitudeRefDerivative, tau: f64) -> Self {
-        Self { mode, inv_tau: 1.0 / tau, k: 0, prev: 0.0, prev_d: 0.0, filt: 0.0, filt_d: 0.0 }
+        Self {
+            mode,
+            inv_tau: 1.0 / tau,
+            k: 0,
+            prev: 0.0,
+            prev_d: 0.0,
+            filt: 0.0,
+            filt_d: 0.0,
+        }
     }
 
     /// (ṙ, r̈) at this step.
@@ -145,25 +162,6 @@ pub struct StepOutput {
     pub loops: [AxisOutput; 6],
 }
 
-/// Trigonometric values of the measured attitude, shared with the integrator.
-#[derive(Clone, Copy, Debug)]
-pub struct AttitudeTrig {
-    /// (sin φ, cos φ)
-    pub phi: (f64, f64),
-    /// (sin θ, cos θ)
-    pub theta: (f64, f64),
-    /// (sin ψ, cos ψ)
-    pub psi: (f64, f64),
-}
-
-impl AttitudeTrig {
-    /// sin/cos of the state's Euler angles.
-    #[inline]
-    pub fn of(s: &State) -> Self {
-        Self { phi: math::sin_cos(s.phi), theta: math::sin_cos(s.theta), psi: math::sin_cos(s.psi) }
-    }
-}
-
 /// The cascade: six subsystem laws in loop order x, y, z, φ, θ, ψ.
 #[derive(Clone, Debug)]
 pub struct Cascade<L> {
@@ -177,7 +175,12 @@ impl<L: AxisLaw> Cascade<L> {
     /// A cascade over the given laws.
     pub fn new(laws: [L; 6], opts: &CascadeOptions) -> Self {
         let d = CommandDerivative::new(opts.attitude_ref_derivative, opts.dirty_tau);
-        Self { laws, opts: opts.clone(), phi_deriv: d, theta_deriv: d }
+        Self {
+            laws,
+            opts: opts.clone(),
+            phi_deriv: d,
+            theta_deriv: d,
+        }
     }
 
     /// ‖θ̂‖ per loop.
@@ -197,7 +200,15 @@ impl<L: AxisLaw> Cascade<L> {
     /// 3. Eq. 7 → φd, θd;
     /// 4. φ, θ, ψ loops (f1..f3 of Eq. 5, b = 1/I) → U2, U3, U4.
     #[inline]
-    pub fn step(&mut self, s: &State, trig: &AttitudeTrig, r: &[Sample; 4], p: &Params, lim: &Limits, dt: f64) -> StepOutput {
+    pub fn step(
+        &mut self,
+        s: &State,
+        trig: &AngleTrig,
+        r: &[Sample; 4],
+        p: &Params,
+        lim: &Limits,
+        dt: f64,
+    ) -> StepOutput {
         let inp = |x1: f64, x2: f64, rs: &Sample, f: f64, b: f64| AxisInput {
             x1,
             x2,
@@ -209,34 +220,64 @@ impl<L: AxisLaw> Cascade<L> {
         };
         let [rx, ry, rz, rpsi] = r;
         // 1. altitude
-        let oz = self.laws[2].step(&inp(s.z, s.z_dot, rz, -p.g, trig.theta.1 * trig.phi.1 / p.m), &lim.u1, dt);
+        let oz = self.laws[2].step(
+            &inp(s.z, s.z_dot, rz, -p.g, trig[1].1 * trig[0].1 / p.m),
+            &lim.u1,
+            dt,
+        );
         // 2. horizontal position, with the thrust actually applied
         let bxy = oz.u.max(1e-6) / p.m;
         let ox = self.laws[0].step(&inp(s.x, s.x_dot, rx, 0.0, bxy), &lim.uxy, dt);
         let oy = self.laws[1].step(&inp(s.y, s.y_dot, ry, 0.0, bxy), &lim.uxy, dt);
         // 3. Eq. 7
         let (spsi, cpsi) = match self.opts.yaw_in_eq7 {
-            YawInEq7::Measured => trig.psi,
+            YawInEq7::Measured => trig[2],
             YawInEq7::Desired => math::sin_cos(rpsi.r),
         };
         let (phi_d, theta_d) = eq7(ox.u, oy.u, spsi, cpsi, math::deg2rad(lim.tilt_command_deg));
         let (dphi, ddphi) = self.phi_deriv.next(phi_d, dt);
         let (dtheta, ddtheta) = self.theta_deriv.next(theta_d, dt);
-        let cphi = Sample { r: phi_d, dr: dphi, ddr: ddphi };
-        let ctheta = Sample { r: theta_d, dr: dtheta, ddr: ddtheta };
+        let cphi = Sample {
+            r: phi_d,
+            dr: dphi,
+            ddr: ddphi,
+        };
+        let ctheta = Sample {
+            r: theta_d,
+            dr: dtheta,
+            ddr: ddtheta,
+        };
         // 4. attitude
         let f1 = (p.ix - p.iz) * s.theta_dot * s.psi_dot / p.ix;
         let f2 = (p.iz - p.ix) * s.phi_dot * s.psi_dot / p.iy;
         let f3 = (p.ix - p.iy) * s.theta_dot * s.phi_dot / p.iz;
         let ophi = self.laws[3].step(&inp(s.phi, s.phi_dot, &cphi, f1, 1.0 / p.ix), &lim.u2, dt);
-        let otheta = self.laws[4].step(&inp(s.theta, s.theta_dot, &ctheta, f2, 1.0 / p.iy), &lim.u3, dt);
+        let otheta = self.laws[4].step(
+            &inp(s.theta, s.theta_dot, &ctheta, f2, 1.0 / p.iy),
+            &lim.u3,
+            dt,
+        );
         let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, 1.0 / p.iz), &lim.u4, dt);
         StepOutput {
-            applied: Inputs { u1: oz.u, u2: ophi.u, u3: otheta.u, u4: opsi.u },
-            commanded: Inputs { u1: oz.u_cmd, u2: ophi.u_cmd, u3: otheta.u_cmd, u4: opsi.u_cmd },
+            applied: Inputs {
+                u1: oz.u,
+                u2: ophi.u,
+                u3: otheta.u,
+                u4: opsi.u,
+            },
+            commanded: Inputs {
+                u1: oz.u_cmd,
+                u2: ophi.u_cmd,
+                u3: otheta.u_cmd,
+                u4: opsi.u_cmd,
+            },
             uxy_cmd: (ox.u_cmd, oy.u_cmd),
             uxy: (ox.u, oy.u),
-            commands: Commands { phi_d: cphi, theta_d: ctheta, psi_d: *rpsi },
+            commands: Commands {
+                phi_d: cphi,
+                theta_d: ctheta,
+                psi_d: *rpsi,
+            },
             loops: [ox, oy, oz, ophi, otheta, opsi],
         }
     }

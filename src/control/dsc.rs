@@ -35,11 +35,32 @@ impl Default for DscGains {
 
 impl DscGains {
     /// Table 2, x and y loops (Γ = 0.1·I).
-    pub const TABLE2_XY: Self = Self { k1: 1.2, k2: 4.0, tau: 0.02, k: 80.0, eta: 0.02, gamma: 0.1 };
+    pub const TABLE2_XY: Self = Self {
+        k1: 1.2,
+        k2: 4.0,
+        tau: 0.02,
+        k: 80.0,
+        eta: 0.02,
+        gamma: 0.1,
+    };
     /// Table 2, z loop (Γ = 0.1·I).
-    pub const TABLE2_Z: Self = Self { k1: 1.2, k2: 4.0, tau: 0.02, k: 80.0, eta: 0.04, gamma: 0.1 };
+    pub const TABLE2_Z: Self = Self {
+        k1: 1.2,
+        k2: 4.0,
+        tau: 0.02,
+        k: 80.0,
+        eta: 0.04,
+        gamma: 0.1,
+    };
     /// Table 2, φ, θ, ψ loops (Γ = 1.0·I).
-    pub const TABLE2_ATT: Self = Self { k1: 10.0, k2: 10.0, tau: 0.02, k: 100.0, eta: 0.4, gamma: 1.0 };
+    pub const TABLE2_ATT: Self = Self {
+        k1: 10.0,
+        k2: 10.0,
+        tau: 0.02,
+        k: 100.0,
+        eta: 0.4,
+        gamma: 1.0,
+    };
 }
 
 /// Initial value of the Eq. 16 filter state a.
@@ -85,7 +106,14 @@ impl DscAxis {
     /// A fresh law (θ̂(0) = 0, λ(0) = 0, a(0) set at the first step).
     pub fn new(gains: DscGains, opts: DscOptions, basis: RbfBasis) -> Self {
         let n = basis.len();
-        Self { gains, opts, basis, a: None, theta: vec![0.0; n], lam: 0.0 }
+        Self {
+            gains,
+            opts,
+            basis,
+            a: None,
+            theta: vec![0.0; n],
+            lam: 0.0,
+        }
     }
 
     /// Current filter state a (None before the first step).
@@ -131,13 +159,21 @@ impl AxisLaw for DscAxis {
         let z2 = i.x2 - a;
         let dhat = if self.opts.rbf {
             let e = [z1, i.x2 - i.xd_dot];
-            self.basis.estimate_and_adapt(e, &mut self.theta, z2, g.gamma, g.eta, dt)
+            self.basis
+                .estimate_and_adapt(e, &mut self.theta, z2, g.gamma, g.eta, dt)
         } else {
             0.0
         };
         let u0 = (-i.f + a_dot - dhat - g.k2 * z2 - z1) / i.b;
         let (u_cmd, lam) = if self.opts.anti_saturation {
-            let lam = lambda_trigger(self.lam, u0, i.b, limit, self.opts.lambda_jump, self.opts.epsilon);
+            let lam = lambda_trigger(
+                self.lam,
+                u0,
+                i.b,
+                limit,
+                self.opts.lambda_jump,
+                self.opts.epsilon,
+            );
             (u0 + lam, lam)
         } else {
             (u0, 0.0)
@@ -148,7 +184,13 @@ impl AxisLaw for DscAxis {
         if self.opts.anti_saturation {
             self.lam = lambda_step(lam, z2, i.b, u - u_cmd, g.k, self.opts.epsilon, dt);
         }
-        AxisOutput { u_cmd, u, lam, dhat, filter: a_next }
+        AxisOutput {
+            u_cmd,
+            u,
+            lam,
+            dhat,
+            filter: a_next,
+        }
     }
 
     fn weight_norm(&self) -> f64 {

@@ -26,9 +26,17 @@ impl Default for LqrWeights {
 
 impl LqrWeights {
     /// Position loops: Q = diag(4, 1), R = 1 → K = [2, 2.2361].
-    pub const POSITION: Self = Self { q_pos: 4.0, q_vel: 1.0, r: 1.0 };
+    pub const POSITION: Self = Self {
+        q_pos: 4.0,
+        q_vel: 1.0,
+        r: 1.0,
+    };
     /// Attitude loops: Q = diag(1000, 1), R = 1 → K = [31.623, 8.0153].
-    pub const ATTITUDE: Self = Self { q_pos: 1000.0, q_vel: 1.0, r: 1.0 };
+    pub const ATTITUDE: Self = Self {
+        q_pos: 1000.0,
+        q_vel: 1.0,
+        r: 1.0,
+    };
 }
 
 /// Why the Riccati solver failed.
@@ -40,8 +48,13 @@ pub struct RiccatiError(pub &'static str);
 /// with the matrix sign function of the Hamiltonian
 /// `H = [[A, −BR⁻¹Bᵀ], [−Q, −Aᵀ]]` (Newton iteration with determinant scaling),
 /// then `[W12; W22 + I] P = −[W11 + I; W21]` in the least-squares sense.
-pub fn care(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64) -> Result<Matrix2<f64>, RiccatiError> {
-    if !(r > 0.0) {
+pub fn care(
+    a: &Matrix2<f64>,
+    b: &Vector2<f64>,
+    q: &Matrix2<f64>,
+    r: f64,
+) -> Result<Matrix2<f64>, RiccatiError> {
+    if r.is_nan() || r <= 0.0 {
         return Err(RiccatiError("R must be positive"));
     }
     let g = b * b.transpose() / r;
@@ -53,9 +66,15 @@ pub fn care(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64) -> Res
     let mut z = h;
     let mut converged = false;
     for _ in 0..100 {
-        let zi = z.try_inverse().ok_or(RiccatiError("the Hamiltonian has eigenvalues on the imaginary axis"))?;
+        let zi = z.try_inverse().ok_or(RiccatiError(
+            "the Hamiltonian has eigenvalues on the imaginary axis",
+        ))?;
         let det = z.determinant().abs();
-        let c = if det > 0.0 && det.is_finite() { libm::pow(det, -0.25) } else { 1.0 };
+        let c = if det > 0.0 && det.is_finite() {
+            libm::pow(det, -0.25)
+        } else {
+            1.0
+        };
         let next = (z * c + zi / c) * 0.5;
         let delta = (next - z).norm();
         z = next;
@@ -81,7 +100,10 @@ pub fn care(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64) -> Res
     // Normal equations: only arithmetic, so the gains are bit-identical on every
     // target (an SVD would call the platform's hypot).
     let lt = lhs.transpose();
-    let p = (lt * lhs).try_inverse().ok_or(RiccatiError("least-squares solve failed"))? * (lt * rhs);
+    let p = (lt * lhs)
+        .try_inverse()
+        .ok_or(RiccatiError("least-squares solve failed"))?
+        * (lt * rhs);
     let p = (p + p.transpose()) * 0.5;
     if !p.iter().all(|v| v.is_finite()) {
         return Err(RiccatiError("no finite stabilising solution"));
@@ -106,8 +128,18 @@ mod tests {
     /// The double integrator has the closed form K = [√(q1/r), √((q2 + 2√(q1 r))/r)].
     #[test]
     fn matches_closed_form() {
-        for &(q1, q2, r) in &[(4.0, 1.0, 1.0), (1000.0, 1.0, 1.0), (0.5, 0.0, 3.0), (1e4, 50.0, 0.01)] {
-            let k = double_integrator_gains(&LqrWeights { q_pos: q1, q_vel: q2, r }).unwrap();
+        for &(q1, q2, r) in &[
+            (4.0, 1.0, 1.0),
+            (1000.0, 1.0, 1.0),
+            (0.5, 0.0, 3.0),
+            (1e4, 50.0, 0.01),
+        ] {
+            let k = double_integrator_gains(&LqrWeights {
+                q_pos: q1,
+                q_vel: q2,
+                r,
+            })
+            .unwrap();
             let kp = libm::sqrt(q1 / r);
             let kd = libm::sqrt((q2 + 2.0 * libm::sqrt(q1 * r)) / r);
             assert!((k.kp - kp).abs() <= 1e-10 * kp, "kp {} vs {}", k.kp, kp);

@@ -39,7 +39,10 @@ pub struct PdAxis {
 impl PdAxis {
     /// A PD law; `cancel_drift` adds the −f feed-forward (true on the z loop only).
     pub fn new(gains: PdGains, cancel_drift: bool) -> Self {
-        Self { gains, cancel_drift }
+        Self {
+            gains,
+            cancel_drift,
+        }
     }
 }
 
@@ -49,6 +52,12 @@ impl AxisLaw for PdAxis {
         let v = self.gains.kp * (i.xd - i.x1) + self.gains.kd * (i.xd_dot - i.x2);
         let v = if self.cancel_drift { v - i.f } else { v };
         let u_cmd = v / i.b;
-        AxisOutput { u_cmd, u: limit.sat(u_cmd), lam: 0.0, dhat: 0.0, filter: 0.0 }
+        AxisOutput {
+            u_cmd,
+            u: limit.sat(u_cmd),
+            lam: 0.0,
+            dhat: 0.0,
+            filter: 0.0,
+        }
     }
 }

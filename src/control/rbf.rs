@@ -7,21 +7,56 @@ use crate::math;
 /// the first input (position error) being the slow index.
 ///
 /// Because the grid is a tensor product, ξj = g1[j div n] · g2[j mod n] with
-/// `g(e) = exp(−(e − c)² / (2w²))` per input: 2n exponentials instead of n².
+/// `g(e) = exp(−(e − c)² / (2w²))` per input. On an evenly spaced grid (the
+/// default) each g vector takes two exponentials, not n: from the centre m
+/// nearest e, `g[m ± i] = g[m] · R^{±i} · q[i]` with `R = exp(2hk(e − c_m))`,
+/// `q[i] = exp(−h²k i²)` precomputed, k = 1/(2w²), h the spacing. This is
+/// exact algebra; rounding differs from direct evaluation by a few ulps.
 #[derive(Clone, Debug)]
 pub struct RbfBasis {
     centres: Vec<f64>,
-    inv_two_w2: f64,
-    g1: Vec<f64>,
-    g2: Vec<f64>,
+    k: f64,
+    /// Spacing h and the factors q, when the grid is evenly spaced and the
+    /// Gaussians overlap enough for the recurrence to stay in range.
+    even: Option<(f64, Vec<f64>)>,
+    g1: [f64; MAX_CENTRES],
+    g2: [f64; MAX_CENTRES],
 }
+
+/// Most centres per input (the config allows up to this many).
+pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
 
 impl RbfBasis {
     /// A basis with `centres` on both inputs and width `w`. The config has been
-    /// validated (non-empty, finite centres; w > 0).
+    /// validated (1 to 15 finite centres; w > 0).
     pub fn new(centres: &[f64], width: f64) -> Self {
         let n = centres.len();
-        Self { centres: centres.to_vec(), inv_two_w2: 1.0 / (2.0 * width * width), g1: vec![0.0; n], g2: vec![0.0; n] }
+        let k = 1.0 / (2.0 * width * width);
+        let even = (n >= 2)
+            .then(|| (centres[n - 1] - centres[0]) / (n - 1) as f64)
+            .filter(|&h| {
+                h > 0.0
+                    && h * h * k <= 50.0
+                    && centres
+                        .iter()
+                        .enumerate()
+                        .all(|(j, c)| (c - (centres[0] + j as f64 * h)).abs() <= 1e-12 * h)
+            })
+            .map(|h| {
+                (
+                    h,
+                    (0..n)
+                        .map(|i| math::exp(-h * h * k * (i * i) as f64))
+                        .collect(),
+                )
+            });
+        Self {
+            centres: centres[..n.min(MAX_CENTRES)].to_vec(),
+            k,
+            even,
+            g1: [0.0; MAX_CENTRES],
+            g2: [0.0; MAX_CENTRES],
+        }
     }
 
     /// Number of neurons N = n².
@@ -37,27 +72,62 @@ impl RbfBasis {
     /// The N centres dj in neuron order.
     pub fn centres(&self) -> Vec<[f64; 2]> {
         let c = &self.centres;
-        c.iter().flat_map(|&a| c.iter().map(move |&b| [a, b])).collect()
+        c.iter()
+            .flat_map(|&a| c.iter().map(move |&b| [a, b]))
+            .collect()
     }
 
-    /// Evaluates the two per-input factor vectors for `e`.
+    /// g(e) for one input into `out`.
+    #[inline(always)]
+    fn gaussians(centres: &[f64], k: f64, even: &Option<(f64, Vec<f64>)>, e: f64, out: &mut [f64]) {
+        match even {
+            Some((h, q)) if e.is_finite() => {
+                let n = centres.len();
+                let m = ((e - centres[0]) / h).round().clamp(0.0, (n - 1) as f64) as usize;
+                let d = e - centres[m];
+                let gm = math::exp(-(d * d) * k);
+                if gm == 0.0 {
+                    out.fill(0.0); // every other centre is farther away
+                    return;
+                }
+                // g[m ± i] = g[m] · q[i] · R^{±i},  q[i] = exp(−h²k i²)
+                let r = math::exp(2.0 * h * k * d);
+                let ri = 1.0 / r;
+                out[m] = gm;
+                let (mut up, mut down) = (gm, gm);
+                for i in 1..n {
+                    up *= r;
+                    down *= ri;
+                    if m + i < n {
+                        out[m + i] = up * q[i];
+                    }
+                    if i <= m {
+                        out[m - i] = down * q[i];
+                    }
+                }
+            }
+            _ => {
+                for (c, g) in centres.iter().zip(out.iter_mut()) {
+                    let d = e - c;
+                    *g = math::exp(-(d * d) * k);
+                }
+            }
+        }
+    }
+
     #[inline(always)]
     fn factors(&mut self, e: [f64; 2]) {
-        let k = self.inv_two_w2;
-        for ((c, g1), g2) in self.centres.iter().zip(self.g1.iter_mut()).zip(self.g2.iter_mut()) {
-            let d1 = e[0] - c;
-            let d2 = e[1] - c;
-            *g1 = math::exp(-(d1 * d1) * k);
-            *g2 = math::exp(-(d2 * d2) * k);
-        }
+        let n = self.centres.len();
+        Self::gaussians(&self.centres, self.k, &self.even, e[0], &mut self.g1[..n]);
+        Self::gaussians(&self.centres, self.k, &self.even, e[1], &mut self.g2[..n]);
     }
 
     /// ξ(e) into `out` (length N).
     pub fn eval(&mut self, e: [f64; 2], out: &mut [f64]) {
         self.factors(e);
         let n = self.centres.len();
-        for (i, a) in self.g1.iter().enumerate() {
-            for (j, b) in self.g2.iter().enumerate() {
+        for (i, a) in self.g1[..n].iter().enumerate() {
+            for (j, b) in self.g2[..n].iter().enumerate() {
                 out[i * n + j] = a * b;
             }
         }
@@ -65,20 +135,143 @@ impl RbfBasis {
 
     /// One fused pass over the weights: returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the
     /// weights before the update, then applies the forward-Euler step of Eq. 24,
-    /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)`.
+    /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)`, written as `θ̂(1 − Γηdt) + (Γ dt z2 g1) g2`.
     #[inline(always)]
-    pub fn estimate_and_adapt(&mut self, e: [f64; 2], theta: &mut [f64], z2: f64, gamma: f64, eta: f64, dt: f64) -> f64 {
+    pub fn estimate_and_adapt(
+        &mut self,
+        e: [f64; 2],
+        theta: &mut [f64],
+        z2: f64,
+        gamma: f64,
+        eta: f64,
+        dt: f64,
+    ) -> f64 {
         self.factors(e);
-        let n = self.centres.len();
         let gd = gamma * dt;
-        let mut dhat = 0.0;
-        for (a, row) in self.g1.iter().zip(theta.chunks_exact_mut(n)) {
-            for (b, th) in self.g2.iter().zip(row.iter_mut()) {
-                let xi = a * b;
-                dhat += *th * xi;
-                *th += gd * (xi * z2 - eta * *th);
+        let (c, decay) = (gd * z2, 1.0 - gd * eta);
+        // The default 5×5 grid gets a kernel the compiler unrolls fully; other
+        // sizes share the same arithmetic in the same order.
+        let n = self.centres.len();
+        if n == 5 {
+            if let Ok(th) = <&mut [f64; 25]>::try_from(&mut *theta) {
+                return kernel5(first::<5>(&self.g1), first::<5>(&self.g2), th, c, decay);
             }
         }
-        dhat
+        adapt_rows(
+            self.g1[..n].iter().zip(theta.chunks_exact_mut(n)),
+            &self.g2[..n],
+            c,
+            decay,
+        )
+    }
+}
+
+/// [`adapt_rows`] for the default 5×5 grid, fully unrolled, same arithmetic in the same order.
+#[inline(always)]
+fn kernel5(g1: &[f64; 5], g2: &[f64; 5], th: &mut [f64; 25], c: f64, decay: f64) -> f64 {
+    let mut dhat = 0.0;
+    for a in 0..5 {
+        let row = &mut th[5 * a..5 * a + 5];
+        let dot =
+            row[0] * g2[0] + row[1] * g2[1] + row[2] * g2[2] + row[3] * g2[3] + row[4] * g2[4];
+        dhat += g1[a] * dot;
+        let ca = c * g1[a];
+        for b in 0..5 {
+            row[b] = row[b] * decay + ca * g2[b];
+        }
+    }
+    dhat
+}
+
+#[inline(always)]
+fn first<const N: usize>(a: &[f64; MAX_CENTRES]) -> &[f64; N] {
+    a.first_chunk::<N>()
+        .unwrap_or_else(|| unreachable!("N ≤ MAX_CENTRES"))
+}
+
+/// Σ_a g1[a] (θ̂[a]·g2), then θ̂[a] ← θ̂[a](1 − Γηdt) + (Γ dt z2 g1[a]) g2.
+#[inline(always)]
+fn adapt_rows<'a, R: AsMut<[f64]> + 'a>(
+    rows: impl Iterator<Item = (&'a f64, R)>,
+    g2: &[f64],
+    c: f64,
+    decay: f64,
+) -> f64 {
+    let mut dhat = 0.0;
+    for (a, mut row) in rows {
+        let row = row.as_mut();
+        let dot: f64 = row.iter().zip(g2).map(|(t, b)| t * b).sum();
+        dhat += a * dot;
+        let ca = c * a;
+        for (th, b) in row.iter_mut().zip(g2) {
+            *th = *th * decay + ca * b;
+        }
+    }
+    dhat
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two-exponential recurrence agrees with direct evaluation, inside and
+    /// far outside the grid, and gives zeros (not NaN) where the Gaussians underflow.
+    #[test]
+    fn recurrence_matches_direct() {
+        let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
+        let mut even = RbfBasis::new(&c, 2.0);
+        assert!(even.even.is_some());
+        let mut direct = even.clone();
+        direct.even = None;
+        let (mut a, mut b) = (vec![0.0; 25], vec![0.0; 25]);
+        for e in [
+            [0.0, 0.0],
+            [0.3, -0.7],
+            [-9.0, 0.7],
+            [40.0, -55.0],
+            [1e6, -1e9],
+            [2.49, -2.51],
+        ] {
+            even.eval(e, &mut a);
+            direct.eval(e, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                assert!(x.is_finite());
+                assert!(
+                    (x - y).abs() <= 1e-13 * y.abs() + 1e-300,
+                    "{e:?}: {x} vs {y}"
+                );
+            }
+        }
+    }
+
+    /// The unrolled 5-centre kernel computes exactly what the general one does.
+    #[test]
+    fn fixed_kernel_matches_general() {
+        let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
+        let mut b = RbfBasis::new(&c, 2.0);
+        let mut th5 = vec![0.0; 25];
+        let mut thn = vec![0.0; 25];
+        for step in 0..50 {
+            let e = [0.1 * step as f64 - 2.0, 1.0 - 0.05 * step as f64];
+            let d5 = b.estimate_and_adapt(e, &mut th5, 0.3, 0.1, 0.02, 1e-3);
+            b.factors(e);
+            let gd = 0.1 * 1e-3;
+            let dn = adapt_rows(
+                b.g1[..5].iter().zip(thn.chunks_exact_mut(5)),
+                &b.g2[..5],
+                gd * 0.3,
+                1.0 - gd * 0.02,
+            );
+            assert_eq!(d5.to_bits(), dn.to_bits());
+        }
+        assert_eq!(th5, thn);
+    }
+
+    /// Uneven grids and widely separated Gaussians fall back to direct evaluation.
+    #[test]
+    fn uneven_grid_is_direct() {
+        assert!(RbfBasis::new(&[-2.0, 0.0, 0.5], 1.0).even.is_none());
+        assert!(RbfBasis::new(&[-100.0, 0.0, 100.0], 1.0).even.is_none());
+        assert!(RbfBasis::new(&[0.0], 1.0).even.is_none());
     }
 }

@@ -26,7 +26,16 @@ pub struct Params {
 
 impl Default for Params {
     fn default() -> Self {
-        Self { m: 0.65, l: 0.23, g: 9.81, ix: 7.5e-3, iy: 7.5e-3, iz: 1.3e-2, b: 3.13e-5, d: 7.5e-7 }
+        Self {
+            m: 0.65,
+            l: 0.23,
+            g: 9.81,
+            ix: 7.5e-3,
+            iy: 7.5e-3,
+            iz: 1.3e-2,
+            b: 3.13e-5,
+            d: 7.5e-7,
+        }
     }
 }
 
@@ -56,7 +65,18 @@ pub struct State {
 
 /// Names of the state fields, in the paper's order.
 pub const STATE_NAMES: [&str; STATE_LEN] = [
-    "phi", "theta", "psi", "x", "y", "z", "phi_dot", "theta_dot", "psi_dot", "x_dot", "y_dot", "z_dot",
+    "phi",
+    "theta",
+    "psi",
+    "x",
+    "y",
+    "z",
+    "phi_dot",
+    "theta_dot",
+    "psi_dot",
+    "x_dot",
+    "y_dot",
+    "z_dot",
 ];
 
 impl State {
@@ -64,8 +84,18 @@ impl State {
     #[inline(always)]
     pub fn to_array(&self) -> [f64; STATE_LEN] {
         [
-            self.phi, self.theta, self.psi, self.x, self.y, self.z, self.phi_dot, self.theta_dot,
-            self.psi_dot, self.x_dot, self.y_dot, self.z_dot,
+            self.phi,
+            self.theta,
+            self.psi,
+            self.x,
+            self.y,
+            self.z,
+            self.phi_dot,
+            self.theta_dot,
+            self.psi_dot,
+            self.x_dot,
+            self.y_dot,
+            self.z_dot,
         ]
     }
     /// The inverse of [`State::to_array`].
@@ -110,25 +140,79 @@ pub struct Inputs {
 /// θ̈ = (U3 + (Iz − Ix) φ̇ ψ̇)/Iy + Δ2      ÿ = (−cψ sφ + sψ sθ cφ) U1/m + Δ5
 /// ψ̈ = (U4 + (Ix − Iy) θ̇ φ̇)/Iz + Δ3      z̈ = cθ cφ U1/m − g + Δ6
 /// ```
-#[inline(always)]
 pub fn derivative(p: &Params, s: &[f64; STATE_LEN], u: &Inputs, d: &[f64; 6]) -> [f64; STATE_LEN] {
-    let (sphi, cphi) = math::sin_cos(s[0]);
-    let (sth, cth) = math::sin_cos(s[1]);
-    let (spsi, cpsi) = math::sin_cos(s[2]);
-    let (phid, thd, psid) = (s[6], s[7], s[8]);
-    let um = u.u1 / p.m;
-    [
-        phid,
-        thd,
-        psid,
-        s[9],
-        s[10],
-        s[11],
-        (u.u2 + (p.ix - p.iz) * thd * psid) / p.ix + d[0],
-        (u.u3 + (p.iz - p.ix) * phid * psid) / p.iy + d[1],
-        (u.u4 + (p.ix - p.iy) * thd * phid) / p.iz + d[2],
-        (spsi * sphi + cpsi * sth * cphi) * um + d[3],
-        (-cpsi * sphi + spsi * sth * cphi) * um + d[4],
-        cth * cphi * um - p.g + d[5],
-    ]
+    let plant = Plant::new(p);
+    plant.derivative(s, &plant.trig(s), u, d)
+}
+
+/// sin/cos of φ, θ, ψ.
+pub type AngleTrig = [(f64, f64); 3];
+
+/// Eq. 5 with its constant coefficients computed once (reciprocals and the
+/// gyroscopic factors), for the step loop.
+#[derive(Clone, Copy, Debug)]
+pub struct Plant {
+    g: f64,
+    inv_m: f64,
+    inv_ix: f64,
+    inv_iy: f64,
+    inv_iz: f64,
+    /// (Ix − Iz)/Ix, (Iz − Ix)/Iy, (Ix − Iy)/Iz
+    gyro: [f64; 3],
+}
+
+impl Plant {
+    /// Coefficients of `p`.
+    pub fn new(p: &Params) -> Self {
+        Self {
+            g: p.g,
+            inv_m: 1.0 / p.m,
+            inv_ix: 1.0 / p.ix,
+            inv_iy: 1.0 / p.iy,
+            inv_iz: 1.0 / p.iz,
+            gyro: [
+                (p.ix - p.iz) / p.ix,
+                (p.iz - p.ix) / p.iy,
+                (p.ix - p.iy) / p.iz,
+            ],
+        }
+    }
+
+    /// sin/cos of the state's Euler angles.
+    #[inline(always)]
+    pub fn trig(&self, s: &[f64; STATE_LEN]) -> AngleTrig {
+        [
+            math::sin_cos(s[0]),
+            math::sin_cos(s[1]),
+            math::sin_cos(s[2]),
+        ]
+    }
+
+    /// Eq. 5 (see [`derivative`]) given the angles' sin/cos.
+    #[inline(always)]
+    pub fn derivative(
+        &self,
+        s: &[f64; STATE_LEN],
+        trig: &AngleTrig,
+        u: &Inputs,
+        d: &[f64; 6],
+    ) -> [f64; STATE_LEN] {
+        let [(sphi, cphi), (sth, cth), (spsi, cpsi)] = *trig;
+        let (phid, thd, psid) = (s[6], s[7], s[8]);
+        let um = u.u1 * self.inv_m;
+        [
+            phid,
+            thd,
+            psid,
+            s[9],
+            s[10],
+            s[11],
+            u.u2 * self.inv_ix + self.gyro[0] * thd * psid + d[0],
+            u.u3 * self.inv_iy + self.gyro[1] * phid * psid + d[1],
+            u.u4 * self.inv_iz + self.gyro[2] * thd * phid + d[2],
+            (spsi * sphi + cpsi * sth * cphi) * um + d[3],
+            (-cpsi * sphi + spsi * sth * cphi) * um + d[4],
+            cth * cphi * um - self.g + d[5],
+        ]
+    }
 }

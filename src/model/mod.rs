@@ -4,7 +4,7 @@
 mod dynamics;
 mod integrator;
 
-pub use dynamics::{derivative, Inputs, Params, State, STATE_LEN};
+pub use dynamics::{derivative, AngleTrig, Inputs, Params, Plant, State, STATE_LEN};
 pub use integrator::rk4_step;
 
 use serde::{Deserialize, Serialize};

@@ -100,7 +100,9 @@ pub struct PdConfig {
 
 impl Default for PdConfig {
     fn default() -> Self {
-        Self { gains: PerAxis::split(PdGains::POSITION, PdGains::ATTITUDE) }
+        Self {
+            gains: PerAxis::split(PdGains::POSITION, PdGains::ATTITUDE),
+        }
     }
 }
 
@@ -115,7 +117,9 @@ pub struct LqrConfig {
 
 impl Default for LqrConfig {
     fn default() -> Self {
-        Self { weights: PerAxis::split(LqrWeights::POSITION, LqrWeights::ATTITUDE) }
+        Self {
+            weights: PerAxis::split(LqrWeights::POSITION, LqrWeights::ATTITUDE),
+        }
     }
 }
 
@@ -130,7 +134,9 @@ pub struct BacksteppingConfig {
 
 impl Default for BacksteppingConfig {
     fn default() -> Self {
-        Self { gains: PerAxis::split(BacksteppingGains::POSITION, BacksteppingGains::ATTITUDE) }
+        Self {
+            gains: PerAxis::split(BacksteppingGains::POSITION, BacksteppingGains::ATTITUDE),
+        }
     }
 }
 
@@ -166,7 +172,10 @@ pub struct DivergenceLimits {
 
 impl Default for DivergenceLimits {
     fn default() -> Self {
-        Self { max_tilt_deg: 85.0, max_position: 1e4 }
+        Self {
+            max_tilt_deg: 85.0,
+            max_position: 1e4,
+        }
     }
 }
 
@@ -271,7 +280,10 @@ impl SimConfig {
             if let Some(Value::Null) = lookup(&probe, &path) {
                 message.push_str(" (null, NaN, Infinity and undefined are not numbers)");
             }
-            ConfigError::Parse { path: if path == "." { "(root)".into() } else { path }, message }
+            ConfigError::Parse {
+                path: if path == "." { "(root)".into() } else { path },
+                message,
+            }
         })
     }
 
@@ -280,7 +292,8 @@ impl SimConfig {
     /// string when it is not valid JSON.
     pub fn with_set(&self, path: &str, value: &str) -> Result<SimConfig, ConfigError> {
         let mut v = self.to_value();
-        let parsed: Value = serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
+        let parsed: Value =
+            serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
         // Walk immutably first, to say exactly where a path goes wrong.
         let mut here = &v;
         let mut walked = String::new();
@@ -292,18 +305,36 @@ impl SimConfig {
             here = match here {
                 Value::Object(map) => map.get(key).ok_or_else(|| ConfigError::Parse {
                     path: walked.clone(),
-                    message: format!("no such field; known here: {}", map.keys().cloned().collect::<Vec<_>>().join(", ")),
+                    message: format!(
+                        "no such field; known here: {}",
+                        map.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
                 })?,
-                Value::Array(items) => key.parse::<usize>().ok().and_then(|i| items.get(i)).ok_or_else(|| ConfigError::Parse {
-                    path: walked.clone(),
-                    message: format!("index out of range 0..{}", items.len()),
-                })?,
-                _ => return Err(ConfigError::Parse { path: walked, message: "not an object".into() }),
+                Value::Array(items) => key
+                    .parse::<usize>()
+                    .ok()
+                    .and_then(|i| items.get(i))
+                    .ok_or_else(|| ConfigError::Parse {
+                        path: walked.clone(),
+                        message: format!("index out of range 0..{}", items.len()),
+                    })?,
+                _ => {
+                    return Err(ConfigError::Parse {
+                        path: walked,
+                        message: "not an object".into(),
+                    })
+                }
             };
         }
-        let pointer: String = path.split('.').map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1"))).collect();
+        let pointer: String = path
+            .split('.')
+            .map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1")))
+            .collect();
         let Some(slot) = v.pointer_mut(&pointer) else {
-            return Err(ConfigError::Parse { path: path.into(), message: "no such field".into() });
+            return Err(ConfigError::Parse {
+                path: path.into(),
+                message: "no such field".into(),
+            });
         };
         *slot = parsed;
         Self::from_full_value(v)

@@ -5,7 +5,7 @@ use super::trace::{Fnv64, Trace, COLUMNS};
 use super::validate::validate;
 use crate::axes::PerAxis;
 use crate::control::backstepping::BacksteppingAxis;
-use crate::control::cascade::{AttitudeTrig, Cascade};
+use crate::control::cascade::Cascade;
 use crate::control::dsc::{DscAxis, DscOptions};
 use crate::control::lqr;
 use crate::control::pd::PdAxis;
@@ -15,7 +15,7 @@ use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
 use crate::math;
 use crate::metrics::{Accumulator, Metrics};
-use crate::model::{derivative, rk4_step, State, STATE_LEN};
+use crate::model::{rk4_step, Plant, State, STATE_LEN};
 use serde::Serialize;
 
 /// Why and when a run stopped early.
@@ -40,10 +40,22 @@ pub struct RunResult {
     pub diverged: Option<Divergence>,
     /// State after the last simulated step.
     pub final_state: State,
-    /// FNV-1a digest of every trace sample's bits and the final state.
-    pub digest: String,
     /// Recorded columns.
     pub trace: Trace,
+}
+
+impl RunResult {
+    /// A digest of every trace sample's exact bits (with the column names) and
+    /// the final state: equal digests mean bit-identical runs.
+    pub fn digest(&self) -> String {
+        let mut h = Fnv64::default();
+        for (name, col) in self.trace.names().iter().zip(self.trace.columns()) {
+            h.bytes(name.as_bytes());
+            col.iter().for_each(|v| h.f64(*v));
+        }
+        self.final_state.to_array().iter().for_each(|v| h.f64(*v));
+        h.hex()
+    }
 }
 
 /// Validates `cfg` and runs it.
@@ -51,7 +63,11 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
     validate(cfg)?;
     let c = &cfg.controller;
     let laws_err = |axis: &str, e: lqr::RiccatiError| {
-        ConfigError::invalid(format!("controller.lqr.weights.{axis}"), "(weights)", e.to_string())
+        ConfigError::invalid(
+            format!("controller.lqr.weights.{axis}"),
+            "(weights)",
+            e.to_string(),
+        )
     };
     Ok(match c.kind {
         ControllerKind::Proposed => {
@@ -64,12 +80,19 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
                 epsilon: p.epsilon,
             };
             let basis = RbfBasis::new(&p.rbf_centres, p.rbf_width);
-            let laws = p.gains.as_array().map(|g| DscAxis::new(*g, opts, basis.clone()));
+            let laws = p
+                .gains
+                .as_array()
+                .map(|g| DscAxis::new(*g, opts, basis.clone()));
             run(cfg, Cascade::new(laws, &cfg.cascade), p.rbf)
         }
         ControllerKind::Pd => {
             let g = &c.pd.gains;
-            run(cfg, Cascade::new(pd_laws(&g.map(|g| *g)), &cfg.cascade), false)
+            run(
+                cfg,
+                Cascade::new(pd_laws(&g.map(|g| *g)), &cfg.cascade),
+                false,
+            )
         }
         ControllerKind::Lqr => {
             let mut gains = Vec::with_capacity(6);
@@ -80,7 +103,11 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
             run(cfg, Cascade::new(pd_laws(&g), &cfg.cascade), false)
         }
         ControllerKind::Backstepping => {
-            let laws = c.backstepping.gains.as_array().map(|g| BacksteppingAxis::new(*g));
+            let laws = c
+                .backstepping
+                .gains
+                .as_array()
+                .map(|g| BacksteppingAxis::new(*g));
             run(cfg, Cascade::new(laws, &cfg.cascade), false)
         }
     })
@@ -114,7 +141,12 @@ fn check_state(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<Stri
     }
     for i in 3..6 {
         if s[i].abs() > max_pos {
-            return Some(format!("|{}| = {:.4e} m passed the divergence bound of {:.1e} m", names[i], s[i].abs(), max_pos));
+            return Some(format!(
+                "|{}| = {:.4e} m passed the divergence bound of {:.1e} m",
+                names[i],
+                s[i].abs(),
+                max_pos
+            ));
         }
     }
     None
@@ -123,9 +155,11 @@ fn check_state(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<Stri
 fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> RunResult {
     let n = cfg.steps();
     let dt = cfg.dt;
-    let every = u64::from(cfg.record_every);
+    let every = cfg.record_every;
+    let mut until_record = 0u32;
     let (p, lim, refs) = (&cfg.params, &cfg.limits, &cfg.reference);
     let dist = DisturbanceEval::new(&cfg.disturbance);
+    let plant = Plant::new(p);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
     let max_pos = cfg.divergence.max_position;
 
@@ -137,10 +171,15 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
     for k in 0..n {
         let t = k as f64 * dt;
         let st = State::from_array(&s);
-        let trig = AttitudeTrig::of(&st);
+        let trig = plant.trig(&s);
         let r = [refs.x.at(t), refs.y.at(t), refs.z.at(t), refs.psi.at(t)];
-        let record = k % every == 0;
-        let norms = if record { cascade.weight_norms() } else { [0.0; 6] };
+        let record = until_record == 0;
+        until_record = if record { every - 1 } else { until_record - 1 };
+        let norms = if record {
+            cascade.weight_norms()
+        } else {
+            [0.0; 6]
+        };
         let out = cascade.step(&st, &trig, &r, p, lim, dt);
         let d0 = dist.at(t);
         // Δ in loop order x, y, z, φ, θ, ψ
@@ -159,7 +198,14 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
             let mut row = [0.0; COLUMNS];
             row[0] = t;
             row[1..7].copy_from_slice(&actual);
-            row[7..13].copy_from_slice(&[st.x_dot, st.y_dot, st.z_dot, st.phi_dot, st.theta_dot, st.psi_dot]);
+            row[7..13].copy_from_slice(&[
+                st.x_dot,
+                st.y_dot,
+                st.z_dot,
+                st.phi_dot,
+                st.theta_dot,
+                st.psi_dot,
+            ]);
             row[13..19].copy_from_slice(&desired);
             row[19] = cm.phi_d.dr;
             row[20] = cm.theta_d.dr;
@@ -178,36 +224,49 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
 
         if let Some(i) = applied.iter().position(|v| !v.is_finite()) {
             let names = ["u1", "u2", "u3", "u4", "ux", "uy"];
-            diverged = Some(Divergence { t, step: k, reason: format!("controller output {} became non-finite ({})", names[i], applied[i]) });
+            diverged = Some(Divergence {
+                t,
+                step: k,
+                reason: format!(
+                    "controller output {} became non-finite ({})",
+                    names[i], applied[i]
+                ),
+            });
             break;
         }
 
-        // RK4 with U held; stages 2 and 3 share t + dt/2, so Δ there is computed once.
+        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos; stages 2
+        // and 3 share t + dt/2, so Δ there is computed once.
         let u = out.applied;
         let mut cache = (t, d0);
+        let mut stage = 0;
         s = rk4_step(
             |tt, y| {
                 if tt != cache.0 {
                     cache = (tt, dist.at(tt));
                 }
-                derivative(p, y, &u, &cache.1)
+                stage += 1;
+                let tr = if stage == 1 { trig } else { plant.trig(y) };
+                plant.derivative(y, &tr, &u, &cache.1)
             },
             t,
             &s,
             dt,
         );
         if let Some(reason) = check_state(&s, max_tilt, max_pos) {
-            diverged = Some(Divergence { t: (k + 1) as f64 * dt, step: k + 1, reason });
+            diverged = Some(Divergence {
+                t: (k + 1) as f64 * dt,
+                step: k + 1,
+                reason,
+            });
             break;
         }
     }
 
-    let final_state = State::from_array(&s);
-    let mut h = Fnv64::default();
-    for (name, col) in trace.names().iter().zip(trace.columns()) {
-        h.bytes(name.as_bytes());
-        col.iter().for_each(|v| h.f64(*v));
+    RunResult {
+        metrics: acc.finish(dt, with_rbf),
+        diverged,
+        final_state: State::from_array(&s),
+        trace,
     }
-    s.iter().for_each(|v| h.f64(*v));
-    RunResult { metrics: acc.finish(dt, with_rbf), diverged, final_state, digest: h.hex(), trace }
 }

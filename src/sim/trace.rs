@@ -45,7 +45,10 @@ impl Trace {
     pub fn with_capacity(rows: usize) -> Self {
         let names = column_names();
         debug_assert_eq!(names.len(), COLUMNS);
-        Self { cols: (0..names.len()).map(|_| Vec::with_capacity(rows)).collect(), names }
+        Self {
+            cols: (0..names.len()).map(|_| Vec::with_capacity(rows)).collect(),
+            names,
+        }
     }
 
     /// Appends one row (`COLUMNS` values in column order).
@@ -62,7 +65,10 @@ impl Trace {
 
     /// A column by name.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names.iter().position(|n| n == name).map(|i| self.cols[i].as_slice())
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.cols[i].as_slice())
     }
 
     /// All columns, in the order of [`Trace::names`].
@@ -123,8 +129,9 @@ impl Serialize for Trace {
     }
 }
 
-/// A 64-bit FNV-1a digest over bytes: small, fast and identical on every target.
-/// (It only needs to notice a changed bit, not resist an adversary, so no crate.)
+/// A 64-bit FNV-1a-style digest taken a 64-bit word at a time: small, fast and
+/// identical on every target. (It only needs to notice a changed bit, not
+/// resist an adversary, so no crate.)
 #[derive(Clone, Copy, Debug)]
 pub struct Fnv64(u64);
 
@@ -135,16 +142,20 @@ impl Default for Fnv64 {
 }
 
 impl Fnv64 {
-    /// Feeds bytes.
+    const PRIME: u64 = 0x0100_0000_01b3;
+    /// Feeds one word.
+    #[inline(always)]
+    pub fn word(&mut self, w: u64) {
+        self.0 = (self.0 ^ w).wrapping_mul(Self::PRIME);
+    }
+    /// Feeds bytes, one word per byte.
     pub fn bytes(&mut self, b: &[u8]) {
-        for &x in b {
-            self.0 ^= u64::from(x);
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
+        b.iter().for_each(|x| self.word(u64::from(*x)));
     }
     /// Feeds an f64's exact bits.
+    #[inline(always)]
     pub fn f64(&mut self, v: f64) {
-        self.bytes(&v.to_bits().to_le_bytes());
+        self.word(v.to_bits());
     }
     /// The digest as 16 hex digits.
     pub fn hex(&self) -> String {

@@ -22,7 +22,11 @@ fn finite(path: &str, v: f64) -> R {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(ConfigError::invalid(path, fmt(v), "must be a finite number"))
+        Err(ConfigError::invalid(
+            path,
+            fmt(v),
+            "must be a finite number",
+        ))
     }
 }
 
@@ -32,7 +36,11 @@ fn within(path: &str, v: f64, lo: f64, hi: f64) -> R {
     if v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(ConfigError::invalid(path, fmt(v), format!("must be between {lo} and {hi}")))
+        Err(ConfigError::invalid(
+            path,
+            fmt(v),
+            format!("must be between {lo} and {hi}"),
+        ))
     }
 }
 
@@ -42,7 +50,11 @@ fn positive(path: &str, v: f64, hi: f64) -> R {
     if v > 0.0 && v <= hi {
         Ok(())
     } else {
-        Err(ConfigError::invalid(path, fmt(v), format!("must be greater than 0 and at most {hi}")))
+        Err(ConfigError::invalid(
+            path,
+            fmt(v),
+            format!("must be greater than 0 and at most {hi}"),
+        ))
     }
 }
 
@@ -52,7 +64,11 @@ fn range(path: &str, r: &Range) -> R {
     if r.min < r.max {
         Ok(())
     } else {
-        Err(ConfigError::invalid(format!("{path}.min"), fmt(r.min), format!("must be below {path}.max = {}", fmt(r.max))))
+        Err(ConfigError::invalid(
+            format!("{path}.min"),
+            fmt(r.min),
+            format!("must be below {path}.max = {}", fmt(r.max)),
+        ))
     }
 }
 
@@ -65,7 +81,8 @@ fn signal(path: &str, s: &Signal) -> R {
 }
 
 fn per_axis<T>(path: &str, p: &PerAxis<T>, mut f: impl FnMut(&str, &T) -> R) -> R {
-    p.iter().try_for_each(|(axis, v)| f(&format!("{path}.{axis}"), v))
+    p.iter()
+        .try_for_each(|(axis, v)| f(&format!("{path}.{axis}"), v))
 }
 
 /// Checks every field of `c`.
@@ -74,15 +91,22 @@ pub fn validate(c: &SimConfig) -> R {
     positive("duration", c.duration, MAX_DURATION)?;
     within("dt", c.dt, DT_RANGE.0, DT_RANGE.1)?;
     let steps = c.steps();
-    if steps < 1 || steps > MAX_STEPS {
+    if !(1..=MAX_STEPS).contains(&steps) {
         return Err(ConfigError::invalid(
             "duration",
             fmt(c.duration),
-            format!("duration/dt = {steps} steps; must be between 1 and {MAX_STEPS} (dt = {})", fmt(c.dt)),
+            format!(
+                "duration/dt = {steps} steps; must be between 1 and {MAX_STEPS} (dt = {})",
+                fmt(c.dt)
+            ),
         ));
     }
     if c.record_every < 1 {
-        return Err(ConfigError::invalid("record_every", c.record_every, "must be at least 1"));
+        return Err(ConfigError::invalid(
+            "record_every",
+            c.record_every,
+            "must be at least 1",
+        ));
     }
     if c.trace_rows() > MAX_TRACE_ROWS {
         return Err(ConfigError::invalid(
@@ -123,7 +147,11 @@ pub fn validate(c: &SimConfig) -> R {
 
     let dv = &c.divergence;
     if !(dv.max_tilt_deg > 0.0 && dv.max_tilt_deg < 90.0) {
-        return Err(ConfigError::invalid("divergence.max_tilt_deg", fmt(dv.max_tilt_deg), "must be greater than 0 and less than 90"));
+        return Err(ConfigError::invalid(
+            "divergence.max_tilt_deg",
+            fmt(dv.max_tilt_deg),
+            "must be greater than 0 and less than 90",
+        ));
     }
     positive("divergence.max_position", dv.max_position, 1e9)?;
 
@@ -137,7 +165,11 @@ pub fn validate(c: &SimConfig) -> R {
             return Err(ConfigError::invalid(
                 format!("initial_state.{name}"),
                 fmt(v),
-                format!("must be within ±{} rad (divergence.max_tilt_deg = {})", fmt(tilt), fmt(dv.max_tilt_deg)),
+                format!(
+                    "must be within ±{} rad (divergence.max_tilt_deg = {})",
+                    fmt(tilt),
+                    fmt(dv.max_tilt_deg)
+                ),
             ));
         }
     }
@@ -151,12 +183,18 @@ pub fn validate(c: &SimConfig) -> R {
     within("disturbance.scale", d.scale, -1e3, 1e3)?;
     within("disturbance.omega", d.omega, -1e3, 1e3)?;
     per_axis("disturbance.bias", &d.bias, |p, v| within(p, *v, -1e4, 1e4))?;
-    per_axis("disturbance.amplitude", &d.amplitude, |p, v| within(p, *v, -1e4, 1e4))?;
+    per_axis("disturbance.amplitude", &d.amplitude, |p, v| {
+        within(p, *v, -1e4, 1e4)
+    })?;
 
     let co = &c.cascade;
     positive("cascade.dirty_tau", co.dirty_tau, 10.0)?;
     if co.dirty_tau < c.dt {
-        return Err(ConfigError::invalid("cascade.dirty_tau", fmt(co.dirty_tau), format!("must be at least dt = {}", fmt(c.dt))));
+        return Err(ConfigError::invalid(
+            "cascade.dirty_tau",
+            fmt(co.dirty_tau),
+            format!("must be at least dt = {}", fmt(c.dt)),
+        ));
     }
 
     validate_controllers(&c.controller, c.dt)
@@ -174,7 +212,12 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
         ));
     }
     for (i, v) in pr.rbf_centres.iter().enumerate() {
-        within(&format!("controller.proposed.rbf_centres.{i}"), *v, -1e3, 1e3)?;
+        within(
+            &format!("controller.proposed.rbf_centres.{i}"),
+            *v,
+            -1e3,
+            1e3,
+        )?;
     }
     positive("controller.proposed.rbf_width", pr.rbf_width, 1e3)?;
     per_axis("controller.proposed.gains", &pr.gains, |p, g| {
@@ -185,7 +228,10 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
             return Err(ConfigError::invalid(
                 format!("{p}.tau"),
                 fmt(g.tau),
-                format!("must be at least dt = {} (the Euler step of Eq. 16 overshoots otherwise)", fmt(dt)),
+                format!(
+                    "must be at least dt = {} (the Euler step of Eq. 16 overshoots otherwise)",
+                    fmt(dt)
+                ),
             ));
         }
         within(&format!("{p}.k"), g.k, 0.0, 1e4)?;
@@ -193,7 +239,11 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
             return Err(ConfigError::invalid(
                 format!("{p}.k"),
                 fmt(g.k),
-                format!("must satisfy k·dt ≤ 1, i.e. k ≤ {} at dt = {}", fmt(1.0 / dt), fmt(dt)),
+                format!(
+                    "must satisfy k·dt ≤ 1, i.e. k ≤ {} at dt = {}",
+                    fmt(1.0 / dt),
+                    fmt(dt)
+                ),
             ));
         }
         within(&format!("{p}.eta"), g.eta, 0.0, 1e3)?;
@@ -202,7 +252,11 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
             return Err(ConfigError::invalid(
                 format!("{p}.gamma"),
                 fmt(g.gamma),
-                format!("must satisfy gamma·eta·dt < 1 (eta = {}, dt = {})", fmt(g.eta), fmt(dt)),
+                format!(
+                    "must satisfy gamma·eta·dt < 1 (eta = {}, dt = {})",
+                    fmt(g.eta),
+                    fmt(dt)
+                ),
             ));
         }
         Ok(())
@@ -215,10 +269,16 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
         positive(&format!("{p}.q_pos"), w.q_pos, 1e8)?;
         within(&format!("{p}.q_vel"), w.q_vel, 0.0, 1e8)?;
         positive(&format!("{p}.r"), w.r, 1e8)?;
-        lqr::double_integrator_gains(w).map(|_| ()).map_err(|e| ConfigError::invalid(p, format!("{w:?}"), e.to_string()))
+        lqr::double_integrator_gains(w)
+            .map(|_| ())
+            .map_err(|e| ConfigError::invalid(p, format!("{w:?}"), e.to_string()))
     })?;
-    per_axis("controller.backstepping.gains", &c.backstepping.gains, |p, g| {
-        positive(&format!("{p}.k1"), g.k1, 1e4)?;
-        positive(&format!("{p}.k2"), g.k2, 1e4)
-    })
+    per_axis(
+        "controller.backstepping.gains",
+        &c.backstepping.gains,
+        |p, g| {
+            positive(&format!("{p}.k1"), g.k1, 1e4)?;
+            positive(&format!("{p}.k2"), g.k2, 1e4)
+        },
+    )
 }

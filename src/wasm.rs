@@ -1,0 +1,215 @@
+//! The JavaScript face of rotorlab: the only module that knows about
+//! wasm-bindgen. Whole config objects come in (the same JSON shape the CLI
+//! reads; omitted fields take defaults); metrics come out as plain objects and
+//! trace columns as `Float64Array`s, one copy per column, never one call per
+//! sample. Every error is a JS `Error` with the same text the CLI prints.
+
+use crate::reproduce::PAPER_NOTES;
+use crate::scenarios::{self, CONTROLLERS, SCENARIOS};
+use crate::sim::{self, RunResult, SimConfig};
+use crate::ConfigError;
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &'static str = r#"
+/** Any subset of a config; omitted fields take the defaults of the base (scenario B, proposed). */
+export type DeepPartial<T> = T extends (infer U)[] ? U[] : T extends object ? { [K in keyof T]?: DeepPartial<T[K]> } : T;
+/** The run's stop, when it diverged. */
+export interface DivergenceInfo { t: number; step: number; reason: string }
+"#;
+
+#[wasm_bindgen(start)]
+fn start() {
+    console_error_panic_hook::set_once();
+}
+
+fn js_err(e: ConfigError) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsError> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(|e| JsError::new(&format!("internal: cannot convert the result to JS: {e}")))
+}
+
+/// Reads a JS config object over `base`, validating every field.
+fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> {
+    let overlay: serde_json::Value = if config.is_undefined() || config.is_null() {
+        serde_json::Value::Object(Default::default())
+    } else {
+        serde_wasm_bindgen::from_value(config)
+            .map_err(|e| JsError::new(&format!("(root): not a config object: {e}")))?
+    };
+    let cfg = SimConfig::from_value_over(base, overlay).map_err(js_err)?;
+    sim::validate(&cfg).map_err(js_err)?;
+    Ok(cfg)
+}
+
+/// One finished simulation: metrics, divergence and the trace columns.
+#[wasm_bindgen]
+pub struct Run {
+    inner: RunResult,
+}
+
+#[wasm_bindgen]
+impl Run {
+    /// IAE per DoF: `{ x, y, z, phi, theta, psi }`.
+    #[wasm_bindgen(
+        getter,
+        unchecked_return_type = "Record<'x'|'y'|'z'|'phi'|'theta'|'psi', number>"
+    )]
+    pub fn iae(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.metrics.iae)
+    }
+
+    /// Every metric: iae, ise, itae, rms, peak_cmd, peak_applied, time_saturated, rbf_error_rms, steps.
+    #[wasm_bindgen(getter, unchecked_return_type = "Metrics")]
+    pub fn metrics(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.metrics)
+    }
+
+    /// `null`, or `{ t, step, reason }` when the run stopped early.
+    #[wasm_bindgen(getter, unchecked_return_type = "DivergenceInfo | null")]
+    pub fn diverged(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.diverged)
+    }
+
+    /// State after the last simulated step.
+    #[wasm_bindgen(getter, js_name = finalState, unchecked_return_type = "State")]
+    pub fn final_state(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.final_state)
+    }
+
+    /// Trace column names, in order.
+    #[wasm_bindgen(getter, js_name = columnNames)]
+    pub fn column_names(&self) -> Vec<String> {
+        self.inner.trace.names().to_vec()
+    }
+
+    /// Number of trace rows.
+    #[wasm_bindgen(getter)]
+    pub fn rows(&self) -> usize {
+        self.inner.trace.len()
+    }
+
+    /// One trace column as a new `Float64Array` (one copy out of Wasm memory).
+    pub fn column(&self, name: &str) -> Result<js_sys::Float64Array, JsError> {
+        self.inner
+            .trace
+            .column(name)
+            .map(js_sys::Float64Array::from)
+            .ok_or_else(|| {
+                JsError::new(&format!(
+                    "unknown trace column '{name}'; known: {}",
+                    self.inner.trace.names().join(", ")
+                ))
+            })
+    }
+
+    /// Every column: `{ name: Float64Array }`.
+    #[wasm_bindgen(unchecked_return_type = "Record<string, Float64Array>")]
+    pub fn columns(&self) -> Result<js_sys::Object, JsError> {
+        let out = js_sys::Object::new();
+        for (n, c) in self
+            .inner
+            .trace
+            .names()
+            .iter()
+            .zip(self.inner.trace.columns())
+        {
+            js_sys::Reflect::set(
+                &out,
+                &JsValue::from_str(n),
+                &js_sys::Float64Array::from(c.as_slice()),
+            )
+            .map_err(|_| JsError::new("internal: cannot build the columns object"))?;
+        }
+        Ok(out)
+    }
+
+    /// Digest of every trace sample's bits and the final state; equal to the CLI's for the same config.
+    pub fn digest(&self) -> String {
+        self.inner.digest()
+    }
+
+    /// The trace as CSV (shortest round-trip numbers).
+    #[wasm_bindgen(js_name = toCsv)]
+    pub fn to_csv(&self) -> String {
+        self.inner.trace.to_csv()
+    }
+}
+
+/// Runs one simulation. `config` is any part of a config (see `defaultConfig`);
+/// omitted fields take the defaults (scenario B, proposed controller). Throws
+/// an `Error` naming the field, the value and what is allowed.
+#[wasm_bindgen]
+pub fn simulate(
+    #[wasm_bindgen(unchecked_param_type = "DeepPartial<SimConfig>")] config: JsValue,
+) -> Result<Run, JsError> {
+    let cfg = read_config(&SimConfig::default(), config)?;
+    let inner = sim::simulate(&cfg).map_err(js_err)?;
+    if let Some(d) = &inner.diverged {
+        web_sys::console::warn_1(&JsValue::from_str(&format!(
+            "rotorlab: run diverged at t = {} s: {}",
+            d.t, d.reason
+        )));
+    }
+    Ok(Run { inner })
+}
+
+/// The full config of a catalogued run, every default filled in.
+#[wasm_bindgen(js_name = defaultConfig, unchecked_return_type = "SimConfig")]
+pub fn default_config(scenario: &str, controller: &str) -> Result<JsValue, JsError> {
+    to_js(&scenarios::config(scenario, controller).map_err(js_err)?)
+}
+
+/// `config` merged over `base` (a full or partial config; omitted: the default)
+/// and validated: what `simulate` would run. Throws like `simulate`.
+#[wasm_bindgen(js_name = effectiveConfig, unchecked_return_type = "SimConfig")]
+pub fn effective_config(
+    #[wasm_bindgen(unchecked_param_type = "DeepPartial<SimConfig>")] config: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "SimConfig | undefined")] base: JsValue,
+) -> Result<JsValue, JsError> {
+    let base = if base.is_undefined() || base.is_null() {
+        SimConfig::default()
+    } else {
+        read_config(&SimConfig::default(), base)?
+    };
+    to_js(&read_config(&base, config)?)
+}
+
+#[derive(Serialize)]
+struct Catalogue {
+    scenarios: &'static [scenarios::Scenario],
+    controllers: &'static [scenarios::ControllerPreset],
+}
+
+/// The catalogue: `{ scenarios: [{ id, title, paper, description }], controllers: [{ id, label }] }`.
+#[wasm_bindgen(
+    unchecked_return_type = "{ scenarios: { id: string; title: string; paper: string; description: string }[]; controllers: { id: string; label: string }[] }"
+)]
+pub fn scenarios() -> Result<JsValue, JsError> {
+    to_js(&Catalogue {
+        scenarios: &SCENARIOS,
+        controllers: &CONTROLLERS,
+    })
+}
+
+/// Tables 3 and 4 and the saturation experiment, as `rotorlab reproduce --json`.
+#[wasm_bindgen]
+pub fn reproduce() -> Result<JsValue, JsError> {
+    to_js(&crate::reproduce::reproduce().map_err(js_err)?)
+}
+
+/// Where the paper is wrong or silent: `[{ text, option }]`.
+#[wasm_bindgen(js_name = paperNotes, unchecked_return_type = "{ text: string; option: string }[]")]
+pub fn paper_notes() -> Result<JsValue, JsError> {
+    to_js(&PAPER_NOTES)
+}
+
+/// The crate version.
+#[wasm_bindgen]
+pub fn version() -> String {
+    crate::VERSION.to_string()
+}
