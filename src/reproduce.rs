@@ -268,6 +268,38 @@ fn table(
     ))
 }
 
+/// The paper's and the independent implementation's IAE for a scenario's
+/// table, without simulating: for pages that show them beside their own runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReferenceTable {
+    /// "Table 3" or "Table 4".
+    pub name: &'static str,
+    /// Scenario id.
+    pub scenario: &'static str,
+    /// Controller ids, the column order.
+    pub controllers: [&'static str; 5],
+    /// Per DoF (x … ψ): the paper's value per controller (null where it gives none).
+    pub paper: Vec<(&'static str, [Option<f64>; 5])>,
+    /// Per DoF: the independent implementation's value per controller.
+    pub independent: Vec<(&'static str, [f64; 5])>,
+}
+
+/// The reference IAE table of scenario `A` (Table 3) or `B` (Table 4); `None` for others.
+pub fn reference_table(scenario: &str) -> Option<ReferenceTable> {
+    let (name, id, paper, indep) = match scenario.to_ascii_uppercase().as_str() {
+        "A" => ("Table 3", "A", &PAPER_TABLE3, &INDEPENDENT_TABLE3),
+        "B" => ("Table 4", "B", &PAPER_TABLE4, &INDEPENDENT_TABLE4),
+        _ => return None,
+    };
+    Some(ReferenceTable {
+        name,
+        scenario: id,
+        controllers: TABLE_CONTROLLERS,
+        paper: (0..6).map(|d| (AXES[d], paper[d])).collect(),
+        independent: (0..6).map(|d| (AXES[d], indep[d])).collect(),
+    })
+}
+
 /// Runs every experiment of the paper.
 pub fn reproduce() -> Result<Reproduction, ConfigError> {
     let (table3, _) = table("Table 3", "A", &PAPER_TABLE3, &INDEPENDENT_TABLE3)?;

@@ -202,6 +202,14 @@ pub fn reproduce() -> Result<JsValue, JsError> {
     to_js(&crate::reproduce::reproduce().map_err(js_err)?)
 }
 
+/// The paper's Table 3 (scenario "A") or Table 4 ("B") with the independent
+/// implementation's values, without simulating; `null` for other scenarios.
+/// `{ name, scenario, controllers: [5 ids], paper: [[dof, [5 numbers|null]]], independent: [[dof, [5 numbers]]] }`.
+#[wasm_bindgen(js_name = referenceTable)]
+pub fn reference_table(scenario: &str) -> Result<JsValue, JsError> {
+    to_js(&crate::reproduce::reference_table(scenario))
+}
+
 /// Where the paper is wrong or silent: `[{ text, option }]`.
 #[wasm_bindgen(js_name = paperNotes, unchecked_return_type = "{ text: string; option: string }[]")]
 pub fn paper_notes() -> Result<JsValue, JsError> {
