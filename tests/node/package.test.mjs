@@ -1,0 +1,89 @@
+// The Wasm package as a Node user meets it (`wasm-pack build --target nodejs`,
+// built by scripts/test.sh into target/pkg-node): import it, run scenario B,
+// read a column, catch bad-config errors, and keep using the module after them.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { createRequire } from 'node:module';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import path from 'node:path';
+import fs from 'node:fs';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+const require = createRequire(import.meta.url);
+const rl = require(path.join(root, 'target/pkg-node/rotorlab.js'));
+const stored = JSON.parse(fs.readFileSync(path.join(root, 'tests/vectors/digests.json'), 'utf8'));
+
+test('scenario B with the proposed controller: metrics, columns and digest as stored', () => {
+  const run = rl.simulate(rl.defaultConfig('B', 'proposed'));
+  try {
+    assert.equal(run.diverged, null);
+    assert.equal(run.rows, 3000);
+    const u1 = run.column('u1');
+    assert.ok(u1 instanceof Float64Array);
+    assert.equal(u1.length, 3000);
+    assert.ok(u1.every((v) => v >= 0 && v <= 107), 'applied U1 within its limit');
+    assert.deepEqual(Object.keys(run.iae).sort(), ['phi', 'psi', 'theta', 'x', 'y', 'z']);
+    const row = stored.runs.find((r) => r.scenario === 'B' && r.controller === 'proposed');
+    assert.equal(run.digest(), row.digest, 'bit-identical to the native run');
+    for (const k of Object.keys(row.iae)) assert.equal(run.iae[k], row.iae[k], `iae ${k}`);
+    assert.ok(run.columnNames.includes('dhat_z') && run.columnNames.includes('delta_z'));
+  } finally {
+    run.free();
+  }
+});
+
+test('the same config gives the same IAE digits as the native command line', (t) => {
+  const bin = path.join(root, 'target/release/rotorlab');
+  if (!fs.existsSync(bin)) return t.skip('native binary not built');
+  const native = JSON.parse(execFileSync(bin, ['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
+  const run = rl.simulate(rl.defaultConfig('C', 'pd'));
+  for (const k of Object.keys(native.iae)) assert.equal(String(run.iae[k]), String(native.iae[k]), k);
+  assert.equal(run.digest(), native.digest);
+  run.free();
+});
+
+test('partial configs take defaults; controllers switch by kind', () => {
+  const pd = rl.simulate({ controller: { kind: 'pd' } });
+  const full = rl.simulate(rl.defaultConfig('B', 'pd'));
+  assert.equal(pd.digest(), full.digest());
+  pd.free();
+  full.free();
+});
+
+const bad = [
+  [{ dt: -1 }, /^dt = -1: must be between/],
+  [{ dt: NaN }, /^dt: .*null/],
+  [{ dt: 'fast' }, /^dt: invalid type: string "fast"/],
+  [{ duration: 1e9 }, /^duration = 1000000000: must be greater than 0 and at most 600/],
+  [{ controller: { kind: 'mpc' } }, /^controller\.kind: unknown variant `mpc`/],
+  [{ controller: { proposed: { gains: { z: { tau: 0 } } } } }, /^controller\.proposed\.gains\.z\.tau = 0/],
+  [{ limits: { u1: { min: 5, max: 1 } } }, /^limits\.u1\.min = 5: must be below/],
+  [{ typo: 1 }, /^typo: unknown field `typo`/],
+  [42, /^\(root\): expected a JSON object/],
+  [{ controller: { proposed: { rbf_centres: [] } } }, /^controller\.proposed\.rbf_centres/],
+];
+
+for (const [cfg, re] of bad) {
+  test(`bad config ${JSON.stringify(cfg)} throws an Error naming the field`, () => {
+    assert.throws(() => rl.simulate(cfg), (e) => e instanceof Error && re.test(e.message));
+  });
+}
+
+test('the module keeps working after every error', () => {
+  for (const [cfg] of bad) assert.throws(() => rl.simulate(cfg));
+  const run = rl.simulate({ duration: 1 });
+  assert.equal(run.rows, 100);
+  run.free();
+});
+
+test('catalogue, notes, reference tables and version are exposed', () => {
+  const cat = rl.scenarios();
+  assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C']);
+  assert.deepEqual(cat.controllers.map((c) => c.id), ['pd', 'lqr', 'backstepping', 'proposed-no-rbf', 'proposed']);
+  assert.ok(rl.paperNotes().length >= 5);
+  assert.equal(rl.referenceTable('B').name, 'Table 4');
+  assert.equal(rl.referenceTable('C'), null);
+  assert.match(rl.version(), /^\d+\.\d+\.\d+/);
+  assert.throws(() => rl.defaultConfig('Z', 'pd'), /unknown scenario 'Z'/);
+});
