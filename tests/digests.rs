@@ -19,7 +19,12 @@ fn compute() -> Vec<(String, String, String, serde_json::Value)> {
             let cfg = rotorlab::scenarios::config(s, c).expect("catalogued");
             let run = rotorlab::simulate(&cfg).expect("valid");
             assert!(run.diverged.is_none(), "{s}/{c} diverged");
-            (s.to_string(), c.to_string(), run.digest(), serde_json::to_value(run.metrics.iae).expect("serialisable"))
+            (
+                s.to_string(),
+                c.to_string(),
+                run.digest(),
+                serde_json::to_value(run.metrics.iae).expect("serialisable"),
+            )
         })
         .collect()
 }
@@ -38,16 +43,30 @@ fn catalogue_digests_match_stored() {
             "runs": rows
         });
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/vectors/digests.json");
-        std::fs::write(path, serde_json::to_string_pretty(&doc).expect("json") + "\n").expect("write digests.json");
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(&doc).expect("json") + "\n",
+        )
+        .expect("write digests.json");
         return;
     }
     let stored = json(STORED);
     let rows = stored["runs"].as_array().expect("runs");
     assert_eq!(rows.len(), runs.len(), "catalogue size changed: re-bless");
     for ((s, c, d, iae), row) in runs.iter().zip(rows) {
-        assert_eq!((s.as_str(), c.as_str()), (row["scenario"].as_str().unwrap_or(""), row["controller"].as_str().unwrap_or("")));
+        assert_eq!(
+            (s.as_str(), c.as_str()),
+            (
+                row["scenario"].as_str().unwrap_or(""),
+                row["controller"].as_str().unwrap_or("")
+            )
+        );
         for axis in rotorlab::axes::AXES {
-            assert_eq!(f(&iae[axis]).to_bits(), f(&row["iae"][axis]).to_bits(), "{s}/{c} iae {axis}");
+            assert_eq!(
+                f(&iae[axis]).to_bits(),
+                f(&row["iae"][axis]).to_bits(),
+                "{s}/{c} iae {axis}"
+            );
         }
         assert_eq!(d, row["digest"].as_str().unwrap_or(""), "{s}/{c} digest");
     }

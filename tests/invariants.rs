@@ -157,7 +157,10 @@ fn rbf_estimate_converges_to_constant_disturbance() {
     let run = simulate(&c).unwrap();
     assert!(run.diverged.is_none());
     let (dhat, delta) = (col(&run, "dhat_z"), col(&run, "delta_z"));
-    assert!(delta.iter().all(|d| *d == 0.5), "Δz is not the constant 0.5");
+    assert!(
+        delta.iter().all(|d| *d == 0.5),
+        "Δz is not the constant 0.5"
+    );
     let err: Vec<f64> = dhat.iter().zip(delta).map(|(h, d)| (h - d).abs()).collect();
     let n = err.len();
     assert_eq!(err[0], 0.5, "θ̂(0) = 0, so the first error is Δ");
@@ -209,7 +212,11 @@ fn diverging_run_stops_and_reports() {
     assert!(run.metrics.steps <= d.step + 1);
     let t = col(&run, "t");
     let last = *t.last().expect("some rows were recorded");
-    assert!(last <= d.t, "trace ends at {last} after the divergence at {}", d.t);
+    assert!(
+        last <= d.t,
+        "trace ends at {last} after the divergence at {}",
+        d.t
+    );
     assert!(t.len() < c.trace_rows() as usize);
     for (name, values) in run.trace.names().iter().zip(run.trace.columns()) {
         assert!(
@@ -275,6 +282,10 @@ fn runs_are_deterministic_and_digest_sensitive() {
             _ => c2.controller.pd.gains.z.kp = 2.5,
         }
         let d = simulate(&c2).unwrap();
-        assert_ne!(a.digest(), d.digest(), "{s}/{ctrl}: a gain change went unnoticed");
+        assert_ne!(
+            a.digest(),
+            d.digest(),
+            "{s}/{ctrl}: a gain change went unnoticed"
+        );
     }
 }

@@ -4,10 +4,15 @@
 //! and what is allowed; values on the boundary are accepted. Parse errors from
 //! `SimConfig::from_json_over` and `SimConfig::with_set` name their path too.
 
-use rotorlab::axes::AXES;
+use rotorlab::axes::{PerAxis, AXES};
 use rotorlab::model::State;
 use rotorlab::sim::validate;
 use rotorlab::{scenarios, simulate, ConfigError, SimConfig};
+
+/// Loop `i` (0 = x … 5 = ψ) of a per-axis value.
+fn nth<T>(p: &mut PerAxis<T>, i: usize) -> &mut T {
+    p.as_array_mut().into_iter().nth(i).unwrap()
+}
 
 fn base() -> SimConfig {
     scenarios::config("B", "proposed").unwrap()
@@ -17,7 +22,11 @@ fn base() -> SimConfig {
 /// whose `allowed` contains every fragment of `allowed`.
 fn rejects(cfg: &SimConfig, path: &str, value: &str, allowed: &[&str]) {
     let err = simulate(cfg).expect_err(&format!("{path} = {value} was accepted"));
-    assert_eq!(validate(cfg).unwrap_err(), err, "validate and simulate differ");
+    assert_eq!(
+        validate(cfg).unwrap_err(),
+        err,
+        "validate and simulate differ"
+    );
     let ConfigError::Invalid {
         path: p,
         value: v,
@@ -84,10 +93,10 @@ fn duration_positive_and_bounded() {
 /// dt must lie in [1e-5, 1e-2].
 #[test]
 fn dt_within_range() {
-    let allowed = ["between 0.00001 and 0.01"];
+    let allowed = ["between 1e-5 and 0.01"];
     each_bad(
         "dt",
-        &[(0.0, "0"), (-1.0, "-1"), (9e-6, "0.000009"), (0.011, "0.011")],
+        &[(0.0, "0"), (-1.0, "-1"), (9e-6, "9e-6"), (0.011, "0.011")],
         &allowed,
         |c, v| c.dt = v,
     );
@@ -105,7 +114,12 @@ fn dt_within_range() {
 fn step_count_bounded() {
     let mut c = base();
     c.duration = 1e-4; // 0.1 steps at dt = 1e-3
-    rejects(&c, "duration", "0.0001", &["0 steps", "between 1 and 3000000"]);
+    rejects(
+        &c,
+        "duration",
+        "0.0001",
+        &["0 steps", "between 1 and 3000000"],
+    );
     let mut c = base();
     c.duration = 600.0;
     c.dt = 1e-5;
@@ -231,12 +245,16 @@ fn limit_min_below_max() {
 /// limits.tilt_command_deg must lie strictly between 0 and 90.
 #[test]
 fn tilt_command_strictly_inside_quarter_turn() {
-    each_bad(
-        "limits.tilt_command_deg",
-        &[(0.0, "0"), (90.0, "90"), (-10.0, "-10"), (f64::NAN, "NaN")],
-        &["greater than 0 and less than 90"],
-        |c, v| c.limits.tilt_command_deg = v,
-    );
+    for (v, text) in [(0.0, "0"), (90.0, "90"), (-10.0, "-10"), (f64::NAN, "NaN")] {
+        let mut c = base();
+        c.limits.tilt_command_deg = v;
+        rejects(
+            &c,
+            "limits.tilt_command_deg",
+            text,
+            &["greater than 0 and less than 90"],
+        );
+    }
 }
 
 /// divergence.max_tilt_deg must lie strictly between 0 and 90.
@@ -359,15 +377,20 @@ fn disturbance_scale_and_omega_within_range() {
     let mut c = scenarios::config("A", "pd").unwrap();
     assert!(!c.disturbance.enabled);
     c.disturbance.scale = 1e4;
-    rejects(&c, "disturbance.scale", "10000", &["between -1000 and 1000"]);
+    rejects(
+        &c,
+        "disturbance.scale",
+        "10000",
+        &["between -1000 and 1000"],
+    );
 }
 
 /// Every disturbance bias and amplitude must lie within ±1e4.
 #[test]
 fn disturbance_bias_and_amplitude_within_range() {
-    for i in 0..6 {
+    for (i, axis) in AXES.iter().enumerate() {
         for group in ["bias", "amplitude"] {
-            let path = format!("disturbance.{group}.{}", AXES[i]);
+            let path = format!("disturbance.{group}.{axis}");
             for (v, text, allowed) in [
                 (1e5, "100000", "between -10000 and 10000"),
                 (f64::NAN, "NaN", "must be a finite number"),
@@ -379,7 +402,7 @@ fn disturbance_bias_and_amplitude_within_range() {
                 } else {
                     &mut d.amplitude
                 };
-                *p.as_array_mut()[i] = v;
+                *nth(p, i) = v;
                 rejects(&c, &path, text, &[allowed]);
             }
         }
@@ -458,20 +481,21 @@ fn rbf_centres_within_range() {
     );
 }
 
-/// controller.proposed.rbf_width must be > 0 and ≤ 1e3.
+/// controller.proposed.rbf_width must lie in [1e-3, 1e3] (a tinier width makes
+/// 1/(2w²) overflow and the basis NaN).
 #[test]
-fn rbf_width_positive() {
+fn rbf_width_within_range() {
     each_bad(
         "controller.proposed.rbf_width",
-        &[(0.0, "0"), (-2.0, "-2"), (1e4, "10000")],
-        &["greater than 0 and at most 1000"],
+        &[(0.0, "0"), (-2.0, "-2"), (1e4, "10000"), (1e-300, "1e-300")],
+        &["between 0.001 and 1000"],
         |c, v| c.controller.proposed.rbf_width = v,
     );
 }
 
 /// Sets `field` of the proposed gains of loop `axis`.
 fn set_dsc(c: &mut SimConfig, axis: usize, field: &str, v: f64) {
-    let g = c.controller.proposed.gains.as_array_mut()[axis];
+    let g = nth(&mut c.controller.proposed.gains, axis);
     *match field {
         "k1" => &mut g.k1,
         "k2" => &mut g.k2,
@@ -495,7 +519,12 @@ fn dsc_surface_gains_positive() {
     for f in ["k1", "k2"] {
         dsc_bad(
             f,
-            &[(0.0, "0"), (-1.2, "-1.2"), (2e4, "20000"), (f64::NAN, "NaN")],
+            &[
+                (0.0, "0"),
+                (-1.2, "-1.2"),
+                (2e4, "20000"),
+                (f64::NAN, "NaN"),
+            ],
             &["greater than 0 and at most 10000"],
         );
     }
@@ -547,7 +576,11 @@ fn dsc_k_within_range() {
 /// Proposed auxiliary gain k must satisfy k·dt ≤ 1.
 #[test]
 fn dsc_k_dt_at_most_one() {
-    dsc_bad("k", &[(1001.0, "1001")], &["k·dt ≤ 1", "k ≤ 1000 at dt = 0.001"]);
+    dsc_bad(
+        "k",
+        &[(1001.0, "1001")],
+        &["k·dt ≤ 1", "k ≤ 1000 at dt = 0.001"],
+    );
     let mut c = base();
     set_dsc(&mut c, 0, "k", 1000.0);
     accepts(&c, "k·dt = 1");
@@ -597,7 +630,7 @@ fn pd_gains_within_range() {
             let path = format!("controller.pd.gains.{axis}.{field}");
             for (v, text) in [(-1.0, "-1"), (1e6, "1000000")] {
                 let mut c = scenarios::config("A", "proposed").unwrap();
-                let g = c.controller.pd.gains.as_array_mut()[i];
+                let g = nth(&mut c.controller.pd.gains, i);
                 *if field == "kp" { &mut g.kp } else { &mut g.kd } = v;
                 rejects(&c, &path, text, &[&format!("between 0 and {hi}")]);
             }
@@ -616,7 +649,7 @@ fn lqr_weights_within_range() {
             ("r", 1e9, "greater than 0 and at most 100000000"),
         ] {
             let mut c = scenarios::config("B", "lqr").unwrap();
-            let w = c.controller.lqr.weights.as_array_mut()[i];
+            let w = nth(&mut c.controller.lqr.weights, i);
             *match field {
                 "q_pos" => &mut w.q_pos,
                 "q_vel" => &mut w.q_vel,
@@ -651,7 +684,7 @@ fn backstepping_gains_positive() {
         for field in ["k1", "k2"] {
             for (v, text) in [(0.0, "0"), (-3.0, "-3"), (1e5, "100000")] {
                 let mut c = scenarios::config("B", "backstepping").unwrap();
-                let g = c.controller.backstepping.gains.as_array_mut()[i];
+                let g = nth(&mut c.controller.backstepping.gains, i);
                 *if field == "k1" { &mut g.k1 } else { &mut g.k2 } = v;
                 let path = format!("controller.backstepping.gains.{axis}.{field}");
                 rejects(&c, &path, text, &["greater than 0 and at most 10000"]);
@@ -682,16 +715,13 @@ fn unknown_catalogue_names() {
 // ---- parsing: SimConfig::from_json_over -------------------------------------
 
 fn parse_err(text: &str) -> (String, String) {
-    match SimConfig::from_json_over(&base(), text) {
-        Err(e @ ConfigError::Parse { .. }) => {
-            let ConfigError::Parse { path, message } = &e else {
-                unreachable!()
-            };
-            assert!(e.to_string().starts_with(&format!("{path}: ")));
-            (path.clone(), message.clone())
-        }
-        other => panic!("{text}: expected a parse error, got {other:?}"),
-    }
+    let err = SimConfig::from_json_over(&base(), text).expect_err(text);
+    let text_form = err.to_string();
+    let ConfigError::Parse { path, message } = err else {
+        panic!("{text}: expected a parse error, got {err:?}");
+    };
+    assert_eq!(text_form, format!("{path}: {message}"));
+    (path, message)
 }
 
 /// A partial overlay changes only the fields it names; `{}` changes nothing.
@@ -752,7 +782,13 @@ fn parse_null_number() {
 /// Text that is not JSON (including a bare NaN) is a root error.
 #[test]
 fn parse_bad_json() {
-    for t in [r#"{"dt": 1e-3,"#, r#"{"dt": NaN}"#, "", "{dt: 1}", r#"{"x": 1e400}"#] {
+    for t in [
+        r#"{"dt": 1e-3,"#,
+        r#"{"dt": NaN}"#,
+        "",
+        "{dt: 1}",
+        r#"{"x": 1e400}"#,
+    ] {
         let (p, m) = parse_err(t);
         assert_eq!(p, "(root)", "{t}");
         assert!(m.starts_with("not valid JSON"), "{t}: {m}");
@@ -794,14 +830,19 @@ fn set_known_paths() {
     assert_eq!(c, expect);
     let c = b.with_set("controller.kind", "lqr").unwrap();
     assert_eq!(c.controller.kind, rotorlab::sim::ControllerKind::Lqr);
-    let c = b.with_set("controller.proposed.rbf_centres.4", "2.5").unwrap();
+    let c = b
+        .with_set("controller.proposed.rbf_centres.4", "2.5")
+        .unwrap();
     assert_eq!(
         c.controller.proposed.rbf_centres,
         [-2.0, -1.0, 0.0, 1.0, 2.5]
     );
     let c = b.with_set("reference.z", r#"{"offset": 1}"#).unwrap();
     assert_eq!(c.reference.z.offset, 1.0);
-    assert_eq!(c.reference.z.rate, 0.0, "a whole object replaces, not merges");
+    assert_eq!(
+        c.reference.z.rate, 0.0,
+        "a whole object replaces, not merges"
+    );
 }
 
 /// with_set parses but does not validate: a bad value is caught by simulate.
@@ -809,7 +850,7 @@ fn set_known_paths() {
 fn set_then_validate() {
     let c = base().with_set("dt", "-1").unwrap();
     assert_eq!(c.dt, -1.0);
-    rejects(&c, "dt", "-1", &["between 0.00001 and 0.01"]);
+    rejects(&c, "dt", "-1", &["between 1e-5 and 0.01"]);
     let c = base()
         .with_set("controller.proposed.rbf_centres", "[]")
         .unwrap();

@@ -219,6 +219,10 @@ impl<L: AxisLaw> Cascade<L> {
             b,
         };
         let [rx, ry, rz, rpsi] = r;
+        // The yaw loop needs nothing from this step's other loops: computing it
+        // first lets the CPU overlap it with the z → x, y → Eq. 7 chain.
+        let f3 = (p.ix - p.iy) * s.theta_dot * s.phi_dot / p.iz;
+        let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, 1.0 / p.iz), &lim.u4, dt);
         // 1. altitude
         let oz = self.laws[2].step(
             &inp(s.z, s.z_dot, rz, -p.g, trig[1].1 * trig[0].1 / p.m),
@@ -250,14 +254,12 @@ impl<L: AxisLaw> Cascade<L> {
         // 4. attitude
         let f1 = (p.ix - p.iz) * s.theta_dot * s.psi_dot / p.ix;
         let f2 = (p.iz - p.ix) * s.phi_dot * s.psi_dot / p.iy;
-        let f3 = (p.ix - p.iy) * s.theta_dot * s.phi_dot / p.iz;
         let ophi = self.laws[3].step(&inp(s.phi, s.phi_dot, &cphi, f1, 1.0 / p.ix), &lim.u2, dt);
         let otheta = self.laws[4].step(
             &inp(s.theta, s.theta_dot, &ctheta, f2, 1.0 / p.iy),
             &lim.u3,
             dt,
         );
-        let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, 1.0 / p.iz), &lim.u4, dt);
         StepOutput {
             applied: Inputs {
                 u1: oz.u,

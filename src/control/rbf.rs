@@ -16,9 +16,9 @@ use crate::math;
 pub struct RbfBasis {
     centres: Vec<f64>,
     k: f64,
-    /// Spacing h and the factors q, when the grid is evenly spaced and the
-    /// Gaussians overlap enough for the recurrence to stay in range.
-    even: Option<(f64, Vec<f64>)>,
+    /// Set when the grid is evenly spaced and the Gaussians overlap enough for
+    /// the two-exponential form to stay in range (h²k ≤ 50).
+    even: Option<EvenGrid>,
     g1: [f64; MAX_CENTRES],
     g2: [f64; MAX_CENTRES],
 }
@@ -26,10 +26,21 @@ pub struct RbfBasis {
 /// Most centres per input (the config allows up to this many).
 pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
 
+#[derive(Clone, Debug)]
+struct EvenGrid {
+    c0: f64,
+    inv_h: f64,
+    /// 2hk
+    two_hk: f64,
+    /// q[i] = exp(−h²k i²)
+    q: [f64; MAX_CENTRES],
+}
+
 impl RbfBasis {
     /// A basis with `centres` on both inputs and width `w`. The config has been
     /// validated (1 to 15 finite centres; w > 0).
     pub fn new(centres: &[f64], width: f64) -> Self {
+        let centres = &centres[..centres.len().min(MAX_CENTRES)];
         let n = centres.len();
         let k = 1.0 / (2.0 * width * width);
         let even = (n >= 2)
@@ -42,16 +53,14 @@ impl RbfBasis {
                         .enumerate()
                         .all(|(j, c)| (c - (centres[0] + j as f64 * h)).abs() <= 1e-12 * h)
             })
-            .map(|h| {
-                (
-                    h,
-                    (0..n)
-                        .map(|i| math::exp(-h * h * k * (i * i) as f64))
-                        .collect(),
-                )
+            .map(|h| EvenGrid {
+                c0: centres[0],
+                inv_h: 1.0 / h,
+                two_hk: 2.0 * h * k,
+                q: core::array::from_fn(|i| math::exp(-h * h * k * (i * i) as f64)),
             });
         Self {
-            centres: centres[..n.min(MAX_CENTRES)].to_vec(),
+            centres: centres.to_vec(),
             k,
             even,
             g1: [0.0; MAX_CENTRES],
@@ -77,49 +86,72 @@ impl RbfBasis {
             .collect()
     }
 
-    /// g(e) for one input into `out`.
+    /// g(e) for one input into `out[..n]`, `n` = number of centres, `W` ≥ 2n − 1.
+    /// Even grid: from the nearest centre m, `g[m ± i] = g[m] · R^{±i} · q[i]`,
+    /// written branch-free through a window; otherwise (or when e is far
+    /// outside the grid, or not finite) one exponential per centre.
     #[inline(always)]
-    fn gaussians(centres: &[f64], k: f64, even: &Option<(f64, Vec<f64>)>, e: f64, out: &mut [f64]) {
-        match even {
-            Some((h, q)) if e.is_finite() => {
-                let n = centres.len();
-                let m = ((e - centres[0]) / h).round().clamp(0.0, (n - 1) as f64) as usize;
-                let d = e - centres[m];
-                let gm = math::exp(-(d * d) * k);
-                if gm == 0.0 {
-                    out.fill(0.0); // every other centre is farther away
-                    return;
+    fn gaussians<const W: usize>(
+        centres: &[f64],
+        k: f64,
+        even: &Option<EvenGrid>,
+        n: usize,
+        e: f64,
+        out: &mut [f64; MAX_CENTRES],
+    ) {
+        if let Some(g) = even {
+            let t = (e - g.c0) * g.inv_h;
+            let m = if t > 0.0 {
+                if t < (n - 1) as f64 {
+                    (t + 0.5) as i32 as usize
+                } else {
+                    n - 1
                 }
-                // g[m ± i] = g[m] · q[i] · R^{±i},  q[i] = exp(−h²k i²)
-                let r = math::exp(2.0 * h * k * d);
+            } else {
+                0
+            };
+            let m = m.min(n - 1);
+            let d = e - centres[m];
+            let x = d * d * k;
+            if x <= 700.0 {
+                let gm = math::exp(-x);
+                let r = math::exp(g.two_hk * d);
                 let ri = 1.0 / r;
-                out[m] = gm;
+                let c = (W - 1) / 2;
+                let mut w = [0.0; W];
+                w[c] = gm;
                 let (mut up, mut down) = (gm, gm);
                 for i in 1..n {
                     up *= r;
                     down *= ri;
-                    if m + i < n {
-                        out[m + i] = up * q[i];
-                    }
-                    if i <= m {
-                        out[m - i] = down * q[i];
-                    }
+                    w[c + i] = up * g.q[i];
+                    w[c - i] = down * g.q[i];
                 }
-            }
-            _ => {
-                for (c, g) in centres.iter().zip(out.iter_mut()) {
-                    let d = e - c;
-                    *g = math::exp(-(d * d) * k);
+                for (j, o) in out[..n].iter_mut().enumerate() {
+                    *o = w[c + j - m];
                 }
+                return;
             }
+        }
+        for (c, o) in centres.iter().zip(out[..n].iter_mut()) {
+            let d = e - c;
+            *o = math::exp(-(d * d) * k);
         }
     }
 
     #[inline(always)]
     fn factors(&mut self, e: [f64; 2]) {
-        let n = self.centres.len();
-        Self::gaussians(&self.centres, self.k, &self.even, e[0], &mut self.g1[..n]);
-        Self::gaussians(&self.centres, self.k, &self.even, e[1], &mut self.g2[..n]);
+        let (c, k, ev) = (&self.centres[..], self.k, &self.even);
+        match c.len() {
+            5 => {
+                Self::gaussians::<9>(c, k, ev, 5, e[0], &mut self.g1);
+                Self::gaussians::<9>(c, k, ev, 5, e[1], &mut self.g2);
+            }
+            n => {
+                Self::gaussians::<{ 2 * MAX_CENTRES - 1 }>(c, k, ev, n, e[0], &mut self.g1);
+                Self::gaussians::<{ 2 * MAX_CENTRES - 1 }>(c, k, ev, n, e[1], &mut self.g2);
+            }
+        }
     }
 
     /// ξ(e) into `out` (length N).
@@ -166,19 +198,24 @@ impl RbfBasis {
     }
 }
 
-/// [`adapt_rows`] for the default 5×5 grid, fully unrolled, same arithmetic in the same order.
+/// [`adapt_rows`] for the default 5×5 grid, fully unrolled, same arithmetic in
+/// the same order (the increment is formed first so the update is one flat,
+/// vectorisable pass).
 #[inline(always)]
 fn kernel5(g1: &[f64; 5], g2: &[f64; 5], th: &mut [f64; 25], c: f64, decay: f64) -> f64 {
     let mut dhat = 0.0;
+    let mut inc = [0.0; 25];
     for a in 0..5 {
-        let row = &mut th[5 * a..5 * a + 5];
-        let dot =
-            row[0] * g2[0] + row[1] * g2[1] + row[2] * g2[2] + row[3] * g2[3] + row[4] * g2[4];
+        let r = &th[5 * a..5 * a + 5];
+        let dot = r[0] * g2[0] + r[1] * g2[1] + r[2] * g2[2] + r[3] * g2[3] + r[4] * g2[4];
         dhat += g1[a] * dot;
         let ca = c * g1[a];
         for b in 0..5 {
-            row[b] = row[b] * decay + ca * g2[b];
+            inc[5 * a + b] = ca * g2[b];
         }
+    }
+    for (t, i) in th.iter_mut().zip(&inc) {
+        *t = *t * decay + i;
     }
     dhat
 }

@@ -275,7 +275,9 @@ impl SimConfig {
     pub fn from_full_value(v: Value) -> Result<SimConfig, ConfigError> {
         let probe = v.clone();
         serde_path_to_error::deserialize(v).map_err(|e| {
-            let path = e.path().to_string();
+            // serde_path_to_error writes list indices as `[1]`; every other
+            // message (and --set) uses dotted paths: `rbf_centres.1`.
+            let path = e.path().to_string().replace('[', ".").replace(']', "");
             let mut message = e.inner().to_string();
             if let Some(Value::Null) = lookup(&probe, &path) {
                 message.push_str(" (null, NaN, Infinity and undefined are not numbers)");
@@ -310,14 +312,14 @@ impl SimConfig {
                         map.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                 })?,
-                Value::Array(items) => key
-                    .parse::<usize>()
-                    .ok()
-                    .and_then(|i| items.get(i))
-                    .ok_or_else(|| ConfigError::Parse {
-                        path: walked.clone(),
-                        message: format!("index out of range 0..{}", items.len()),
-                    })?,
+                Value::Array(items) => {
+                    index(key)
+                        .and_then(|i| items.get(i))
+                        .ok_or_else(|| ConfigError::Parse {
+                            path: walked.clone(),
+                            message: format!("index out of range 0..{}", items.len()),
+                        })?
+                }
                 _ => {
                     return Err(ConfigError::Parse {
                         path: walked,
@@ -352,10 +354,18 @@ fn type_name(v: &Value) -> &'static str {
     }
 }
 
+/// A list index as written in a dotted path: plain decimal digits, no sign or leading zero.
+fn index(key: &str) -> Option<usize> {
+    let plain = !key.is_empty()
+        && key.bytes().all(|b| b.is_ascii_digit())
+        && (key == "0" || !key.starts_with('0'));
+    plain.then(|| key.parse().ok()).flatten()
+}
+
 fn lookup<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
     path.split('.').try_fold(v, |v, k| match v {
         Value::Object(m) => m.get(k),
-        Value::Array(a) => k.parse::<usize>().ok().and_then(|i| a.get(i)),
+        Value::Array(a) => index(k).and_then(|i| a.get(i)),
         _ => None,
     })
 }

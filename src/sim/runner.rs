@@ -192,6 +192,19 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
         let actual = [st.x, st.y, st.z, st.phi, st.theta, st.psi];
         let e: [f64; 6] = core::array::from_fn(|i| actual[i] - desired[i]);
         let est: [f64; 6] = core::array::from_fn(|i| out.loops[i].dhat - d_axis[i]);
+        // A non-finite command stops the run before it is recorded or applied.
+        if let Some(i) = applied.iter().position(|v| !v.is_finite()) {
+            let names = ["u1", "u2", "u3", "u4", "ux", "uy"];
+            diverged = Some(Divergence {
+                t,
+                step: k,
+                reason: format!(
+                    "controller output {} became non-finite ({})",
+                    names[i], applied[i]
+                ),
+            });
+            break;
+        }
         acc.add(t, &e, &cmd, &applied, &est);
 
         if record {
@@ -222,31 +235,22 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
             trace.push_row(&row);
         }
 
-        if let Some(i) = applied.iter().position(|v| !v.is_finite()) {
-            let names = ["u1", "u2", "u3", "u4", "ux", "uy"];
-            diverged = Some(Divergence {
-                t,
-                step: k,
-                reason: format!(
-                    "controller output {} became non-finite ({})",
-                    names[i], applied[i]
-                ),
-            });
-            break;
-        }
-
-        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos; stages 2
+        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos and the
+        // later stages rotate them by their small angle increments; stages 2
         // and 3 share t + dt/2, so Δ there is computed once.
         let u = out.applied;
         let mut cache = (t, d0);
-        let mut stage = 0;
+        let s0 = s;
         s = rk4_step(
             |tt, y| {
                 if tt != cache.0 {
                     cache = (tt, dist.at(tt));
                 }
-                stage += 1;
-                let tr = if stage == 1 { trig } else { plant.trig(y) };
+                let tr = if tt == t {
+                    trig
+                } else {
+                    plant.trig_near(y, &s0, &trig)
+                };
                 plant.derivative(y, &tr, &u, &cache.1)
             },
             t,

@@ -10,9 +10,12 @@ use crate::reference::Signal;
 
 type R = Result<(), ConfigError>;
 
+/// A value as users wrote it: plain decimals, scientific notation when tiny or huge.
 fn fmt(v: f64) -> String {
     if v.is_nan() {
         "NaN".into()
+    } else if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+        format!("{v:e}")
     } else {
         format!("{v}")
     }
@@ -39,7 +42,7 @@ fn within(path: &str, v: f64, lo: f64, hi: f64) -> R {
         Err(ConfigError::invalid(
             path,
             fmt(v),
-            format!("must be between {lo} and {hi}"),
+            format!("must be between {} and {}", fmt(lo), fmt(hi)),
         ))
     }
 }
@@ -53,7 +56,7 @@ fn positive(path: &str, v: f64, hi: f64) -> R {
         Err(ConfigError::invalid(
             path,
             fmt(v),
-            format!("must be greater than 0 and at most {hi}"),
+            format!("must be greater than 0 and at most {}", fmt(hi)),
         ))
     }
 }
@@ -219,7 +222,7 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
             1e3,
         )?;
     }
-    positive("controller.proposed.rbf_width", pr.rbf_width, 1e3)?;
+    within("controller.proposed.rbf_width", pr.rbf_width, 1e-3, 1e3)?;
     per_axis("controller.proposed.gains", &pr.gains, |p, g| {
         positive(&format!("{p}.k1"), g.k1, 1e4)?;
         positive(&format!("{p}.k2"), g.k2, 1e4)?;

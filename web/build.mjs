@@ -1,0 +1,61 @@
+#!/usr/bin/env node
+// Assembles the static playground in web/dist/ from index.html, style.css, src/,
+// the wasm-pack output in pkg/ and uPlot from node_modules. No bundler: files are
+// copied as they are, and every URL inside them is relative.
+//   node web/build.mjs [--out DIR]
+import { cp, mkdir, readdir, rm, stat } from 'node:fs/promises';
+import { existsSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+
+/** Copies everything the page needs into `out` (default web/dist); returns `out`. */
+export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
+  const need = [
+    ['pkg/rotorlab.js', 'the Wasm package is missing'],
+    ['pkg/rotorlab_bg.wasm', 'the Wasm package is missing'],
+    ['node_modules/uplot/dist/uPlot.esm.js', 'uPlot is missing'],
+    ['node_modules/uplot/dist/uPlot.min.css', 'uPlot is missing'],
+    ['index.html', 'web/index.html is missing'],
+  ];
+  for (const [rel, why] of need) {
+    if (!existsSync(join(here, rel))) {
+      const hint = rel.startsWith('pkg/')
+        ? 'build it first, from the repository root:\n  PATH=$PWD/web/node_modules/.bin:$PATH wasm-pack build --target web --out-dir web/pkg --mode no-install --release'
+        : rel.startsWith('node_modules/') ? 'run `npm ci` in web/ first' : '';
+      throw new Error(`build: ${why} (web/${rel} not found)${hint ? '; ' + hint : ''}`);
+    }
+  }
+  out = resolve(out);
+  await rm(out, { recursive: true, force: true });
+  await mkdir(join(out, 'pkg'), { recursive: true });
+  await mkdir(join(out, 'vendor'), { recursive: true });
+  const copies = [
+    ['index.html', 'index.html'],
+    ['style.css', 'style.css'],
+    ['pkg/rotorlab.js', 'pkg/rotorlab.js'],
+    ['pkg/rotorlab_bg.wasm', 'pkg/rotorlab_bg.wasm'],
+    ['node_modules/uplot/dist/uPlot.esm.js', 'vendor/uPlot.esm.js'],
+    ['node_modules/uplot/dist/uPlot.min.css', 'vendor/uPlot.min.css'],
+  ];
+  for (const [from, to] of copies) await cp(join(here, from), join(out, to));
+  await mkdir(join(out, 'src'), { recursive: true });
+  for (const f of await readdir(join(here, 'src'))) {
+    if (f.endsWith('.js')) await cp(join(here, 'src', f), join(out, 'src', f));
+  }
+  if (!quiet) {
+    let total = 0;
+    for (const [, to] of copies) total += (await stat(join(out, to))).size;
+    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/)`);
+  }
+  return out;
+}
+
+if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
+  const i = process.argv.indexOf('--out');
+  build(i > 0 ? { out: process.argv[i + 1] } : {}).catch((e) => {
+    console.error(e.message);
+    process.exit(1);
+  });
+}

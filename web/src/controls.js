@@ -1,0 +1,247 @@
+// Labelled controls bound to config paths: slider + number field pairs, check
+// boxes and selects. Each control knows the config paths it writes, so an error
+// message from rotorlab (which starts with the dotted path) lands beside it.
+import { getPath, linspace } from './state.js';
+
+export const POS = ['x', 'y', 'z'];
+export const ATT = ['phi', 'theta', 'psi'];
+const GREEK = { x: 'x', y: 'y', z: 'z', phi: 'φ', theta: 'θ', psi: 'ψ' };
+
+const el = (tag, props = {}, ...kids) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(props)) {
+    if (k === 'class') e.className = v;
+    else if (k === 'text') e.textContent = v;
+    else if (k.startsWith('aria-') || k === 'for' || k === 'role') e.setAttribute(k, v);
+    else e[k] = v;
+  }
+  e.append(...kids);
+  return e;
+};
+export { el };
+
+const decimals = (step) => (String(step).split('.')[1] ?? '').length;
+const fmtNum = (v) => (Number.isFinite(v) ? String(v) : '');
+
+/** The set of live controls; `app` = { config(), apply(write, control) → error | null }. */
+export class Controls {
+  constructor(app) {
+    this.app = app;
+    this.list = new Set();
+  }
+
+  add(c) {
+    this.list.add(c);
+    return c;
+  }
+
+  remove(c) {
+    this.list.delete(c);
+  }
+
+  sync(config) {
+    for (const c of this.list) c.sync(config);
+  }
+
+  clearErrors() {
+    for (const c of this.list) c.setError(null);
+  }
+
+  /** The visible control that writes `path` (or a parent of it). */
+  byPath(path) {
+    for (const c of this.list) {
+      if (!c.row.isConnected) continue;
+      if (c.paths.some((p) => path === p || path.startsWith(p + '.'))) return c;
+    }
+    return null;
+  }
+
+  commit(control, write) {
+    const err = this.app.apply(write, control);
+    control.setError(err);
+    return err;
+  }
+
+  /** Slider + number field. opts: id, label, hint, paths, read(cfg), write(cfg, v), min, max, step, log, int, unit. */
+  number(opts) {
+    const { id, label, min, max, log = false, int = false, unit = '' } = opts;
+    const step = opts.step ?? (log ? 0.01 : 1);
+    const paths = opts.paths ?? [opts.path];
+    const read = opts.read ?? ((cfg) => getPath(cfg, paths[0]));
+    const write = opts.write ?? ((cfg, v) => { for (const p of paths) setIn(cfg, p, v); });
+    const values = opts.values;
+    const toSlider = (v) => {
+      if (values) return values.reduce((b, x, i) => (Math.abs(Math.log(x / v)) < Math.abs(Math.log(values[b] / v)) ? i : b), 0);
+      return log ? Math.log10(Math.max(v, 1e-300)) : v;
+    };
+    const fromSlider = (s) => {
+      if (values) return values[Number(s)];
+      return log ? Number((10 ** s).toPrecision(3)) : Number(Number(s).toFixed(decimals(step)));
+    };
+    const lab = el('label', { for: id, text: label, class: 'ctl-label' });
+    if (opts.hint) lab.title = opts.hint;
+    const slider = el('input', {
+      type: 'range', id: `${id}-slider`, min: String(values ? 0 : toSlider(min)),
+      max: String(values ? values.length - 1 : toSlider(max)), step: String(values ? 1 : step), class: 'slider',
+    });
+    const sliderLabel = el('label', { for: `${id}-slider`, class: 'visually-hidden', text: `${label} (slider)` });
+    const field = el('input', {
+      type: 'text', id, inputMode: 'decimal', autocomplete: 'off', spellcheck: false, class: 'num',
+      'aria-describedby': `${id}-err`,
+    });
+    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
+    const row = el('div', { class: 'ctl-row' }, lab, sliderLabel, slider, field, el('span', { class: 'unit', text: unit }), err);
+    const c = {
+      id, paths, row, slider, field,
+      sync: (cfg) => {
+        const v = read(cfg);
+        field.value = fmtNum(v);
+        slider.value = String(toSlider(v));
+        c.setError(null);
+      },
+      setError: (msg) => {
+        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
+        err.hidden = !msg;
+        err.textContent = msg ?? '';
+        if (msg) field.setAttribute('aria-invalid', 'true');
+        else field.removeAttribute('aria-invalid');
+        row.classList.toggle('invalid', !!msg);
+      },
+    };
+    slider.addEventListener('input', () => {
+      const v = fromSlider(slider.value);
+      field.value = fmtNum(v);
+      this.commit(c, (cfg) => write(cfg, v));
+    });
+    const fromField = () => {
+      const s = field.value.trim();
+      const v = Number(s);
+      if (s === '' || !Number.isFinite(v)) return c.setError(`${label}: ${JSON.stringify(s.slice(0, 40))} is not a number`);
+      if (int && !Number.isInteger(v)) return c.setError(`${label}: must be a whole number`);
+      if (Object.is(read(this.app.config()), v) && !row.classList.contains('invalid')) return;
+      slider.value = String(toSlider(v));
+      this.commit(c, (cfg) => write(cfg, v));
+    };
+    field.addEventListener('change', fromField);
+    field.addEventListener('keydown', (e) => {
+      if (e.key === 'Enter') { e.preventDefault(); fromField(); }
+    });
+    return this.add(c);
+  }
+
+  check({ id, label, path, hint }) {
+    const box = el('input', { type: 'checkbox', id, 'aria-describedby': `${id}-err` });
+    const lab = el('label', { for: id, text: label });
+    if (hint) lab.title = hint;
+    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
+    const row = el('div', { class: 'ctl-row check' }, box, lab, err);
+    const c = {
+      id, paths: [path], row,
+      sync: (cfg) => { box.checked = !!getPath(cfg, path); c.setError(null); },
+      setError: (msg) => {
+        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
+        err.hidden = !msg;
+        err.textContent = msg ?? '';
+      },
+    };
+    box.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, box.checked)));
+    return this.add(c);
+  }
+
+  select({ id, label, path, options, hint }) {
+    const sel = el('select', { id, 'aria-describedby': `${id}-err` },
+      ...options.map(([v, t]) => el('option', { value: v, text: t })));
+    const lab = el('label', { for: id, text: label, class: 'ctl-label' });
+    if (hint) lab.title = hint;
+    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
+    const row = el('div', { class: 'ctl-row select' }, lab, sel, err);
+    const c = {
+      id, paths: [path], row,
+      sync: (cfg) => { sel.value = String(getPath(cfg, path)); c.setError(null); },
+      setError: (msg) => {
+        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
+        err.hidden = !msg;
+        err.textContent = msg ?? '';
+      },
+    };
+    sel.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, sel.value)));
+    return this.add(c);
+  }
+
+  /** RBF centres from min / max / count: three number controls writing one array. */
+  centres(prefix) {
+    const path = 'controller.proposed.rbf_centres';
+    const cur = (cfg) => {
+      const a = getPath(cfg, path);
+      return { lo: Math.min(...a), hi: Math.max(...a), n: a.length };
+    };
+    const mk = (key, label, opts) => this.number({
+      id: `${prefix}-centres-${key}`, label, paths: [path], ...opts,
+      read: (cfg) => cur(cfg)[key],
+      write: (cfg, v) => {
+        const s = { ...cur(cfg), [key]: v };
+        setIn(cfg, path, linspace(s.lo, s.hi, s.n));
+      },
+    });
+    return [
+      mk('lo', 'centre min', { min: -10, max: 0, step: 0.1 }),
+      mk('hi', 'centre max', { min: 0, max: 10, step: 0.1 }),
+      mk('n', 'centres per input', { min: 1, max: 15, step: 1, int: true, hint: 'n centres on each input: n² neurons per loop' }),
+    ];
+  }
+
+  /**
+   * Gains of one controller, per loop group (x, y, z together; φ, θ, ψ together)
+   * or per axis. params: [{ key, label, pos: [min, max], att: [min, max], log }].
+   */
+  gains({ id, base, params, title }) {
+    const box = el('div', { class: 'gains' });
+    const linkId = `${id}-link`;
+    const link = el('input', { type: 'checkbox', id: linkId, checked: true });
+    const linkRow = el('div', { class: 'ctl-row check' }, link,
+      el('label', { for: linkId, text: 'same gains for x, y, z and for φ, θ, ψ' }));
+    const rows = el('div');
+    box.append(linkRow, rows);
+    let made = [];
+    const uniform = (cfg) => params.every((p) => [POS, ATT].every((g) => g.every((a) => getPath(cfg, `${base}.${a}.${p.key}`) === getPath(cfg, `${base}.${g[0]}.${p.key}`))));
+    const render = (linked) => {
+      for (const c of made) this.remove(c);
+      made = [];
+      const groups = linked
+        ? [['pos', 'Position loops (x, y, z)', POS], ['att', 'Attitude loops (φ, θ, ψ)', ATT]]
+        : [...POS.map((a) => [a, `${GREEK[a]} loop`, [a]]), ...ATT.map((a) => [a, `${GREEK[a]} loop`, [a]])];
+      rows.replaceChildren(...groups.map(([g, legend, axes]) => {
+        const fs = el('fieldset', { class: 'loop' }, el('legend', { text: `${title}: ${legend}` }));
+        const range = POS.includes(axes[0]) ? 'pos' : 'att';
+        for (const p of params) {
+          const c = this.number({
+            id: `${id}-${g}-${p.key}`, label: p.label, hint: p.hint, log: p.log, step: p.step,
+            min: p[range][0], max: p[range][1], paths: axes.map((a) => `${base}.${a}.${p.key}`),
+          });
+          made.push(c);
+          fs.append(c.row);
+        }
+        return fs;
+      }));
+      for (const c of made) c.sync(this.app.config());
+    };
+    link.addEventListener('change', () => render(link.checked));
+    const c = {
+      id: linkId, paths: [], row: box,
+      sync: (cfg) => {
+        const want = uniform(cfg) ? link.checked : false;
+        if (want !== link.checked || !made.length) { link.checked = want; render(want); }
+      },
+      setError: () => {},
+    };
+    this.add(c);
+    return c;
+  }
+}
+
+export function setIn(obj, path, value) {
+  const keys = path.split('.');
+  let o = obj;
+  for (const k of keys.slice(0, -1)) o = o[k];
+  o[keys.at(-1)] = value;
+}

@@ -1,0 +1,238 @@
+// The 3-D path against the reference: an orthographic projection on a 2-D canvas,
+// rotated by dragging or with the arrow keys. Each axis is scaled to the box.
+import { CTL_COLOURS, downloadBlob, makeLazy } from './charts.js';
+
+const DEG = Math.PI / 180;
+
+export class PathView {
+  constructor(parent, { onDrawn } = {}) {
+    this.onDrawn = onDrawn;
+    this.el = document.createElement('section');
+    this.el.className = 'figure';
+    this.el.id = 'fig-path';
+    this.el.setAttribute('aria-labelledby', 'fig-path-title');
+    const head = document.createElement('div');
+    head.className = 'fig-head';
+    const h = document.createElement('h2');
+    h.id = 'fig-path-title';
+    h.textContent = '3-D path against the reference';
+    const png = document.createElement('button');
+    png.type = 'button';
+    png.className = 'small';
+    png.textContent = 'PNG';
+    png.setAttribute('aria-label', 'Save the 3-D path as PNG');
+    png.addEventListener('click', () => this.savePng());
+    head.append(h, png);
+    this.legend = document.createElement('ul');
+    this.legend.className = 'legend';
+    this.canvas = document.createElement('canvas');
+    this.canvas.className = 'path3d';
+    this.canvas.tabIndex = 0;
+    this.canvas.setAttribute('role', 'img');
+    this.canvas.setAttribute('aria-label', '3-D path of each controller and the reference. Drag, or focus and use the arrow keys, to rotate; 0 resets the view.');
+    const hint = document.createElement('p');
+    hint.className = 'fig-note';
+    hint.textContent = 'Drag to rotate (or focus it and use the arrow keys; 0 resets). Each axis is scaled to fit the box.';
+    this.el.append(head, this.legend, this.canvas, hint);
+    parent.append(this.el);
+    this.yaw = -50 * DEG;
+    this.pitch = 25 * DEG;
+    this.series = [];
+    this.marker = null;
+    this.height = 380;
+    this.bind();
+    this.w = null;
+    new ResizeObserver((entries) => {
+      this.w = Math.max(240, Math.floor(entries[0].contentRect.width));
+      this.draw();
+    }).observe(this.el);
+    makeLazy(this);
+  }
+
+  bind() {
+    let last = null;
+    const c = this.canvas;
+    c.addEventListener('pointerdown', (e) => {
+      last = [e.clientX, e.clientY];
+      c.setPointerCapture(e.pointerId);
+    });
+    c.addEventListener('pointermove', (e) => {
+      if (!last) return;
+      this.rotate((e.clientX - last[0]) * 0.01, (e.clientY - last[1]) * 0.01);
+      last = [e.clientX, e.clientY];
+    });
+    const end = () => { last = null; };
+    c.addEventListener('pointerup', end);
+    c.addEventListener('pointercancel', end);
+    c.addEventListener('keydown', (e) => {
+      const step = 10 * DEG;
+      const moves = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] };
+      if (moves[e.key]) this.rotate(...moves[e.key]);
+      else if (e.key === '0') { this.yaw = -50 * DEG; this.pitch = 25 * DEG; this.draw(); }
+      else return;
+      e.preventDefault();
+    });
+  }
+
+  rotate(dy, dp) {
+    this.yaw += dy;
+    this.pitch = Math.max(-89 * DEG, Math.min(89 * DEG, this.pitch + dp));
+    this.draw();
+  }
+
+  setHeight(h) {
+    this.height = h;
+    this.draw();
+  }
+
+  /** runs: [{ ctl, label, columns }]. Returns the number of points drawn. */
+  update(runs) {
+    this.series = [];
+    if (runs.length) {
+      const r = runs[0].columns;
+      this.series.push({ label: 'reference', colour: '#111', dash: [7, 5], x: r.x_ref, y: r.y_ref, z: r.z_ref });
+    }
+    for (const run of runs) this.series.push({ label: run.label, colour: CTL_COLOURS[run.ctl], x: run.columns.x, y: run.columns.y, z: run.columns.z });
+    this.legend.replaceChildren(...this.series.map((s) => {
+      const li = document.createElement('li');
+      const sw = document.createElement('span');
+      sw.className = 'swatch';
+      sw.style.borderTopColor = s.colour;
+      sw.style.borderTopStyle = s.dash ? 'dashed' : 'solid';
+      li.append(sw, document.createTextNode(s.label));
+      return li;
+    }));
+    this.draw();
+    return { path: this.series.length ? this.series[0].x.length : 0 };
+  }
+
+  setMarker(idx) {
+    if (idx === this.marker) return;
+    this.marker = idx;
+    this.draw();
+  }
+
+  draw() {
+    const c = this.canvas;
+    const dpr = window.devicePixelRatio || 1;
+    const w = this.w ?? Math.max(240, Math.floor(this.el.getBoundingClientRect().width - 18));
+    const h = this.height;
+    if (c.width !== Math.round(w * dpr) || c.height !== Math.round(h * dpr)) {
+      c.width = Math.round(w * dpr);
+      c.height = Math.round(h * dpr);
+      c.style.width = `${w}px`;
+      c.style.height = `${h}px`;
+    }
+    const g = c.getContext('2d');
+    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    g.fillStyle = '#fff';
+    g.fillRect(0, 0, w, h);
+    if (!this.series.length) return;
+    // Bounds per axis over every series.
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    for (const s of this.series) {
+      [s.x, s.y, s.z].forEach((a, k) => {
+        for (let i = 0; i < a.length; i++) {
+          const v = a[i];
+          if (v < lo[k]) lo[k] = v;
+          if (v > hi[k]) hi[k] = v;
+        }
+      });
+    }
+    for (let k = 0; k < 3; k++) {
+      if (!(hi[k] - lo[k] > 1e-9)) { lo[k] -= 0.5; hi[k] += 0.5; }
+    }
+    const cy = Math.cos(this.yaw), sy = Math.sin(this.yaw), cp = Math.cos(this.pitch), sp = Math.sin(this.pitch);
+    const ox = w / 2, oy = h / 2;
+    const norm = (v, k) => (2 * (v - lo[k])) / (hi[k] - lo[k]) - 1;
+    const rot = (X, Y, Z) => {
+      const x1 = X * cy - Y * sy;
+      const y1 = X * sy + Y * cy;
+      return [x1, Z * cp + y1 * sp];
+    };
+    // Fit the rotated box, leaving room for the labels.
+    let mx = 0, my = 0;
+    for (const X of [-1, 1]) for (const Y of [-1, 1]) for (const Z of [-1, 1]) {
+      const [a, b] = rot(X, Y, Z);
+      mx = Math.max(mx, Math.abs(a));
+      my = Math.max(my, Math.abs(b));
+    }
+    const scale = Math.min((w / 2 - 90) / mx, (h / 2 - 28) / my);
+    const project = (X, Y, Z) => {
+      const [a, b] = rot(X, Y, Z);
+      return [ox + scale * a, oy - scale * b];
+    };
+    // Box.
+    g.lineWidth = 1;
+    g.strokeStyle = '#bbb';
+    g.setLineDash([]);
+    const corners = [];
+    for (const X of [-1, 1]) for (const Y of [-1, 1]) for (const Z of [-1, 1]) corners.push([X, Y, Z]);
+    g.beginPath();
+    for (let a = 0; a < 8; a++) for (let b = a + 1; b < 8; b++) {
+      const d = corners[a].reduce((n, v, k) => n + (v !== corners[b][k]), 0);
+      if (d !== 1) continue;
+      const p = project(...corners[a]), q = project(...corners[b]);
+      g.moveTo(p[0], p[1]);
+      g.lineTo(q[0], q[1]);
+    }
+    g.stroke();
+    // Axis labels with their ranges, beside the middle of one box edge per axis,
+    // pushed away from the centre of the box on screen.
+    g.fillStyle = '#111';
+    g.font = '14px system-ui, sans-serif';
+    g.textAlign = 'center';
+    g.textBaseline = 'middle';
+    const fmt = (v) => String(Number(v.toPrecision(3))).replace('-', '−');
+    const centre = project(0, 0, 0);
+    const edges = [['x', [0, -1, -1], 0], ['y', [-1, 0, -1], 1], ['z', [-1, -1, 0], 2]];
+    for (const [name, at, k] of edges) {
+      const p = project(...at);
+      let dx = p[0] - centre[0], dy = p[1] - centre[1];
+      const len = Math.hypot(dx, dy) || 1;
+      dx /= len; dy /= len;
+      const text = `${name}: ${fmt(lo[k])} … ${fmt(hi[k])} m`;
+      const half = g.measureText(text).width / 2 + 4;
+      const x = Math.max(half, Math.min(w - half, p[0] + dx * (half * Math.abs(dx) + 14)));
+      const y = Math.max(10, Math.min(h - 10, p[1] + dy * 22));
+      g.fillText(text, x, y);
+    }
+    g.textAlign = 'start';
+    g.textBaseline = 'alphabetic';
+    // Paths.
+    for (const s of this.series) {
+      g.strokeStyle = s.colour;
+      g.lineWidth = s.dash ? 1.5 : 2;
+      g.setLineDash(s.dash ?? []);
+      g.beginPath();
+      const n = s.x.length;
+      const stride = Math.max(1, Math.floor(n / 1500));
+      for (let i = 0; i < n; i += stride) {
+        const p = project(norm(s.x[i], 0), norm(s.y[i], 1), norm(s.z[i], 2));
+        if (i === 0) g.moveTo(p[0], p[1]);
+        else g.lineTo(p[0], p[1]);
+      }
+      g.stroke();
+    }
+    g.setLineDash([]);
+    if (this.marker != null) {
+      for (const s of this.series) {
+        const i = this.marker;
+        if (i < 0 || i >= s.x.length) continue;
+        const p = project(norm(s.x[i], 0), norm(s.y[i], 1), norm(s.z[i], 2));
+        g.fillStyle = s.colour;
+        g.beginPath();
+        g.arc(p[0], p[1], 5, 0, 2 * Math.PI);
+        g.fill();
+      }
+    }
+  }
+
+  async savePng(download = true) {
+    this.flush();
+    const blob = await new Promise((ok) => this.canvas.toBlob(ok, 'image/png'));
+    if (download) downloadBlob(blob, 'rotorlab-path.png');
+    return blob;
+  }
+}

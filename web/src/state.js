@@ -1,0 +1,226 @@
+// URL state: what differs from the preset, as `?preset=B&ctl=proposed,pd&set=path:value;path:value`.
+// Pure functions (no DOM, no Wasm) so Node can test them; the caller passes the
+// preset defaults and a validator (rotorlab's effectiveConfig).
+
+export const FIGURES = ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics'];
+export const DEFAULT_PRESET = 'B';
+export const DEFAULT_CTL = ['pd', 'proposed']; // in the catalogue's order, like every ctl list
+const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig']);
+// Set per run from `ctl`, or derived from dt: never written to `set`.
+const DERIVED = new Set(['controller.kind']);
+
+/** Trace decimation that keeps the trace near 100 Hz. */
+export const recordEveryFor = (dt) => Math.max(1, Math.round(0.01 / dt));
+
+export const clone = (v) => (typeof structuredClone === 'function' ? structuredClone(v) : JSON.parse(JSON.stringify(v)));
+
+/** Leaf paths of a config (arrays are leaves): Map(path → value). */
+export function flatten(obj, prefix = '', out = new Map()) {
+  for (const [k, v] of Object.entries(obj)) {
+    const p = prefix ? `${prefix}.${k}` : k;
+    if (v !== null && typeof v === 'object' && !Array.isArray(v)) flatten(v, p, out);
+    else out.set(p, v);
+  }
+  return out;
+}
+
+export function getPath(obj, path) {
+  let o = obj;
+  for (const k of path.split('.')) {
+    if (o == null || typeof o !== 'object' || !Object.hasOwn(o, k)) return undefined;
+    o = o[k];
+  }
+  return o;
+}
+
+/** A copy of `obj` with `path` set to `value` (the path must exist). */
+export function setPath(obj, path, value) {
+  const out = clone(obj);
+  const keys = path.split('.');
+  let o = out;
+  for (const k of keys.slice(0, -1)) o = o[k];
+  o[keys.at(-1)] = value;
+  return out;
+}
+
+const same = (a, b) => (Array.isArray(a) || Array.isArray(b) ? JSON.stringify(a) === JSON.stringify(b) : Object.is(a, b));
+
+/** [[path, value]] for every leaf of `config` that differs from `base`. */
+export function diff(config, base) {
+  const b = flatten(base);
+  const out = [];
+  for (const [p, v] of flatten(config)) {
+    if (DERIVED.has(p)) continue;
+    if (p === 'record_every' && v === recordEveryFor(config.dt)) continue;
+    if (!same(v, b.get(p))) out.push([p, v]);
+  }
+  return out;
+}
+
+export const formatValue = (v) => (Array.isArray(v) ? v.map(String).join(',') : String(v));
+
+// encodeURIComponent, but keep the separators readable.
+const enc = (s) => encodeURIComponent(s).replace(/%3A/g, ':').replace(/%2C/g, ',').replace(/%3B/g, ';');
+
+/** The query string (with `?`, or '' when everything is default). */
+export function encodeQuery({ preset, ctl, entries = [], embed = false, fig }) {
+  const parts = [];
+  if (embed) parts.push('embed=1');
+  if (embed && fig) parts.push('fig=' + enc(fig));
+  if (preset !== DEFAULT_PRESET) parts.push('preset=' + enc(preset));
+  if ([...ctl].sort().join(',') !== [...DEFAULT_CTL].sort().join(',')) parts.push('ctl=' + enc(ctl.join(',')));
+  if (entries.length) parts.push('set=' + entries.map(([p, v]) => enc(p) + ':' + enc(formatValue(v))).join(';'));
+  return parts.length ? '?' + parts.join('&') : '';
+}
+
+// User text quoted in a message: shortened, never interpreted (callers use textContent).
+export const quote = (s) => JSON.stringify(s.length > 60 ? s.slice(0, 57) + '…' : s);
+
+function parseValue(path, raw, def) {
+  const s = raw.trim();
+  if (Array.isArray(def)) {
+    const items = s.split(',').map((x) => x.trim());
+    const nums = items.map(Number);
+    const bad = items.findIndex((x, i) => x === '' || !Number.isFinite(nums[i]));
+    if (bad >= 0) throw new Error(`${path}: ${quote(items[bad])} is not a number`);
+    return nums;
+  }
+  if (typeof def === 'number') {
+    const n = Number(s);
+    if (s === '' || !Number.isFinite(n)) throw new Error(`${path}: ${quote(raw)} is not a number`);
+    return n;
+  }
+  if (typeof def === 'boolean') {
+    if (s === 'true' || s === '1') return true;
+    if (s === 'false' || s === '0') return false;
+    throw new Error(`${path}: ${quote(raw)} is not true or false`);
+  }
+  return s;
+}
+
+/**
+ * Reads a query string. Never throws: every problem becomes a message naming the
+ * parameter, and the bad part falls back to the default.
+ *   presets: ['A','B','C']; controllers: ['pd',...];
+ *   defaults(preset) → full config; validate(config) throws Error(message) when invalid.
+ * Returns { preset, ctl, config, embed, fig, messages }.
+ */
+export function parseQuery(search, { presets, controllers, defaults, validate }) {
+  const messages = [];
+  let params;
+  try {
+    params = new URLSearchParams(search);
+  } catch {
+    params = new URLSearchParams();
+    messages.push('The address could not be read; showing the defaults.');
+  }
+  for (const k of new Set(params.keys())) {
+    if (!KNOWN.has(k)) messages.push(`Unknown parameter ${quote(k)} ignored (known: ${[...KNOWN].join(', ')}).`);
+    else if (params.getAll(k).length > 1) messages.push(`Parameter ${quote(k)} appears more than once; using the last.`);
+  }
+  const last = (k) => (params.has(k) ? params.getAll(k).at(-1) : null);
+
+  let preset = DEFAULT_PRESET;
+  const p = last('preset');
+  if (p !== null) {
+    if (presets.includes(p)) preset = p;
+    else messages.push(`preset: ${quote(p)} is not a preset (${presets.join(', ')}); using ${DEFAULT_PRESET}.`);
+  }
+
+  let ctl = [...DEFAULT_CTL];
+  const c = last('ctl');
+  if (c !== null) {
+    const ok = [];
+    for (const id of c.split(',').map((s) => s.trim()).filter(Boolean)) {
+      if (!controllers.includes(id)) messages.push(`ctl: ${quote(id)} is not a controller (${controllers.join(', ')}); ignored.`);
+      else if (!ok.includes(id)) ok.push(id);
+    }
+    if (ok.length) ctl = ok.sort((a, b) => controllers.indexOf(a) - controllers.indexOf(b));
+    else messages.push(`ctl: no known controller given; showing ${DEFAULT_CTL.join(', ')}.`);
+  }
+
+  const base = defaults(preset);
+  const leaves = flatten(base);
+  let config = clone(base);
+  let explicitRecord = false;
+  const s = last('set');
+  if (s !== null) {
+    for (const item of s.split(';')) {
+      if (item.trim() === '') continue;
+      const i = item.indexOf(':');
+      if (i < 1) {
+        messages.push(`set: ${quote(item)} is not path:value; ignored.`);
+        continue;
+      }
+      const path = item.slice(0, i).trim();
+      if (!leaves.has(path) || DERIVED.has(path)) {
+        messages.push(`set: ${quote(path)} is not a settable field; ignored.`);
+        continue;
+      }
+      let value;
+      try {
+        value = parseValue(path, item.slice(i + 1), leaves.get(path));
+      } catch (e) {
+        messages.push(`set: ${e.message}; using the default (${formatValue(leaves.get(path))}).`);
+        continue;
+      }
+      const next = setPath(config, path, value);
+      try {
+        validate(next);
+      } catch (e) {
+        messages.push(`set: ${e.message}; using the default (${formatValue(getPath(config, path))}).`);
+        continue;
+      }
+      config = next;
+      if (path === 'record_every') explicitRecord = true;
+    }
+  }
+  if (!explicitRecord) config.record_every = recordEveryFor(config.dt);
+  try {
+    validate(config);
+  } catch (e) {
+    messages.push(`set: ${e.message}; using the preset's defaults.`);
+    config = clone(base);
+  }
+
+  const e = last('embed');
+  let embed = false;
+  if (e !== null) {
+    if (e === '1' || e === 'true') embed = true;
+    else if (e !== '0' && e !== 'false') messages.push(`embed: ${quote(e)} is not 1 or 0; showing the full page.`);
+  }
+  let fig = null;
+  const f = last('fig');
+  if (f !== null) {
+    if (FIGURES.includes(f)) fig = f;
+    else messages.push(`fig: ${quote(f)} is not a figure (${FIGURES.join(', ')}); showing position.`);
+  }
+  if (embed && !fig) fig = 'position';
+  return { preset, ctl, config, embed, fig, messages };
+}
+
+/** The config one controller id runs: kind set, and RBF off for "proposed-no-rbf". */
+export function runConfig(config, ctl) {
+  const c = clone(config);
+  if (ctl === 'proposed-no-rbf') {
+    c.controller.kind = 'proposed';
+    c.controller.proposed.rbf = false;
+  } else {
+    c.controller.kind = ctl;
+  }
+  return c;
+}
+
+/** A key that changes only when something this controller's run uses changes. */
+export function runKey(config, ctl) {
+  const c = runConfig(config, ctl);
+  const k = c.controller.kind;
+  c.controller = { kind: k, [k]: c.controller[k] };
+  return JSON.stringify(c);
+}
+
+/** n evenly spaced centres from lo to hi (rounded to 12 significant digits). */
+export function linspace(lo, hi, n) {
+  if (n === 1) return [Number(((lo + hi) / 2).toPrecision(12))];
+  return Array.from({ length: n }, (_, i) => Number((lo + ((hi - lo) * i) / (n - 1)).toPrecision(12)));
+}

@@ -1,0 +1,43 @@
+// Simulation worker: runs rotorlab's Wasm off the main thread.
+//   in:  {type:'init', module}  (a compiled WebAssembly.Module, shared with the page)
+//        {type:'run', id, ctl, config}
+//        {type:'export', id, config, format:'csv'}
+//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
+//        | {type:'export', id, text} | {type:'error', id, ctl, message}
+import init, * as rl from '../pkg/rotorlab.js';
+
+let ready = null;
+
+self.onmessage = async ({ data: msg }) => {
+  if (msg.type === 'init') {
+    ready = init({ module_or_path: msg.module }).then(
+      () => self.postMessage({ type: 'ready' }),
+      (e) => self.postMessage({ type: 'error', id: -1, message: `Wasm init failed: ${e.message}` }),
+    );
+    return;
+  }
+  await ready;
+  let run;
+  try {
+    const t0 = performance.now();
+    run = rl.simulate(msg.config);
+    if (msg.type === 'export') {
+      self.postMessage({ type: 'export', id: msg.id, text: run.toCsv() });
+      return;
+    }
+    const columns = run.columns();
+    const ms = performance.now() - t0;
+    const buffers = [...new Set(Object.values(columns).map((a) => a.buffer))];
+    self.postMessage(
+      {
+        type: 'result', id: msg.id, ctl: msg.ctl, ms, rows: run.rows,
+        metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), columns,
+      },
+      buffers,
+    );
+  } catch (e) {
+    self.postMessage({ type: 'error', id: msg.id, ctl: msg.ctl, message: String(e?.message ?? e) });
+  } finally {
+    run?.free();
+  }
+};

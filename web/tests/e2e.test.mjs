@@ -1,0 +1,243 @@
+// End-to-end tests of the playground in Chromium (Playwright), against web/dist.
+//   node --test web/tests/          (from the repository root; builds web/dist first)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { build } from '../build.mjs';
+import { startServer } from '../serve.mjs';
+
+const web = join(dirname(fileURLToPath(import.meta.url)), '..');
+const repo = join(web, '..');
+const artifacts = join(repo, 'test-artifacts');
+const cli = join(repo, 'target', 'release', 'rotorlab');
+const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+let server, browser, origin;
+const requests = [];
+
+before(async () => {
+  mkdirSync(artifacts, { recursive: true });
+  await build({ quiet: true });
+  server = await startServer({ root: join(web, 'dist'), port: 0 });
+  origin = server.url.replace(/\/$/, '');
+  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+/** A fresh page on `query`, waiting for the first complete plot. */
+async function open(query = '', { width = 1366, height = 768, wait = true } = {}) {
+  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true });
+  const page = await context.newPage();
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  context.on('request', (r) => requests.push(r.url()));
+  await page.goto(server.url + query);
+  if (wait) await page.waitForFunction(() => window.__rotorlab?.isReady || window.__rotorlab?.fatal, null, { timeout: 15000 });
+  assert.equal(await page.evaluate(() => window.__rotorlab.fatal ?? null), null);
+  return { page, problems, close: () => context.close() };
+}
+
+const hooks = (page) => page.evaluate(() => ({
+  draws: window.__rotorlab.draws, gen: window.__rotorlab.gen, iae: window.__rotorlab.iae, messages: window.__rotorlab.messages,
+}));
+// Waits until a draw newer than `draws` has happened.
+const nextDraw = (page, draws) => page.waitForFunction((d) => window.__rotorlab.draws > d, draws, { timeout: 10000 });
+
+// The IAE digits exactly as the native CLI prints them.
+function cliIae(scenario, controller) {
+  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
+  const out = execFileSync(cli, ['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none'], { encoding: 'utf8' });
+  const block = out.match(/"iae":\s*\{([^}]*)\}/)[1];
+  return Object.fromEntries([...block.matchAll(/"(\w+)":\s*([-0-9.eE+]+)/g)].map(([, k, v]) => [k, v]));
+}
+
+test('main view loads cleanly, every figure has data, every control is labelled', async () => {
+  const { page, problems, close } = await open();
+  const points = await page.evaluate(() => window.__rotorlab.drawAll());
+  const charts = ['pos-x', 'pos-y', 'pos-z', 'att-phi', 'att-theta', 'att-psi', 'u1', 'lam-z', 'u2', 'u3', 'u4', 'rbf-pos', 'rbf-att', 'theta-norm', 'path'];
+  for (const c of charts) assert.equal(points[c], 3000, `${c}: ${points[c]} points`);
+  assert.equal(await page.locator('.figure canvas').count() >= charts.length, true);
+  assert.equal(await page.locator('#notes li').count(), (await page.evaluate(() => document.querySelectorAll('#notes li').length)));
+  assert.ok(await page.locator('#notes li').count() >= 5);
+  assert.match(await page.locator('#notes').innerText(), /controller\.proposed\.filter_start/);
+  const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, textarea')]
+    .filter((e) => !e.closest('[hidden]') && e.labels.length === 0 && !e.getAttribute('aria-label')).map((e) => e.id || e.outerHTML));
+  assert.deepEqual(unlabelled, []);
+  assert.equal(await page.locator('link[rel=icon][href="data:,"]').count(), 1);
+  await page.waitForTimeout(200);
+  await page.screenshot({ path: join(artifacts, 'main.png'), fullPage: true });
+  await page.screenshot({ path: join(artifacts, 'main-viewport.png') });
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('metrics table for preset B shows the native CLI IAE digits, beside the paper', async () => {
+  const { page, problems, close } = await open('?preset=B&ctl=proposed,pd,lqr,backstepping,proposed-no-rbf');
+  await page.locator('#metrics-table').scrollIntoViewIfNeeded();
+  await page.waitForSelector('#metrics-table td[data-ctl="proposed-no-rbf"]');
+  for (const ctl of ['proposed', 'pd', 'lqr', 'backstepping', 'proposed-no-rbf']) {
+    const want = cliIae('B', ctl);
+    for (const [dof, digits] of Object.entries(want)) {
+      const cell = page.locator(`#metrics-table td[data-ctl="${ctl}"][data-dof="${dof}"]`);
+      assert.equal(await cell.getAttribute('data-iae'), digits, `${ctl} ${dof}`);
+      assert.equal(await cell.getAttribute('title'), digits, `${ctl} ${dof} title`);
+    }
+  }
+  const text = await page.locator('#metrics-table').innerText();
+  assert.match(text, /Table 4/);
+  assert.match(text, /1\.119/); // the paper's proposed x
+  assert.match(text, /0\.7158/);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('moving gain sliders (pointer value and keyboard) changes the plots, the IAE and the URL', async () => {
+  const { page, problems, close } = await open();
+  const before = await hooks(page);
+  const data0 = await page.evaluate(() => window.__rotorlab.chartData('pos-x'));
+  await page.locator('#proposed-pos-k1-slider').fill('0.6'); // log10 scale: k1 = 3.98
+  await nextDraw(page, before.draws);
+  const after1 = await hooks(page);
+  assert.equal(await page.locator('#proposed-pos-k1').inputValue(), '3.98');
+  assert.notEqual(after1.iae.proposed.x, before.iae.proposed.x);
+  assert.equal(after1.iae.pd.x, before.iae.pd.x, 'PD does not use the proposed gains');
+  assert.notDeepEqual(await page.evaluate(() => window.__rotorlab.chartData('pos-x')), data0);
+  // Keyboard: focus the PD slider and step it.
+  await page.locator('#pd-pos-kp-slider').focus();
+  await page.keyboard.press('ArrowRight');
+  await nextDraw(page, after1.draws);
+  const after2 = await hooks(page);
+  assert.notEqual(after2.iae.pd.x, after1.iae.pd.x);
+  // The URL holds only what differs from the preset, and reopens the same view.
+  await page.waitForFunction(() => location.search.includes('pd.gains.x.kp'));
+  const url = new URL(page.url());
+  assert.match(url.search, /set=controller\.proposed\.gains\.x\.k1:3\.98;/);
+  const again = await open(url.search);
+  assert.deepEqual((await hooks(again.page)).iae, after2.iae);
+  await again.close();
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('a bad value typed in a field shows a message beside it and keeps the last plots', async () => {
+  const { page, close } = await open();
+  const before = await hooks(page);
+  const data0 = await page.evaluate(() => window.__rotorlab.chartData('pos-x'));
+  await page.locator('#dt').fill('0.5');
+  await page.locator('#dt').press('Enter');
+  await assert.doesNotReject(page.locator('#dt-err').waitFor({ state: 'visible' }));
+  assert.match(await page.locator('#dt-err').innerText(), /^dt = 0\.5: must be between/);
+  assert.equal(await page.locator('#dt').getAttribute('aria-invalid'), 'true');
+  await page.locator('#proposed-pos-k1').fill('abc');
+  await page.locator('#proposed-pos-k1').press('Enter');
+  assert.match(await page.locator('#proposed-pos-k1-err').innerText(), /not a number/);
+  await page.locator('#proposed-att-k2').fill('-3');
+  await page.locator('#proposed-att-k2').press('Tab');
+  assert.match(await page.locator('#proposed-att-k2-err').innerText(), /^controller\.proposed\.gains\.phi\.k2 = -3: must be greater than 0/);
+  await page.waitForTimeout(300);
+  const after = await hooks(page);
+  assert.equal(after.draws, before.draws, 'no redraw');
+  assert.deepEqual(after.iae, before.iae);
+  assert.deepEqual(await page.evaluate(() => window.__rotorlab.chartData('pos-x')), data0);
+  // Fixing the value clears the message and re-runs.
+  await page.locator('#dt').fill('0.002');
+  await page.locator('#dt').press('Enter');
+  await nextDraw(page, before.draws);
+  assert.equal(await page.locator('#dt-err').isVisible(), false);
+  await close();
+});
+
+test('a diverging run shows a message above the plots and keeps the last plots', async () => {
+  const { page, close } = await open('?ctl=pd');
+  const before = await hooks(page);
+  await page.locator('#pd-att-kd').fill('0');
+  await page.locator('#pd-att-kd').press('Enter');
+  await page.waitForFunction(() => window.__rotorlab.messages.some((m) => m.includes('diverged')));
+  const msg = await page.locator('#messages').innerText();
+  assert.match(msg, /PD diverged at t = [\d.]+ s/);
+  assert.match(msg, /last run that worked/);
+  const after = await hooks(page);
+  assert.equal(after.draws, before.draws);
+  assert.deepEqual(after.iae, before.iae);
+  await close();
+});
+
+test('a garbled or hostile URL shows a message naming the parameter and uses the defaults', async () => {
+  const want = cliIae('B', 'proposed');
+  for (const q of ['?preset=Z&set=%%%', '?set=dt:<script>window.__pwned=1</script>', '?ctl=<img src=x onerror=alert(1)>&fig=%3Cb%3E&embed=2']) {
+    const { page, problems, close } = await open(q);
+    const h = await hooks(page);
+    assert.ok(h.messages.length > 0, q);
+    const shown = await page.locator('#messages').innerText();
+    if (q.includes('preset=Z')) { assert.match(shown, /preset: "Z" is not a preset/); assert.match(shown, /set: "%%%" is not path:value/); }
+    if (q.includes('script')) assert.match(shown, /set: dt: "<script>window.__pwned=1<\/script>" is not a number; using the default \(0\.001\)/);
+    if (q.includes('img')) assert.match(shown, /ctl: "<img src=x onerror=alert\(1\)>" is not a controller/);
+    assert.equal(await page.evaluate(() => document.querySelectorAll('#messages script, #messages img, #messages b').length), 0);
+    assert.equal(await page.evaluate(() => window.__pwned ?? null), null);
+    assert.equal(await page.locator('#dt').inputValue(), '0.001');
+    const iae = await page.locator('#metrics-table td[data-ctl="proposed"][data-dof="x"]').getAttribute('data-iae');
+    assert.equal(iae, want.x);
+    assert.deepEqual(problems, []);
+    await close();
+  }
+});
+
+test('embed mode renders one figure and a few controls', async () => {
+  const { page, problems, close } = await open('?embed=1&fig=position&ctl=proposed,backstepping', { width: 760, height: 560 });
+  assert.equal(await page.locator('#sidebar').isVisible(), false);
+  assert.equal(await page.locator('#site-head').isVisible(), false);
+  assert.equal(await page.locator('.figure').count(), 1);
+  const points = await page.evaluate(() => window.__rotorlab.points);
+  for (const c of ['pos-x', 'pos-y', 'pos-z']) assert.equal(points[c], 3000);
+  const box = await page.locator('#fig-position').boundingBox();
+  assert.ok(box.y + box.height <= 562, `figure fits the iframe: ${JSON.stringify(box)}`);
+  await page.screenshot({ path: join(artifacts, 'embed.png') });
+  const before = await hooks(page);
+  await page.locator('#embed-ctl-pd').check();
+  await nextDraw(page, before.draws);
+  assert.deepEqual(Object.keys((await hooks(page)).iae).sort(), ['backstepping', 'pd', 'proposed']);
+  assert.ok((await page.locator('#open-full').getAttribute('href')) !== null);
+  assert.deepEqual(problems, []);
+  await close();
+  const p2 = await open('?embed=1&fig=path', { width: 640, height: 420 });
+  assert.equal((await p2.page.evaluate(() => window.__rotorlab.points)).path, 3000);
+  await p2.page.screenshot({ path: join(artifacts, 'embed-path.png') });
+  await p2.close();
+});
+
+test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG', async () => {
+  const { page, problems, close } = await open('?preset=C&ctl=proposed');
+  await page.locator('#inputs-table').scrollIntoViewIfNeeded();
+  const cmd = Number(await page.locator('#inputs-table td[data-peak-u1-cmd]').getAttribute('data-peak-u1-cmd'));
+  const applied = Number(await page.locator('#inputs-table td[data-peak-u1-applied]').getAttribute('data-peak-u1-applied'));
+  assert.ok(cmd > 150 && cmd < 250, `peak U1 commanded ${cmd}`);
+  assert.equal(applied, 107);
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.locator('#export-csv').click()]);
+  const text = readFileSync(await csv.path(), 'utf8');
+  assert.match(text, /^t,x,y,z,/);
+  assert.equal(text.trim().split('\n').length, 3001);
+  const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#export-json').click()]);
+  const doc = JSON.parse(readFileSync(await json.path(), 'utf8'));
+  assert.equal(doc.preset, 'C');
+  assert.equal(doc.config.reference.z.offset, 9);
+  assert.equal(doc.columns.u1.length, 3000);
+  const [png] = await Promise.all([page.waitForEvent('download'), page.locator('#fig-thrust .fig-head button').click()]);
+  assert.deepEqual([...readFileSync(await png.path()).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
+  assert.equal(png.suggestedFilename(), 'rotorlab-thrust.png');
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('no request leaves 127.0.0.1', () => {
+  assert.ok(requests.length > 20);
+  const outside = requests.filter((u) => !u.startsWith(origin + '/') && !u.startsWith('blob:' + origin + '/') && !u.startsWith('data:'));
+  assert.deepEqual(outside, []);
+});

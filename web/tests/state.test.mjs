@@ -1,0 +1,89 @@
+// URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import * as rl from '../pkg/rotorlab.js';
+import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runConfig, runKey, setPath } from '../src/state.js';
+
+rl.initSync({ module: readFileSync(fileURLToPath(new URL('../pkg/rotorlab_bg.wasm', import.meta.url))) });
+const cat = rl.scenarios();
+const opts = {
+  presets: cat.scenarios.map((s) => s.id),
+  controllers: cat.controllers.map((c) => c.id),
+  defaults: (p) => rl.defaultConfig(p, 'proposed'),
+  validate: (c) => rl.effectiveConfig(c, undefined),
+};
+const parse = (q) => parseQuery(q, opts);
+
+test('empty query gives preset B with the default controllers', () => {
+  const s = parse('');
+  assert.equal(s.preset, 'B');
+  assert.deepEqual(s.ctl, ['pd', 'proposed']);
+  assert.deepEqual(s.messages, []);
+  assert.deepEqual(s.config, rl.defaultConfig('B', 'proposed'));
+  assert.equal(s.embed, false);
+});
+
+test('set entries apply and round-trip through encodeQuery', () => {
+  const q = '?preset=C&ctl=lqr,pd&set=controller.proposed.gains.z.k1:2;dt:0.0005;controller.proposed.rbf:false;controller.proposed.rbf_centres:-3,0,3;cascade.attitude_ref_derivative:dirty';
+  const s = parse(q);
+  assert.deepEqual(s.messages, []);
+  assert.equal(s.config.controller.proposed.gains.z.k1, 2);
+  assert.equal(s.config.dt, 0.0005);
+  assert.equal(s.config.record_every, 20);
+  assert.equal(s.config.controller.proposed.rbf, false);
+  assert.deepEqual(s.config.controller.proposed.rbf_centres, [-3, 0, 3]);
+  const again = encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, rl.defaultConfig('C', 'proposed')) });
+  assert.deepEqual(parse(again).config, s.config);
+  assert.match(again, /^\?preset=C&ctl=pd,lqr&set=/);
+  assert.ok(!again.includes('record_every'), again);
+});
+
+test('garbled and hostile queries name the parameter and fall back', () => {
+  let s = parse('?preset=Z&set=%%%');
+  assert.equal(s.preset, 'B');
+  assert.deepEqual(s.config, rl.defaultConfig('B', 'proposed'));
+  assert.ok(s.messages.some((m) => m.startsWith('preset:') && m.includes('"Z"')), s.messages.join('\n'));
+  assert.ok(s.messages.some((m) => m.startsWith('set:') && m.includes('%%%')), s.messages.join('\n'));
+
+  s = parse('?set=dt:<script>alert(1)</script>');
+  assert.equal(s.config.dt, 0.001);
+  assert.ok(s.messages.some((m) => m.includes('dt') && m.includes('not a number')), s.messages.join('\n'));
+
+  s = parse('?set=controller.proposed.gains.z.tau:-1;nope.field:1;controller.kind:pd;dt:0.5&ctl=evil&embed=maybe&fig=<img>&x=1');
+  assert.equal(s.config.controller.proposed.gains.z.tau, 0.02);
+  assert.equal(s.config.dt, 0.001);
+  const all = s.messages.join('\n');
+  for (const want of ['controller.proposed.gains.z.tau = -1', 'nope.field', 'controller.kind', 'dt = 0.5', 'ctl:', 'embed:', 'fig:', '"x"']) {
+    assert.ok(all.includes(want), `missing ${want} in\n${all}`);
+  }
+  assert.deepEqual(s.ctl, ['pd', 'proposed']);
+  assert.deepEqual(parse('?ctl=proposed,lqr,proposed').ctl, ['lqr', 'proposed']);
+  assert.equal(encodeQuery({ preset: 'B', ctl: ['proposed', 'pd'] }), '');
+});
+
+test('every message quotes user text in bounded length', () => {
+  const s = parse('?preset=' + 'A'.repeat(500));
+  assert.ok(s.messages[0].length < 200);
+});
+
+test('runConfig and runKey', () => {
+  const base = rl.defaultConfig('B', 'proposed');
+  const nr = runConfig(base, 'proposed-no-rbf');
+  assert.equal(nr.controller.kind, 'proposed');
+  assert.equal(nr.controller.proposed.rbf, false);
+  assert.equal(runConfig(base, 'pd').controller.kind, 'pd');
+  const changed = setPath(base, 'controller.proposed.gains.x.k1', 3);
+  assert.equal(runKey(base, 'pd'), runKey(changed, 'pd'));
+  assert.notEqual(runKey(base, 'proposed'), runKey(changed, 'proposed'));
+  assert.notEqual(runKey(base, 'pd'), runKey(setPath(base, 'dt', 0.002), 'pd'));
+});
+
+test('helpers', () => {
+  assert.deepEqual(linspace(-2, 2, 5), [-2, -1, 0, 1, 2]);
+  assert.deepEqual(linspace(0, 1, 1), [0.5]);
+  assert.equal(recordEveryFor(0.001), 10);
+  assert.equal(recordEveryFor(0.01), 1);
+  assert.equal(recordEveryFor(0.0001), 100);
+});
