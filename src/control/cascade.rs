@@ -73,9 +73,17 @@ pub fn eq6(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
 #[inline]
 pub fn eq7(ux: f64, uy: f64, spsi: f64, cpsi: f64, max_tilt: f64) -> (f64, f64) {
     let tilt = Range::symmetric(max_tilt);
-    let phi_d = tilt.sat(math::asin((ux * spsi - uy * cpsi).clamp(-1.0, 1.0)));
+    let s_phi = (ux * spsi - uy * cpsi).clamp(-1.0, 1.0);
+    let raw = math::asin(s_phi);
+    let phi_d = tilt.sat(raw);
+    // cos(asin s) = √(1 − s²): computed beside the asin instead of after it.
+    let c_phi = if phi_d == raw {
+        math::sqrt(1.0 - s_phi * s_phi)
+    } else {
+        math::cos(phi_d)
+    };
     let theta_d = tilt.sat(math::asin(
-        ((ux * cpsi + uy * spsi) / math::cos(phi_d)).clamp(-1.0, 1.0),
+        ((ux * cpsi + uy * spsi) / c_phi).clamp(-1.0, 1.0),
     ));
     (phi_d, theta_d)
 }

@@ -86,71 +86,83 @@ impl RbfBasis {
             .collect()
     }
 
-    /// g(e) for one input into `out[..n]`, `n` = number of centres, `W` ≥ 2n − 1.
-    /// Even grid: from the nearest centre m, `g[m ± i] = g[m] · R^{±i} · q[i]`,
-    /// written branch-free through a window; otherwise (or when e is far
-    /// outside the grid, or not finite) one exponential per centre.
+    /// Nearest centre m of `e` on an even grid, the offset d = e − c_m and the
+    /// exponent (e − c_m)²k.
     #[inline(always)]
-    fn gaussians<const W: usize>(
-        centres: &[f64],
-        k: f64,
-        even: &Option<EvenGrid>,
+    fn locate(g: &EvenGrid, centres: &[f64], k: f64, n: usize, e: f64) -> (usize, f64, f64) {
+        let t = (e - g.c0) * g.inv_h;
+        let m = if t > 0.0 {
+            if t < (n - 1) as f64 {
+                ((t + 0.5) as i32 as usize).min(n - 1)
+            } else {
+                n - 1
+            }
+        } else {
+            0
+        };
+        let d = e - centres[m];
+        (m, d, d * d * k)
+    }
+
+    /// `out[j] = scale · R^{j−m} · q[|j − m|]`, R = exp(2hk d): the Gaussians
+    /// of one input relative to its nearest centre, written branch-free
+    /// through a window of `W` ≥ 2n − 1 entries.
+    #[inline(always)]
+    fn window<const W: usize>(
+        g: &EvenGrid,
         n: usize,
-        e: f64,
+        m: usize,
+        d: f64,
+        scale: f64,
         out: &mut [f64; MAX_CENTRES],
     ) {
-        if let Some(g) = even {
-            let t = (e - g.c0) * g.inv_h;
-            let m = if t > 0.0 {
-                if t < (n - 1) as f64 {
-                    (t + 0.5) as i32 as usize
-                } else {
-                    n - 1
-                }
-            } else {
-                0
-            };
-            let m = m.min(n - 1);
-            let d = e - centres[m];
-            let x = d * d * k;
+        let r = math::exp(g.two_hk * d);
+        let ri = 1.0 / r;
+        let c = (W - 1) / 2;
+        let mut w = [0.0; W];
+        w[c] = scale;
+        let (mut up, mut down) = (scale, scale);
+        for i in 1..n {
+            up *= r;
+            down *= ri;
+            w[c + i] = up * g.q[i];
+            w[c - i] = down * g.q[i];
+        }
+        for (j, o) in out[..n].iter_mut().enumerate() {
+            *o = w[c + j - m];
+        }
+    }
+
+    /// g1(e1), g2(e2) with ξ = g1 ⊗ g2. On an even grid with both inputs
+    /// within reach of the grid, three exponentials: the joint
+    /// `exp(−((e1 − c_m1)² + (e2 − c_m2)²)k)` (folded into g1) and one ratio R
+    /// per input. Otherwise one exponential per centre and input.
+    #[inline(always)]
+    fn factors_n<const W: usize>(&mut self, n: usize, e: [f64; 2]) {
+        let (c, k) = (&self.centres[..], self.k);
+        if let Some(g) = &self.even {
+            let (m1, d1, x1) = Self::locate(g, c, k, n, e[0]);
+            let (m2, d2, x2) = Self::locate(g, c, k, n, e[1]);
+            let x = x1 + x2;
             if x <= 700.0 {
-                let gm = math::exp(-x);
-                let r = math::exp(g.two_hk * d);
-                let ri = 1.0 / r;
-                let c = (W - 1) / 2;
-                let mut w = [0.0; W];
-                w[c] = gm;
-                let (mut up, mut down) = (gm, gm);
-                for i in 1..n {
-                    up *= r;
-                    down *= ri;
-                    w[c + i] = up * g.q[i];
-                    w[c - i] = down * g.q[i];
-                }
-                for (j, o) in out[..n].iter_mut().enumerate() {
-                    *o = w[c + j - m];
-                }
+                Self::window::<W>(g, n, m1, d1, math::exp(-x), &mut self.g1);
+                Self::window::<W>(g, n, m2, d2, 1.0, &mut self.g2);
                 return;
             }
         }
-        for (c, o) in centres.iter().zip(out[..n].iter_mut()) {
-            let d = e - c;
-            *o = math::exp(-(d * d) * k);
+        for (g, e) in [(&mut self.g1, e[0]), (&mut self.g2, e[1])] {
+            for (c, o) in c.iter().zip(g[..n].iter_mut()) {
+                let d = e - c;
+                *o = math::exp(-(d * d) * k);
+            }
         }
     }
 
     #[inline(always)]
     fn factors(&mut self, e: [f64; 2]) {
-        let (c, k, ev) = (&self.centres[..], self.k, &self.even);
-        match c.len() {
-            5 => {
-                Self::gaussians::<9>(c, k, ev, 5, e[0], &mut self.g1);
-                Self::gaussians::<9>(c, k, ev, 5, e[1], &mut self.g2);
-            }
-            n => {
-                Self::gaussians::<{ 2 * MAX_CENTRES - 1 }>(c, k, ev, n, e[0], &mut self.g1);
-                Self::gaussians::<{ 2 * MAX_CENTRES - 1 }>(c, k, ev, n, e[1], &mut self.g2);
-            }
+        match self.centres.len() {
+            5 => self.factors_n::<9>(5, e),
+            n => self.factors_n::<{ 2 * MAX_CENTRES - 1 }>(n, e),
         }
     }
 

@@ -188,22 +188,6 @@ impl Plant {
         ]
     }
 
-    /// sin/cos of the state's Euler angles from those of a nearby state
-    /// (see [`math::sin_cos_near`]).
-    #[inline(always)]
-    pub fn trig_near(
-        &self,
-        s: &[f64; STATE_LEN],
-        s0: &[f64; STATE_LEN],
-        t0: &AngleTrig,
-    ) -> AngleTrig {
-        [
-            math::sin_cos_near(s[0], s0[0], t0[0]),
-            math::sin_cos_near(s[1], s0[1], t0[1]),
-            math::sin_cos_near(s[2], s0[2], t0[2]),
-        ]
-    }
-
     /// Eq. 5 (see [`derivative`]) given the angles' sin/cos.
     #[inline(always)]
     pub fn derivative(

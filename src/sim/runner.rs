@@ -164,7 +164,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
     let max_pos = cfg.divergence.max_position;
 
     let mut s = cfg.initial_state.to_array();
-    let mut trace = Trace::with_capacity(cfg.trace_rows() as usize);
+    let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * COLUMNS);
     let mut acc = Accumulator::default();
     let mut diverged = None;
 
@@ -232,25 +232,19 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
                 row[51 + i] = norms[i];
                 row[57 + i] = l.filter;
             }
-            trace.push_row(&row);
+            rows.extend_from_slice(&row);
         }
 
-        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos and the
-        // later stages rotate them by their small angle increments; stages 2
+        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos; stages 2
         // and 3 share t + dt/2, so Δ there is computed once.
         let u = out.applied;
         let mut cache = (t, d0);
-        let s0 = s;
         s = rk4_step(
             |tt, y| {
                 if tt != cache.0 {
                     cache = (tt, dist.at(tt));
                 }
-                let tr = if tt == t {
-                    trig
-                } else {
-                    plant.trig_near(y, &s0, &trig)
-                };
+                let tr = if tt == t { trig } else { plant.trig(y) };
                 plant.derivative(y, &tr, &u, &cache.1)
             },
             t,
@@ -271,6 +265,6 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
         metrics: acc.finish(dt, with_rbf),
         diverged,
         final_state: State::from_array(&s),
-        trace,
+        trace: Trace::from_rows(&rows),
     }
 }

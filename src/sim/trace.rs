@@ -41,21 +41,16 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// An empty trace with room for `rows` rows.
-    pub fn with_capacity(rows: usize) -> Self {
+    /// A trace from row-major samples (`COLUMNS` values per row, in column
+    /// order): the step loop appends whole rows, one copy each, and the
+    /// columns are formed once at the end.
+    pub(crate) fn from_rows(rows: &[f64]) -> Self {
         let names = column_names();
         debug_assert_eq!(names.len(), COLUMNS);
-        Self {
-            cols: (0..names.len()).map(|_| Vec::with_capacity(rows)).collect(),
-            names,
-        }
-    }
-
-    /// Appends one row (`COLUMNS` values in column order).
-    pub(crate) fn push_row(&mut self, row: &[f64; COLUMNS]) {
-        for (c, v) in self.cols.iter_mut().zip(row) {
-            c.push(*v);
-        }
+        let cols = (0..COLUMNS)
+            .map(|c| rows.iter().skip(c).step_by(COLUMNS).copied().collect())
+            .collect();
+        Self { names, cols }
     }
 
     /// Column names in order.
