@@ -313,20 +313,7 @@ fn closed_loop(text: &str, controller: &str) {
     let col = |n: &str| run.trace.column(n).unwrap_or_else(|| panic!("column {n}"));
     let samples = v["samples"].as_array().unwrap();
     assert_eq!(run.trace.len(), samples.len());
-    let state_cols = [
-        "phi",
-        "theta",
-        "psi",
-        "x",
-        "y",
-        "z",
-        "phi_dot",
-        "theta_dot",
-        "psi_dot",
-        "x_dot",
-        "y_dot",
-        "z_dot",
-    ];
+    let state_cols = rotorlab::model::State::names();
     for (k, s) in samples.iter().enumerate() {
         let w = |what: &str| format!("{controller} t={} {what}", f(&s["t"]));
         close(&w("t"), col("t")[k], f(&s["t"]), CLOSED, 1e-12);

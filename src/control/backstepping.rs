@@ -55,12 +55,6 @@ impl AxisLaw for BacksteppingAxis {
         let xbar2_dot = -k1 * (i.x2 - i.xd_dot) + i.xd_ddot;
         let z2 = i.x2 - xbar2;
         let u_cmd = (-i.f + xbar2_dot - k2 * z2 - z1) / i.b;
-        AxisOutput {
-            u_cmd,
-            u: limit.sat(u_cmd),
-            lam: 0.0,
-            dhat: 0.0,
-            filter: 0.0,
-        }
+        AxisOutput::unfiltered(u_cmd, limit)
     }
 }

@@ -51,6 +51,20 @@ pub struct AxisOutput {
     pub filter: f64,
 }
 
+impl AxisOutput {
+    /// The output of a law without internal states: `u_cmd` and its saturation.
+    #[inline(always)]
+    pub fn unfiltered(u_cmd: f64, limit: &Range) -> Self {
+        Self {
+            u_cmd,
+            u: limit.sat(u_cmd),
+            lam: 0.0,
+            dhat: 0.0,
+            filter: 0.0,
+        }
+    }
+}
+
 /// One subsystem's control law: computes the step-k output, then advances its
 /// own states by one step of `dt`.
 pub trait AxisLaw {

@@ -52,12 +52,6 @@ impl AxisLaw for PdAxis {
         let v = self.gains.kp * (i.xd - i.x1) + self.gains.kd * (i.xd_dot - i.x2);
         let v = if self.cancel_drift { v - i.f } else { v };
         let u_cmd = v / i.b;
-        AxisOutput {
-            u_cmd,
-            u: limit.sat(u_cmd),
-            lam: 0.0,
-            dhat: 0.0,
-            filter: 0.0,
-        }
+        AxisOutput::unfiltered(u_cmd, limit)
     }
 }
