@@ -10,9 +10,9 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct LqrWeights {
-    /// Q[0,0], weight on the tracking error (> 0).
+    /// `Q[0,0]`, weight on the tracking error (> 0).
     pub q_pos: f64,
-    /// Q[1,1], weight on the rate error (≥ 0).
+    /// `Q[1,1]`, weight on the rate error (≥ 0).
     pub q_vel: f64,
     /// R, weight on the input (> 0).
     pub r: f64,
