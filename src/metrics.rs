@@ -35,11 +35,11 @@ impl PerInput {
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 #[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
 pub struct Metrics {
-    /// Integral of |e| dt per DoF.
+    /// IAE per DoF: Σ_{k<N} |e(t_k)| dt (left Riemann sum, spec §6).
     pub iae: PerAxis<f64>,
-    /// Integral of e² dt per DoF.
+    /// ISE per DoF: Σ e(t_k)² dt.
     pub ise: PerAxis<f64>,
-    /// Integral of t·|e| dt per DoF.
+    /// ITAE per DoF: Σ t_k |e(t_k)| dt.
     pub itae: PerAxis<f64>,
     /// Root-mean-square error per DoF.
     pub rms: PerAxis<f64>,

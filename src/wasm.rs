@@ -10,6 +10,7 @@ use crate::sim::{self, RunResult, SimConfig};
 use crate::ConfigError;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &'static str = r#"
@@ -33,15 +34,28 @@ fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsError> {
         .map_err(|e| JsError::new(&format!("internal: cannot convert the result to JS: {e}")))
 }
 
-/// Reads a JS config object over `base`, validating every field.
+/// Reads a JS config object over `base`, validating every field. The object
+/// goes through `JSON.stringify` and then the same parser as the CLI's
+/// `--config`: the numbers arrive with the same bits, a circular or absurdly
+/// deep object is a clean error rather than a Wasm stack overflow, and fields
+/// set to `undefined` count as omitted (NaN and ±Infinity become `null`,
+/// which is rejected with the field's name).
 fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> {
-    let overlay: serde_json::Value = if config.is_undefined() || config.is_null() {
-        serde_json::Value::Object(Default::default())
+    let cfg = if config.is_undefined() || config.is_null() {
+        base.clone()
     } else {
-        serde_wasm_bindgen::from_value(config)
-            .map_err(|e| JsError::new(&format!("(root): not a config object: {e}")))?
+        let text = js_sys::JSON::stringify(&config)
+            .map_err(|e| {
+                let why = e
+                    .dyn_ref::<js_sys::Error>()
+                    .map(|e| String::from(e.message()))
+                    .unwrap_or_default();
+                JsError::new(&format!("(root): not a config object: {why}"))
+            })?
+            .as_string()
+            .ok_or_else(|| JsError::new("(root): not a config object"))?;
+        SimConfig::from_json_over(base, &text).map_err(js_err)?
     };
-    let cfg = SimConfig::from_value_over(base, overlay).map_err(js_err)?;
     sim::validate(&cfg).map_err(js_err)?;
     Ok(cfg)
 }

@@ -776,7 +776,7 @@ fn parse_wrong_type() {
 fn parse_null_number() {
     let (p, m) = parse_err(r#"{"controller": {"proposed": {"gains": {"z": {"k1": null}}}}}"#);
     assert_eq!(p, "controller.proposed.gains.z.k1");
-    assert!(m.contains("null, NaN, Infinity"), "{m}");
+    assert!(m.contains("null, NaN and Infinity"), "{m}");
 }
 
 /// Text that is not JSON (including a bare NaN) is a root error.
@@ -898,5 +898,5 @@ fn set_wrong_type() {
     assert!(m.contains("pid"), "{m}");
     let (p, m) = set_err("duration", "null");
     assert_eq!(p, "duration");
-    assert!(m.contains("null, NaN, Infinity"), "{m}");
+    assert!(m.contains("null, NaN and Infinity"), "{m}");
 }

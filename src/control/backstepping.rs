@@ -28,7 +28,7 @@ impl BacksteppingGains {
     pub const ATTITUDE: Self = Self { k1: 10.0, k2: 10.0 };
 }
 
-/// Backstepping law.
+/// The backstepping baseline of spec §4 (Table 2's k1, k2; no filter, RBF or λ).
 #[derive(Clone, Copy, Debug)]
 pub struct BacksteppingAxis {
     gains: BacksteppingGains,

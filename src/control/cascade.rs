@@ -2,7 +2,7 @@
 
 use super::{AxisInput, AxisLaw, AxisOutput};
 use crate::math;
-use crate::model::{AngleTrig, Inputs, Limits, Params, Range, State};
+use crate::model::{AngleTrig, Inputs, Limits, Plant, Range, State};
 use crate::reference::Sample;
 use serde::{Deserialize, Serialize};
 
@@ -142,14 +142,14 @@ impl CommandDerivative {
     }
 }
 
-/// The outer-loop commands of one step.
+/// The outer-loop commands of one step, each with its first and second derivative.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Commands {
-    /// φd, θd, ψd with first derivatives.
+    /// φd from Eq. 7.
     pub phi_d: Sample,
-    /// θd.
+    /// θd from Eq. 7.
     pub theta_d: Sample,
-    /// ψd.
+    /// ψd from the reference.
     pub psi_d: Sample,
 }
 
@@ -174,17 +174,20 @@ pub struct StepOutput {
 #[derive(Clone, Debug)]
 pub struct Cascade<L> {
     laws: [L; 6],
+    /// ±limit on φd, θd, rad.
+    max_tilt: f64,
     opts: CascadeOptions,
     phi_deriv: CommandDerivative,
     theta_deriv: CommandDerivative,
 }
 
 impl<L: AxisLaw> Cascade<L> {
-    /// A cascade over the given laws.
-    pub fn new(laws: [L; 6], opts: &CascadeOptions) -> Self {
+    /// A cascade over the given laws, with the attitude-command clamp of `lim`.
+    pub fn new(laws: [L; 6], opts: &CascadeOptions, lim: &Limits) -> Self {
         let d = CommandDerivative::new(opts.attitude_ref_derivative, opts.dirty_tau);
         Self {
             laws,
+            max_tilt: math::deg2rad(lim.tilt_command_deg),
             opts: opts.clone(),
             phi_deriv: d,
             theta_deriv: d,
@@ -213,7 +216,7 @@ impl<L: AxisLaw> Cascade<L> {
         s: &State,
         trig: &AngleTrig,
         r: &[Sample; 4],
-        p: &Params,
+        p: &Plant,
         lim: &Limits,
         dt: f64,
     ) -> StepOutput {
@@ -227,18 +230,19 @@ impl<L: AxisLaw> Cascade<L> {
             b,
         };
         let [rx, ry, rz, rpsi] = r;
+        let [f1, f2, f3] = p.attitude_drift(s.phi_dot, s.theta_dot, s.psi_dot);
+        let [b1, b2, b3] = p.attitude_gain();
         // The yaw loop needs nothing from this step's other loops: computing it
         // first lets the CPU overlap it with the z → x, y → Eq. 7 chain.
-        let f3 = (p.ix - p.iy) * s.theta_dot * s.phi_dot / p.iz;
-        let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, 1.0 / p.iz), &lim.u4, dt);
+        let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, b3), &lim.u4, dt);
         // 1. altitude
         let oz = self.laws[2].step(
-            &inp(s.z, s.z_dot, rz, -p.g, trig[1].1 * trig[0].1 / p.m),
+            &inp(s.z, s.z_dot, rz, -p.g(), trig[1].1 * trig[0].1 * p.inv_m()),
             &lim.u1,
             dt,
         );
         // 2. horizontal position, with the thrust actually applied
-        let bxy = oz.u.max(1e-6) / p.m;
+        let bxy = oz.u.max(1e-6) * p.inv_m();
         let ox = self.laws[0].step(&inp(s.x, s.x_dot, rx, 0.0, bxy), &lim.uxy, dt);
         let oy = self.laws[1].step(&inp(s.y, s.y_dot, ry, 0.0, bxy), &lim.uxy, dt);
         // 3. Eq. 7
@@ -246,7 +250,7 @@ impl<L: AxisLaw> Cascade<L> {
             YawInEq7::Measured => trig[2],
             YawInEq7::Desired => math::sin_cos(rpsi.r),
         };
-        let (phi_d, theta_d) = eq7(ox.u, oy.u, spsi, cpsi, math::deg2rad(lim.tilt_command_deg));
+        let (phi_d, theta_d) = eq7(ox.u, oy.u, spsi, cpsi, self.max_tilt);
         let (dphi, ddphi) = self.phi_deriv.next(phi_d, dt);
         let (dtheta, ddtheta) = self.theta_deriv.next(theta_d, dt);
         let cphi = Sample {
@@ -260,14 +264,8 @@ impl<L: AxisLaw> Cascade<L> {
             ddr: ddtheta,
         };
         // 4. attitude
-        let f1 = (p.ix - p.iz) * s.theta_dot * s.psi_dot / p.ix;
-        let f2 = (p.iz - p.ix) * s.phi_dot * s.psi_dot / p.iy;
-        let ophi = self.laws[3].step(&inp(s.phi, s.phi_dot, &cphi, f1, 1.0 / p.ix), &lim.u2, dt);
-        let otheta = self.laws[4].step(
-            &inp(s.theta, s.theta_dot, &ctheta, f2, 1.0 / p.iy),
-            &lim.u3,
-            dt,
-        );
+        let ophi = self.laws[3].step(&inp(s.phi, s.phi_dot, &cphi, f1, b1), &lim.u2, dt);
+        let otheta = self.laws[4].step(&inp(s.theta, s.theta_dot, &ctheta, f2, b2), &lim.u3, dt);
         StepOutput {
             applied: Inputs {
                 u1: oz.u,

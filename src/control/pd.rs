@@ -28,7 +28,7 @@ impl PdGains {
     pub const ATTITUDE: Self = Self { kp: 25.0, kd: 10.0 };
 }
 
-/// `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity
+/// The PD baseline of spec §4: `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity
 /// feed-forward, f = −g) and `u = v/b` elsewhere (no model cancellation).
 #[derive(Clone, Copy, Debug)]
 pub struct PdAxis {

@@ -8,10 +8,11 @@ use crate::math;
 ///
 /// Because the grid is a tensor product, ξj = g1[j div n] · g2[j mod n] with
 /// `g(e) = exp(−(e − c)² / (2w²))` per input. On an evenly spaced grid (the
-/// default) each g vector takes two exponentials, not n: from the centre m
-/// nearest e, `g[m ± i] = g[m] · R^{±i} · q[i]` with `R = exp(2hk(e − c_m))`,
-/// `q[i] = exp(−h²k i²)` precomputed, k = 1/(2w²), h the spacing. This is
-/// exact algebra; rounding differs from direct evaluation by a few ulps.
+/// default) ξ takes three exponentials, not 2n: from the middle centre,
+/// `g[mid ± i] = g[mid] · R^{±i} · q[i]` with `R = exp(2hk(e − c_mid))` and
+/// `q[i] = exp(−h²k i²)` precomputed (k = 1/(2w²), h the spacing), and the two
+/// g[mid] are one joint exponential. This is exact algebra; rounding differs
+/// from direct evaluation by a few ulps (tested below and by the vectors).
 #[derive(Clone, Debug)]
 pub struct RbfBasis {
     centres: Vec<f64>,
@@ -28,8 +29,10 @@ pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
 
 #[derive(Clone, Debug)]
 struct EvenGrid {
-    c0: f64,
-    inv_h: f64,
+    /// The middle centre c[(n − 1)/2].
+    c_mid: f64,
+    /// Largest |e − c_mid| for which R^{±(n−1)/2} stays below e^700.
+    max_offset: f64,
     /// 2hk
     two_hk: f64,
     /// q[i] = exp(−h²k i²)
@@ -54,8 +57,8 @@ impl RbfBasis {
                         .all(|(j, c)| (c - (centres[0] + j as f64 * h)).abs() <= 1e-12 * h)
             })
             .map(|h| EvenGrid {
-                c0: centres[0],
-                inv_h: 1.0 / h,
+                c_mid: centres[(n - 1) / 2],
+                max_offset: 700.0 / (2.0 * h * k * (n / 2).max(1) as f64),
                 two_hk: 2.0 * h * k,
                 q: core::array::from_fn(|i| math::exp(-h * h * k * (i * i) as f64)),
             });
@@ -86,67 +89,41 @@ impl RbfBasis {
             .collect()
     }
 
-    /// Nearest centre m of `e` on an even grid, the offset d = e − c_m and the
-    /// exponent (e − c_m)²k.
+    /// `out[mid ± i] = scale · R^{±i} · q[i]` with R = exp(2hk d), d = e − c_mid:
+    /// the Gaussians of one input relative to the middle centre, every index
+    /// fixed (no search, no branch on the data).
     #[inline(always)]
-    fn locate(g: &EvenGrid, centres: &[f64], k: f64, n: usize, e: f64) -> (usize, f64, f64) {
-        let t = (e - g.c0) * g.inv_h;
-        let m = if t > 0.0 {
-            if t < (n - 1) as f64 {
-                ((t + 0.5) as i32 as usize).min(n - 1)
-            } else {
-                n - 1
-            }
-        } else {
-            0
-        };
-        let d = e - centres[m];
-        (m, d, d * d * k)
-    }
-
-    /// `out[j] = scale · R^{j−m} · q[|j − m|]`, R = exp(2hk d): the Gaussians
-    /// of one input relative to its nearest centre, written branch-free
-    /// through a window of `W` ≥ 2n − 1 entries.
-    #[inline(always)]
-    fn window<const W: usize>(
-        g: &EvenGrid,
-        n: usize,
-        m: usize,
-        d: f64,
-        scale: f64,
-        out: &mut [f64; MAX_CENTRES],
-    ) {
+    fn from_middle(g: &EvenGrid, n: usize, d: f64, scale: f64, out: &mut [f64; MAX_CENTRES]) {
         let r = math::exp(g.two_hk * d);
         let ri = 1.0 / r;
-        let c = (W - 1) / 2;
-        let mut w = [0.0; W];
-        w[c] = scale;
+        let mid = (n - 1) / 2;
+        out[mid] = scale;
         let (mut up, mut down) = (scale, scale);
-        for i in 1..n {
+        for i in 1..n - mid {
             up *= r;
-            down *= ri;
-            w[c + i] = up * g.q[i];
-            w[c - i] = down * g.q[i];
+            out[mid + i] = up * g.q[i];
         }
-        for (j, o) in out[..n].iter_mut().enumerate() {
-            *o = w[c + j - m];
+        for i in 1..=mid {
+            down *= ri;
+            out[mid - i] = down * g.q[i];
         }
     }
 
-    /// g1(e1), g2(e2) with ξ = g1 ⊗ g2. On an even grid with both inputs
-    /// within reach of the grid, three exponentials: the joint
-    /// `exp(−((e1 − c_m1)² + (e2 − c_m2)²)k)` (folded into g1) and one ratio R
-    /// per input. Otherwise one exponential per centre and input.
+    /// g1(e1), g2(e2) with ξ = g1 ⊗ g2. On an even grid, three exponentials:
+    /// the joint `exp(−((e1 − c_mid)² + (e2 − c_mid)²)k)` (folded into g1) and
+    /// one ratio R per input. When an input is so far from the grid that these
+    /// would leave the normal floating-point range (or is not finite), one
+    /// exponential per centre and input instead.
     #[inline(always)]
-    fn factors_n<const W: usize>(&mut self, n: usize, e: [f64; 2]) {
+    fn factors_n(&mut self, n: usize, e: [f64; 2]) {
         let (c, k) = (&self.centres[..], self.k);
         if let Some(g) = &self.even {
-            let (m1, d1, x1) = Self::locate(g, c, k, n, e[0]);
-            let (m2, d2, x2) = Self::locate(g, c, k, n, e[1]);
-            let x = x1 + x2;
-            if x <= 700.0 {
-                Self::window::<W>(g, n, m1, d1, math::exp(-x), &mut self.g1);
-                Self::window::<W>(g, n, m2, d2, 1.0, &mut self.g2);
+            let d1 = e[0] - g.c_mid;
+            let d2 = e[1] - g.c_mid;
+            let x = (d1 * d1 + d2 * d2) * k;
+            if x <= 600.0 && d1.abs().max(d2.abs()) <= g.max_offset {
+                Self::from_middle(g, n, d1, math::exp(-x), &mut self.g1);
+                Self::from_middle(g, n, d2, 1.0, &mut self.g2);
                 return;
             }
         }
@@ -161,8 +138,8 @@ impl RbfBasis {
     #[inline(always)]
     fn factors(&mut self, e: [f64; 2]) {
         match self.centres.len() {
-            5 => self.factors_n::<9>(5, e),
-            n => self.factors_n::<{ 2 * MAX_CENTRES - 1 }>(n, e),
+            5 => self.factors_n(5, e),
+            n => self.factors_n(n, e),
         }
     }
 

@@ -188,6 +188,35 @@ impl Plant {
         ]
     }
 
+    /// Known drifts f1, f2, f3 of the attitude subsystems (Eq. 5):
+    /// `(Ix − Iz) θ̇ψ̇/Ix`, `(Iz − Ix) φ̇ψ̇/Iy`, `(Ix − Iy) θ̇φ̇/Iz`.
+    #[inline(always)]
+    pub fn attitude_drift(&self, phid: f64, thd: f64, psid: f64) -> [f64; 3] {
+        [
+            self.gyro[0] * thd * psid,
+            self.gyro[1] * phid * psid,
+            self.gyro[2] * thd * phid,
+        ]
+    }
+
+    /// Input gains of the attitude subsystems: 1/Ix, 1/Iy, 1/Iz.
+    #[inline(always)]
+    pub fn attitude_gain(&self) -> [f64; 3] {
+        [self.inv_ix, self.inv_iy, self.inv_iz]
+    }
+
+    /// Gravity g.
+    #[inline(always)]
+    pub fn g(&self) -> f64 {
+        self.g
+    }
+
+    /// 1/m.
+    #[inline(always)]
+    pub fn inv_m(&self) -> f64 {
+        self.inv_m
+    }
+
     /// Eq. 5 (see [`derivative`]) given the angles' sin/cos.
     #[inline(always)]
     pub fn derivative(
@@ -200,6 +229,7 @@ impl Plant {
         let [(sphi, cphi), (sth, cth), (spsi, cpsi)] = *trig;
         let (phid, thd, psid) = (s[6], s[7], s[8]);
         let um = u.u1 * self.inv_m;
+        let [f1, f2, f3] = self.attitude_drift(phid, thd, psid);
         [
             phid,
             thd,
@@ -207,9 +237,9 @@ impl Plant {
             s[9],
             s[10],
             s[11],
-            u.u2 * self.inv_ix + self.gyro[0] * thd * psid + d[0],
-            u.u3 * self.inv_iy + self.gyro[1] * phid * psid + d[1],
-            u.u4 * self.inv_iz + self.gyro[2] * thd * phid + d[2],
+            u.u2 * self.inv_ix + f1 + d[0],
+            u.u3 * self.inv_iy + f2 + d[1],
+            u.u4 * self.inv_iz + f3 + d[2],
             (spsi * sphi + cpsi * sth * cphi) * um + d[3],
             (-cpsi * sphi + spsi * sth * cphi) * um + d[4],
             cth * cphi * um - self.g + d[5],

@@ -280,7 +280,7 @@ impl SimConfig {
             let path = e.path().to_string().replace('[', ".").replace(']', "");
             let mut message = e.inner().to_string();
             if let Some(Value::Null) = lookup(&probe, &path) {
-                message.push_str(" (null, NaN, Infinity and undefined are not numbers)");
+                message.push_str(" (null, NaN and Infinity are not numbers)");
             }
             ConfigError::Parse {
                 path: if path == "." { "(root)".into() } else { path },

@@ -84,13 +84,13 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
                 .gains
                 .as_array()
                 .map(|g| DscAxis::new(*g, opts, basis.clone()));
-            run(cfg, Cascade::new(laws, &cfg.cascade), p.rbf)
+            run(cfg, Cascade::new(laws, &cfg.cascade, &cfg.limits), p.rbf)
         }
         ControllerKind::Pd => {
             let g = &c.pd.gains;
             run(
                 cfg,
-                Cascade::new(pd_laws(&g.map(|g| *g)), &cfg.cascade),
+                Cascade::new(pd_laws(&g.map(|g| *g)), &cfg.cascade, &cfg.limits),
                 false,
             )
         }
@@ -100,7 +100,11 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
                 gains.push(lqr::double_integrator_gains(w).map_err(|e| laws_err(axis, e))?);
             }
             let g = PerAxis::from_fn(|i| gains[i]);
-            run(cfg, Cascade::new(pd_laws(&g), &cfg.cascade), false)
+            run(
+                cfg,
+                Cascade::new(pd_laws(&g), &cfg.cascade, &cfg.limits),
+                false,
+            )
         }
         ControllerKind::Backstepping => {
             let laws = c
@@ -108,7 +112,7 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
                 .gains
                 .as_array()
                 .map(|g| BacksteppingAxis::new(*g));
-            run(cfg, Cascade::new(laws, &cfg.cascade), false)
+            run(cfg, Cascade::new(laws, &cfg.cascade, &cfg.limits), false)
         }
     })
 }
@@ -180,7 +184,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
         } else {
             [0.0; 6]
         };
-        let out = cascade.step(&st, &trig, &r, p, lim, dt);
+        let out = cascade.step(&st, &trig, &r, &plant, lim, dt);
         let d0 = dist.at(t);
         // Δ in loop order x, y, z, φ, θ, ψ
         let d_axis = [d0[3], d0[4], d0[5], d0[0], d0[1], d0[2]];
@@ -193,14 +197,14 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
         let e: [f64; 6] = core::array::from_fn(|i| actual[i] - desired[i]);
         let est: [f64; 6] = core::array::from_fn(|i| out.loops[i].dhat - d_axis[i]);
         // A non-finite command stops the run before it is recorded or applied.
-        if let Some(i) = applied.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = (0..6).find(|&i| !cmd[i].is_finite() || !applied[i].is_finite()) {
             let names = ["u1", "u2", "u3", "u4", "ux", "uy"];
             diverged = Some(Divergence {
                 t,
                 step: k,
                 reason: format!(
-                    "controller output {} became non-finite ({})",
-                    names[i], applied[i]
+                    "controller output {} became non-finite (commanded {})",
+                    names[i], cmd[i]
                 ),
             });
             break;

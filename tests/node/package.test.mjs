@@ -70,6 +70,27 @@ for (const [cfg, re] of bad) {
   });
 }
 
+test('hostile objects (circular, 100 000 levels deep, BigInt) throw and leave the module alive', () => {
+  const circular = { dt: 1e-3 };
+  circular.self = circular;
+  let deep = {};
+  for (let i = 0; i < 100000; i++) deep = { a: deep };
+  for (const cfg of [circular, deep, { dt: 10n }, { controller: { pd: { gains: deep } } }]) {
+    assert.throws(() => rl.simulate(cfg), (e) => e instanceof Error && e.message.length > 0);
+  }
+  const run = rl.simulate({ duration: 0.5 });
+  assert.equal(run.rows, 50);
+  run.free();
+});
+
+test('undefined fields are omitted, as JSON.stringify omits them', () => {
+  const a = rl.simulate({ duration: 1, dt: undefined });
+  const b = rl.simulate({ duration: 1 });
+  assert.equal(a.digest(), b.digest());
+  a.free();
+  b.free();
+});
+
 test('the module keeps working after every error', () => {
   for (const [cfg] of bad) assert.throws(() => rl.simulate(cfg));
   const run = rl.simulate({ duration: 1 });
