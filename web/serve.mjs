@@ -32,9 +32,10 @@ export function startServer({ root = join(here, 'dist'), port = 8080, host = '12
   const base = resolve(root);
   const server = createServer(async (req, res) => {
     if (req.method !== 'GET' && req.method !== 'HEAD') return send(res, 405, 'method not allowed');
-    let path;
+    let path, raw;
     try {
-      path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+      raw = new URL(req.url, 'http://x').pathname; // still percent-encoded
+      path = decodeURIComponent(raw);
     } catch {
       return send(res, 400, 'bad request');
     }
@@ -47,7 +48,9 @@ export function startServer({ root = join(here, 'dist'), port = 8080, host = '12
       let st = await stat(file);
       if (st.isDirectory()) {
         if (!path.endsWith('/')) {
-          res.writeHead(301, { Location: path + '/' });
+          // From the encoded path, with one leading slash: `/%2Fsub` must not become
+          // `//sub/`, which a browser reads as another host.
+          res.writeHead(301, { Location: '/' + raw.replace(/^\/+/, '') + '/' });
           return res.end();
         }
         file = join(file, 'index.html');

@@ -2,6 +2,7 @@
 // graph has loaded; main.js picks them up. No imports, so it runs at once.
 const wasm = new URL('../pkg/rotorlab_bg.wasm', import.meta.url);
 const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
+const makeWorker = () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 window.__rotorlabBoot = {
   wasm,
   module: WebAssembly.compileStreaming(fetch(wasm)).catch(async () => {
@@ -10,5 +11,6 @@ window.__rotorlabBoot = {
     if (!r.ok) throw new Error(`could not load ${wasm.pathname} (HTTP ${r.status})`);
     return WebAssembly.compile(await r.arrayBuffer());
   }),
-  workers: Array.from({ length: size }, () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' })),
+  makeWorker, // replaces a worker that failed
+  workers: Array.from({ length: size }, makeWorker),
 };

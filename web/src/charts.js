@@ -170,13 +170,27 @@ export class Figure {
     const h = document.createElement('h2');
     h.id = `fig-${id}-title`;
     h.textContent = def.title;
-    this.png = document.createElement('button');
-    this.png.type = 'button';
-    this.png.className = 'small';
-    this.png.textContent = 'PNG';
-    this.png.setAttribute('aria-label', `Save “${def.title}” as PNG`);
-    this.png.addEventListener('click', () => this.savePng());
-    head.append(h, this.png);
+    const button = (cls, text, label, fn) => {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.className = `small ${cls}`;
+      b.textContent = text;
+      b.setAttribute('aria-label', label);
+      b.title = label;
+      b.addEventListener('click', fn);
+      return b;
+    };
+    // Keyboard (and touch) zoom in time; every plot follows, as with a drag.
+    const tools = document.createElement('div');
+    tools.className = 'fig-tools';
+    tools.append(
+      button('zoom-in', '+', 'Zoom in on time (every plot follows)', () => this.zoom(0.5)),
+      button('zoom-out', '−', 'Zoom out in time', () => this.zoom(2)),
+      button('zoom-reset', 'Full', 'Show the whole time range', () => this.zoom(Infinity)),
+    );
+    this.png = button('png', 'PNG', `Save “${def.title}” as PNG`, () => this.savePng());
+    tools.append(this.png);
+    head.append(h, tools);
     this.legend = document.createElement('ul');
     this.legend.className = 'legend';
     this.legend.setAttribute('aria-label', 'Legend');
@@ -320,6 +334,27 @@ export class Figure {
         setCursor: [(u) => fig.onCursor?.(u.cursor.idx)],
       },
     };
+  }
+
+  /** Scales the time window by `f` about its middle (Infinity: the whole run), within the run. */
+  zoom(f) {
+    this.flush();
+    const u = this.slots.find((s) => s.plot)?.plot;
+    if (!u) return;
+    const t = u.data[0];
+    const t0 = t[0];
+    const t1 = t[t.length - 1];
+    let { min, max } = u.scales.x;
+    if (!Number.isFinite(f)) {
+      [min, max] = [t0, t1];
+    } else {
+      const mid = (min + max) / 2;
+      const half = Math.min(((max - min) * f) / 2, (t1 - t0) / 2);
+      [min, max] = [mid - half, mid + half];
+      if (min < t0) [min, max] = [t0, max + t0 - min];
+      if (max > t1) [min, max] = [min - (max - t1), t1];
+    }
+    u.setScale('x', { min, max });
   }
 
   /** The figure's charts stacked into one PNG, with its title and legend. */

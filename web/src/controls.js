@@ -20,6 +20,20 @@ const el = (tag, props = {}, ...kids) => {
 };
 export { el };
 
+// A hint: the label's tooltip for the mouse, and a visually hidden description
+// (aria-describedby) for screen readers. Returns the ids to describe a field by.
+function hintFor(id, hint, lab) {
+  if (!hint) return { ids: `${id}-err`, node: null };
+  lab.title = hint;
+  return { ids: `${id}-hint ${id}-err`, node: el('span', { id: `${id}-hint`, class: 'visually-hidden', text: hint }) };
+}
+const setInvalid = (on, ...fields) => {
+  for (const f of fields) {
+    if (on) f.setAttribute('aria-invalid', 'true');
+    else f.removeAttribute('aria-invalid');
+  }
+};
+
 const decimals = (step) => (String(step).split('.')[1] ?? '').length;
 const fmtNum = (v) => (Number.isFinite(v) ? String(v) : '');
 
@@ -59,10 +73,14 @@ export class Controls {
   commit(control, write) {
     const err = this.app.apply(write, control);
     control.setError(err);
+    control.committed?.(err);
     return err;
   }
 
-  /** Slider + number field. opts: id, label, hint, paths, read(cfg), write(cfg, v), min, max, step, log, int, unit. */
+  /**
+   * Slider + number field. opts: id, label, hint, paths, read(cfg), write(cfg, v), min, max, step, log, int, unit,
+   * check(v) → message | null (a rejection before the value is written).
+   */
   number(opts) {
     const { id, label, min, max, log = false, int = false, unit = '' } = opts;
     const step = opts.step ?? (log ? 0.01 : 1);
@@ -79,18 +97,20 @@ export class Controls {
       return log ? Number((10 ** s).toPrecision(3)) : Number(Number(s).toFixed(decimals(step)));
     };
     const lab = el('label', { for: id, text: label, class: 'ctl-label' });
-    if (opts.hint) lab.title = opts.hint;
+    const hint = hintFor(id, opts.hint, lab);
     const slider = el('input', {
       type: 'range', id: `${id}-slider`, min: String(values ? 0 : toSlider(min)),
       max: String(values ? values.length - 1 : toSlider(max)), step: String(values ? 1 : step), class: 'slider',
+      'aria-describedby': hint.ids,
     });
     const sliderLabel = el('label', { for: `${id}-slider`, class: 'visually-hidden', text: `${label} (slider)` });
     const field = el('input', {
       type: 'text', id, inputMode: 'decimal', autocomplete: 'off', spellcheck: false, class: 'num',
-      'aria-describedby': `${id}-err`,
+      'aria-describedby': hint.ids,
     });
     const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
     const row = el('div', { class: 'ctl-row' }, lab, sliderLabel, slider, field, el('span', { class: 'unit', text: unit }), err);
+    if (hint.node) row.append(hint.node);
     const c = {
       id, paths, row, slider, field,
       sync: (cfg) => {
@@ -103,15 +123,19 @@ export class Controls {
         if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
         err.hidden = !msg;
         err.textContent = msg ?? '';
-        if (msg) field.setAttribute('aria-invalid', 'true');
-        else field.removeAttribute('aria-invalid');
+        setInvalid(!!msg, field, slider);
         row.classList.toggle('invalid', !!msg);
       },
+    };
+    const rejected = (v) => {
+      const msg = opts.check?.(v);
+      if (msg) c.setError(msg);
+      return !!msg;
     };
     slider.addEventListener('input', () => {
       const v = fromSlider(slider.value);
       field.value = fmtNum(v);
-      this.commit(c, (cfg) => write(cfg, v));
+      if (!rejected(v)) this.commit(c, (cfg) => write(cfg, v));
     });
     const fromField = () => {
       const s = field.value.trim();
@@ -120,7 +144,7 @@ export class Controls {
       if (int && !Number.isInteger(v)) return c.setError(`${label}: must be a whole number`);
       if (Object.is(read(this.app.config()), v) && !row.classList.contains('invalid')) return;
       slider.value = String(toSlider(v));
-      this.commit(c, (cfg) => write(cfg, v));
+      if (!rejected(v)) this.commit(c, (cfg) => write(cfg, v));
     };
     field.addEventListener('change', fromField);
     field.addEventListener('keydown', (e) => {
@@ -130,11 +154,12 @@ export class Controls {
   }
 
   check({ id, label, path, hint }) {
-    const box = el('input', { type: 'checkbox', id, 'aria-describedby': `${id}-err` });
     const lab = el('label', { for: id, text: label });
-    if (hint) lab.title = hint;
+    const h = hintFor(id, hint, lab);
+    const box = el('input', { type: 'checkbox', id, 'aria-describedby': h.ids });
     const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
     const row = el('div', { class: 'ctl-row check' }, box, lab, err);
+    if (h.node) row.append(h.node);
     const c = {
       id, paths: [path], row,
       sync: (cfg) => { box.checked = !!getPath(cfg, path); c.setError(null); },
@@ -142,6 +167,7 @@ export class Controls {
         if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
         err.hidden = !msg;
         err.textContent = msg ?? '';
+        setInvalid(!!msg, box);
       },
     };
     box.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, box.checked)));
@@ -149,12 +175,13 @@ export class Controls {
   }
 
   select({ id, label, path, options, hint }) {
-    const sel = el('select', { id, 'aria-describedby': `${id}-err` },
-      ...options.map(([v, t]) => el('option', { value: v, text: t })));
     const lab = el('label', { for: id, text: label, class: 'ctl-label' });
-    if (hint) lab.title = hint;
+    const h = hintFor(id, hint, lab);
+    const sel = el('select', { id, 'aria-describedby': h.ids },
+      ...options.map(([v, t]) => el('option', { value: v, text: t })));
     const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
     const row = el('div', { class: 'ctl-row select' }, lab, sel, err);
+    if (h.node) row.append(h.node);
     const c = {
       id, paths: [path], row,
       sync: (cfg) => { sel.value = String(getPath(cfg, path)); c.setError(null); },
@@ -162,27 +189,58 @@ export class Controls {
         if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
         err.hidden = !msg;
         err.textContent = msg ?? '';
+        setInvalid(!!msg, sel);
       },
     };
     sel.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, sel.value)));
     return this.add(c);
   }
 
-  /** RBF centres from min / max / count: three number controls writing one array. */
-  centres(prefix) {
+  /**
+   * RBF centres from min / max / count: three number controls writing one array.
+   * min and max live here too, so a count of 1 (one centre, at the midpoint) does
+   * not lose them; `presetCentres()` supplies them when a config starts at count 1.
+   * Two or more centres need min < max: equal centres are never written.
+   */
+  centres(prefix, presetCentres = () => [-1, 1]) {
     const path = 'controller.proposed.rbf_centres';
+    const spanOf = (a) => ({ lo: Math.min(...a), hi: Math.max(...a) });
+    let span = null; // the last accepted min / max
+    let proposed = null; // the min / max of the write in progress
     const cur = (cfg) => {
       const a = getPath(cfg, path);
-      return { lo: Math.min(...a), hi: Math.max(...a), n: a.length };
+      if (a.length !== 1) return { ...spanOf(a), n: a.length };
+      let s = span ?? spanOf(presetCentres());
+      if (linspace(s.lo, s.hi, 1)[0] !== a[0]) { // one centre elsewhere (from a link): keep the width around it
+        const half = (s.hi - s.lo) / 2;
+        s = { lo: Number((a[0] - half).toPrecision(12)), hi: Number((a[0] + half).toPrecision(12)) };
+      }
+      return { ...s, n: 1 };
     };
-    const mk = (key, label, opts) => this.number({
-      id: `${prefix}-centres-${key}`, label, paths: [path], ...opts,
-      read: (cfg) => cur(cfg)[key],
-      write: (cfg, v) => {
-        const s = { ...cur(cfg), [key]: v };
-        setIn(cfg, path, linspace(s.lo, s.hi, s.n));
-      },
-    });
+    const remember = (cfg) => { const { lo, hi } = cur(cfg); span = { lo, hi }; };
+    const mk = (key, label, opts) => {
+      const c = this.number({
+        id: `${prefix}-centres-${key}`, label, paths: [path], ...opts,
+        read: (cfg) => cur(cfg)[key],
+        write: (cfg, v) => {
+          const s = { ...cur(cfg), [key]: v };
+          proposed = { lo: s.lo, hi: s.hi };
+          setIn(cfg, path, linspace(s.lo, s.hi, s.n));
+        },
+        check: (v) => {
+          const s = { ...cur(this.app.config()), [key]: v };
+          if (!(s.n >= 1 && s.n <= 15)) return `${label}: must be 1 to 15 (N = n² neurons per loop)`;
+          if (s.n < 2) return null;
+          if (!(s.lo < s.hi)) return `${label}: centre min must be below centre max when there are ${s.n} centres`;
+          if (new Set(linspace(s.lo, s.hi, s.n)).size < s.n) return `${label}: centre min and max are too close for ${s.n} distinct centres`;
+          return null;
+        },
+      });
+      const sync = c.sync;
+      c.sync = (cfg) => { remember(cfg); sync(cfg); };
+      c.committed = (err) => { if (!err && proposed) span = proposed; proposed = null; };
+      return c;
+    };
     return [
       mk('lo', 'centre min', { min: -10, max: 0, step: 0.1 }),
       mk('hi', 'centre max', { min: 0, max: 10, step: 0.1 }),

@@ -18,7 +18,8 @@ const hooks = {
 window.__rotorlab = hooks;
 
 const boot = window.__rotorlabBoot;
-const pool = new SimPool(boot.workers);
+const pool = new SimPool(boot.workers, boot.makeWorker);
+hooks.pool = pool; // tests: pool.faults, pool.restarts
 const $ = (id) => document.getElementById(id);
 
 let catalog, labels, controls, state;
@@ -89,21 +90,26 @@ async function dispatch() {
   const req = pending;
   pending = null;
   inflight = true;
-  const results = await Promise.all(req.ctl.map((ctl) => {
-    const key = runKey(req.config, ctl);
-    const hit = cache.get(ctl);
-    if (hit && hit.key === key) return hit.result;
-    const config = runConfig(req.config, ctl);
-    return pool.run(ctl, config).then(
-      (r) => {
-        const result = { ...r, ctl, label: labels[ctl], config };
-        cache.set(ctl, { key, result });
-        hooks.lastRunMs[ctl] = r.ms;
-        return result;
-      },
-      (e) => ({ ctl, label: labels[ctl], error: e.message }),
-    );
-  }));
+  let results;
+  try {
+    results = await Promise.all(req.ctl.map((ctl) => {
+      const key = runKey(req.config, ctl);
+      const hit = cache.get(ctl);
+      if (hit && hit.key === key) return hit.result;
+      const config = runConfig(req.config, ctl);
+      return pool.run(ctl, config).then(
+        (r) => {
+          const result = { ...r, ctl, label: labels[ctl], config };
+          cache.set(ctl, { key, result });
+          hooks.lastRunMs[ctl] = r.ms;
+          return result;
+        },
+        (e) => ({ ctl, label: labels[ctl], error: e.message }),
+      );
+    }));
+  } catch (e) { // never leave the page waiting: report and let the next change run
+    results = req.ctl.map((ctl) => ({ ctl, label: labels[ctl], error: String(e?.message ?? e) }));
+  }
   inflight = false;
   if (pending) dispatch(); // start the newest request before drawing this one
   present(req, results);
@@ -163,6 +169,11 @@ hooks.chartData = (id) => {
   for (const f of figures) for (const s of f.slots) {
     if (s.def.id === id && s.plot) return s.plot.data.slice(1).map((a) => a[Math.floor(a.length / 2)]);
   }
+  return null;
+};
+/** Test hook: the time window [min, max] of chart `id` (null if not drawn). */
+hooks.xRange = (id) => {
+  for (const f of figures) for (const s of f.slots) if (s.def.id === id && s.plot) return [s.plot.scales.x.min, s.plot.scales.x.max];
   return null;
 };
 /** Test hook: draws every figure now; returns the points per chart. */
@@ -301,7 +312,7 @@ function buildSidebar(root) {
     c.check({ id: 'antisat', label: 'anti-saturation (λ, Eq. 27)', path: 'controller.proposed.anti_saturation' }).row,
     c.select({ id: 'filter-start', label: 'filter start a(0)', path: 'controller.proposed.filter_start', options: [['xbar2', 'x̄2(0) (as printed)'], ['zero', '0 (Fig. 9)']] }).row,
     c.number({ id: 'rbf-width', label: 'RBF width', path: 'controller.proposed.rbf_width', min: 0.1, max: 20, log: true }).row,
-    ...c.centres('rbf').map((x) => x.row),
+    ...c.centres('rbf', () => presetDefaults(state.preset).controller.proposed.rbf_centres).map((x) => x.row),
     c.gains({
       id: 'proposed', base: 'controller.proposed.gains', title: 'Proposed',
       params: [

@@ -1,30 +1,67 @@
 // A small pool of module workers (created by boot.js) running simulations, one job per idle worker.
+// A worker that fails (error / messageerror event, or a Wasm trap, which leaves its
+// instance unusable) is terminated and replaced; its job is rejected with a message.
 export class SimPool {
-  constructor(workers) {
-    this.workers = workers.map((w) => {
-      const slot = { w, busy: null, ready: null };
-      slot.ready = new Promise((ok, fail) => { slot.onReady = ok; slot.onFail = fail; });
-      w.onmessage = ({ data }) => this.receive(slot, data);
-      w.onerror = (e) => {
-        const err = new Error(`simulation worker failed: ${e.message || 'could not start'}`);
-        slot.onFail(err);
-        if (slot.busy) { slot.busy.fail(err); slot.busy = null; }
-      };
-      return slot;
-    });
+  constructor(workers, makeWorker = null) {
+    this.makeWorker = makeWorker;
+    this.module = null;
+    this.restarts = 0;
+    this.faults = []; // test hook: the next jobs carry these faults ('trap' | 'crash')
     this.queue = [];
     this.nextId = 1;
+    this.workers = workers.map((w) => this.attach(w));
+  }
+
+  attach(w) {
+    const slot = { w, busy: null, ready: null, started: false, dead: false };
+    slot.ready = new Promise((ok, fail) => { slot.onReady = ok; slot.onFail = fail; });
+    slot.ready.catch(() => {}); // a replacement's failure is reported through its job
+    w.onmessage = ({ data }) => this.receive(slot, data);
+    w.onerror = (e) => {
+      e.preventDefault?.();
+      this.lost(slot, `simulation worker failed: ${e.message || 'could not start'}`);
+    };
+    w.onmessageerror = () => this.lost(slot, 'simulation worker sent a reply that could not be read');
+    if (this.module) w.postMessage({ type: 'init', module: this.module });
+    return slot;
   }
 
   /** Hands the compiled Wasm module to every worker; resolves when all are ready. */
   init(module) {
+    this.module = module;
     for (const s of this.workers) s.w.postMessage({ type: 'init', module });
     return Promise.all(this.workers.map((s) => s.ready));
   }
 
+  /** Ends a failed worker, replaces it (if it had started), rejects its job. */
+  lost(slot, why) {
+    if (slot.dead) return;
+    slot.dead = true;
+    slot.w.onmessage = slot.w.onerror = slot.w.onmessageerror = null;
+    slot.w.terminate();
+    slot.onFail(new Error(why));
+    const job = slot.busy;
+    slot.busy = null;
+    let msg = why;
+    if (slot.started && this.makeWorker && this.module) {
+      this.workers[this.workers.indexOf(slot)] = this.attach(this.makeWorker());
+      this.restarts++;
+      msg += '; the worker was restarted, the next change runs again';
+    }
+    job?.fail(new Error(msg));
+    if (!this.workers.some((s) => !s.dead)) {
+      for (const j of this.queue.splice(0)) j.fail(new Error(`${why}; no simulation worker is left: reload the page`));
+    }
+    this.pump();
+  }
+
   receive(slot, data) {
-    if (data.type === 'ready') return slot.onReady();
-    if (data.id === -1) return slot.onFail(new Error(data.message));
+    if (data.type === 'ready') {
+      slot.started = true;
+      return slot.onReady();
+    }
+    if (data.id === -1) return this.lost(slot, data.message);
+    if (data.type === 'error' && data.trap) return this.lost(slot, `the simulation crashed (${data.message})`);
     const job = slot.busy;
     slot.busy = null;
     if (job) {
@@ -36,10 +73,11 @@ export class SimPool {
 
   pump() {
     for (const s of this.workers) {
-      if (s.busy || !this.queue.length) continue;
+      if (s.dead || s.busy || !this.queue.length) continue;
       const job = this.queue.shift();
       s.busy = job;
-      s.w.postMessage(job.msg);
+      const fault = this.faults.shift();
+      s.w.postMessage(fault ? { ...job.msg, fault } : job.msg);
     }
   }
 
@@ -55,6 +93,7 @@ export class SimPool {
 
   job(msg) {
     return new Promise((done, fail) => {
+      if (!this.workers.some((s) => !s.dead)) return fail(new Error('no simulation worker is left: reload the page'));
       this.queue.push({ msg: { ...msg, id: this.nextId++ }, done, fail });
       this.pump();
     });

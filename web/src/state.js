@@ -141,8 +141,7 @@ export function parseQuery(search, { presets, controllers, defaults, validate })
 
   const base = defaults(preset);
   const leaves = flatten(base);
-  let config = clone(base);
-  let explicitRecord = false;
+  const items = []; // parsed { path, value }, in the order given
   const s = last('set');
   if (s !== null) {
     for (const item of s.split(';')) {
@@ -157,25 +156,39 @@ export function parseQuery(search, { presets, controllers, defaults, validate })
         messages.push(`set: ${quote(path)} is not a settable field; ignored.`);
         continue;
       }
-      let value;
       try {
-        value = parseValue(path, item.slice(i + 1), leaves.get(path));
+        items.push({ path, value: parseValue(path, item.slice(i + 1), leaves.get(path)) });
       } catch (e) {
         messages.push(`set: ${e.message}; using the default (${formatValue(leaves.get(path))}).`);
-        continue;
       }
-      const next = setPath(config, path, value);
-      try {
-        validate(next);
-      } catch (e) {
-        messages.push(`set: ${e.message}; using the default (${formatValue(getPath(config, path))}).`);
-        continue;
-      }
-      config = next;
-      if (path === 'record_every') explicitRecord = true;
     }
   }
-  if (!explicitRecord) config.record_every = recordEveryFor(config.dt);
+  // The config from the preset plus `list`; record_every follows dt unless the list sets it.
+  const applyAll = (list) => {
+    let c = clone(base);
+    for (const { path, value } of list) c = setPath(c, path, value);
+    if (!list.some((it) => it.path === 'record_every')) c.record_every = recordEveryFor(c.dt);
+    return c;
+  };
+  let config = applyAll(items);
+  try {
+    validate(config); // a link made from a valid state is valid as a whole, whatever the order
+  } catch {
+    // Attribute the problems: add the items one at a time (record_every first, so
+    // that the checks of dt and duration already use it) and drop each one that fails.
+    const order = [...items.filter((it) => it.path === 'record_every'), ...items.filter((it) => it.path !== 'record_every')];
+    const accepted = [];
+    for (const it of order) {
+      try {
+        validate(applyAll([...accepted, it]));
+        accepted.push(it);
+      } catch (e) {
+        const why = e.message.startsWith(it.path) ? e.message : `${it.path} = ${formatValue(it.value)} conflicts: ${e.message}`;
+        messages.push(`set: ${why}; using the default (${formatValue(getPath(applyAll(accepted), it.path))}).`);
+      }
+    }
+    config = applyAll(accepted);
+  }
   try {
     validate(config);
   } catch (e) {

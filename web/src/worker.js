@@ -3,7 +3,9 @@
 //        {type:'run', id, ctl, config}
 //        {type:'export', id, config, format:'csv'}
 //   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
-//        | {type:'export', id, text} | {type:'error', id, ctl, message}
+//        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
+//   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
+//   msg.fault ('trap' | 'crash') is a test hook that makes this job fail that way.
 import init, * as rl from '../pkg/rotorlab.js';
 
 let ready = null;
@@ -19,6 +21,11 @@ self.onmessage = async ({ data: msg }) => {
   await ready;
   let run;
   try {
+    if (msg.fault === 'trap') throw new WebAssembly.RuntimeError('unreachable (test fault)');
+    if (msg.fault === 'crash') {
+      setTimeout(() => { throw new Error('test fault'); });
+      return;
+    }
     const t0 = performance.now();
     run = rl.simulate(msg.config);
     if (msg.type === 'export') {
@@ -36,8 +43,9 @@ self.onmessage = async ({ data: msg }) => {
       buffers,
     );
   } catch (e) {
-    self.postMessage({ type: 'error', id: msg.id, ctl: msg.ctl, message: String(e?.message ?? e) });
+    const trap = e instanceof WebAssembly.RuntimeError;
+    self.postMessage({ type: 'error', id: msg.id, ctl: msg.ctl, trap, message: trap ? `RuntimeError: ${e.message}` : String(e?.message ?? e) });
   } finally {
-    run?.free();
+    try { run?.free(); } catch { /* after a trap the instance may be unusable; the worker is replaced */ }
   }
 };

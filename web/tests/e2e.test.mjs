@@ -72,6 +72,7 @@ test('main view loads cleanly, every figure has data, every control is labelled'
     .filter((e) => !e.closest('[hidden]') && e.labels.length === 0 && !e.getAttribute('aria-label')).map((e) => e.id || e.outerHTML));
   assert.deepEqual(unlabelled, []);
   assert.equal(await page.locator('link[rel=icon][href="data:,"]').count(), 1);
+  assert.match(await page.locator('#site-foot').innerText(), /http\(s\).*file:\/\/.*scripts\/start\.sh/s);
   await page.waitForTimeout(200);
   await page.screenshot({ path: join(artifacts, 'main.png'), fullPage: true });
   await page.screenshot({ path: join(artifacts, 'main-viewport.png') });
@@ -152,6 +153,76 @@ test('a bad value typed in a field shows a message beside it and keeps the last 
   await page.locator('#dt').press('Enter');
   await nextDraw(page, before.draws);
   assert.equal(await page.locator('#dt-err').isVisible(), false);
+  assert.equal(await page.locator('#dt').getAttribute('aria-invalid'), null);
+  await close();
+});
+
+test('RBF centres survive a count of 1; hints are described; plots zoom from the keyboard', async () => {
+  const { page, problems, close } = await open('?ctl=proposed');
+  const n = page.locator('#rbf-centres-n');
+  await page.locator('#rbf-centres-n-slider').evaluate((e) => e.closest('details').setAttribute('open', ''));
+  const hint = await n.getAttribute('aria-describedby');
+  assert.deepEqual(hint.split(' '), ['rbf-centres-n-hint', 'rbf-centres-n-err']);
+  assert.match(await page.locator('#rbf-centres-n-hint').textContent(), /n² neurons per loop/);
+  assert.equal(await page.locator('#rbf-centres-n-slider').getAttribute('aria-describedby'), hint);
+  let h = await hooks(page);
+  await n.fill('1');
+  await n.press('Enter');
+  await nextDraw(page, h.draws);
+  await page.waitForFunction(() => location.search.includes('rbf_centres:0'));
+  assert.equal(await page.locator('#rbf-centres-lo').inputValue(), '-2');
+  assert.equal(await page.locator('#rbf-centres-hi').inputValue(), '2');
+  h = await hooks(page);
+  await n.fill('5');
+  await n.press('Enter');
+  await nextDraw(page, h.draws);
+  await page.waitForFunction(() => !location.search.includes('rbf_centres')); // back to the preset's -2..2
+  // Equal min and max would give equal centres: rejected beside the field, then cleared.
+  const lo = page.locator('#rbf-centres-lo');
+  await lo.fill('2');
+  await lo.press('Enter');
+  assert.match(await page.locator('#rbf-centres-lo-err').innerText(), /centre min must be below centre max/);
+  assert.equal(await lo.getAttribute('aria-invalid'), 'true');
+  h = await hooks(page);
+  await lo.fill('-3');
+  await lo.press('Enter');
+  await nextDraw(page, h.draws);
+  assert.equal(await lo.getAttribute('aria-invalid'), null);
+  assert.equal(await page.locator('#rbf-centres-lo-err').isVisible(), false);
+  // Keyboard zoom: every chart follows; Full restores the whole run.
+  const full = await page.evaluate(() => window.__rotorlab.xRange('pos-x'));
+  await page.locator('#fig-position .zoom-in').focus();
+  await page.keyboard.press('Enter');
+  const zoomed = await page.evaluate(() => [window.__rotorlab.xRange('pos-x'), window.__rotorlab.xRange('att-phi')]);
+  assert.ok(Math.abs((zoomed[0][1] - zoomed[0][0]) - (full[1] - full[0]) / 2) < 1e-9, JSON.stringify({ full, zoomed }));
+  assert.deepEqual(zoomed[1], zoomed[0]);
+  await page.locator('#fig-attitude .zoom-reset').press('Enter');
+  assert.deepEqual(await page.evaluate(() => window.__rotorlab.xRange('pos-x')), full);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('a worker that fails or traps is replaced, with a message; the next change runs', async () => {
+  const { page, problems, close } = await open('?ctl=pd');
+  const slider = page.locator('#pd-pos-kp-slider');
+  const before = await hooks(page);
+  for (const [fault, want] of [['crash', /PD: simulation worker failed: .*test fault; the worker was restarted/], ['trap', /PD: the simulation crashed \(RuntimeError: unreachable \(test fault\)\); the worker was restarted/]]) {
+    await page.evaluate((f) => window.__rotorlab.pool.faults.push(f), fault);
+    await slider.focus();
+    await page.keyboard.press('ArrowRight');
+    await page.waitForFunction((f) => window.__rotorlab.messages.some((m) => m.includes('restarted')) && window.__rotorlab.pool.restarts === f, fault === 'crash' ? 1 : 2);
+    assert.match(await page.locator('#messages').innerText(), want);
+    assert.match(await page.locator('#messages').innerText(), /last run that worked/);
+  }
+  assert.equal((await hooks(page)).draws, before.draws, 'the failed runs drew nothing');
+  await page.keyboard.press('ArrowRight');
+  await nextDraw(page, before.draws);
+  const after = await hooks(page);
+  assert.deepEqual(after.messages, []);
+  assert.notEqual(after.iae.pd.x, before.iae.pd.x);
+  assert.equal(await page.evaluate(() => window.__rotorlab.pool.workers.filter((w) => !w.dead).length),
+    await page.evaluate(() => window.__rotorlab.pool.workers.length));
+  assert.deepEqual(problems, []);
   await close();
 });
 
@@ -229,7 +300,7 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
   assert.equal(doc.preset, 'C');
   assert.equal(doc.config.reference.z.offset, 9);
   assert.equal(doc.columns.u1.length, 3000);
-  const [png] = await Promise.all([page.waitForEvent('download'), page.locator('#fig-thrust .fig-head button').click()]);
+  const [png] = await Promise.all([page.waitForEvent('download'), page.locator('#fig-thrust .fig-head button.png').click()]);
   assert.deepEqual([...readFileSync(await png.path()).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
   assert.equal(png.suggestedFilename(), 'rotorlab-thrust.png');
   assert.deepEqual(problems, []);

@@ -68,6 +68,22 @@ test('rejects path traversal', async () => {
   }
 });
 
+test('directory redirects stay on this host', async () => {
+  assert.equal((await get('/sub')).headers.location, '/sub/');
+  for (const path of ['/%2Fsub', '/%2F%2Fsub', '/%2f%2F%2fsub', '//%2Fsub', '/%5Csub']) {
+    const r = await get(path);
+    if (r.status !== 301) { assert.ok([200, 400, 403, 404].includes(r.status), `${path} gave ${r.status}`); continue; }
+    const loc = r.headers.location;
+    assert.ok(loc.startsWith('/') && !loc.startsWith('//') && !loc.startsWith('/\\'), `${path} → ${loc}`);
+    const to = new URL(loc, server.url);
+    assert.equal(to.host, new URL(server.url).host, `${path} → ${loc}`);
+    const next = await get(loc);
+    assert.equal(next.status, 200, `${path} → ${loc}`);
+    assert.equal(next.body, 'sub');
+  }
+  assert.equal((await get('/%2Fsub')).status, 301);
+});
+
 test('build assembles dist with relative URLs only', async () => {
   const out = join(dir, 'dist');
   await build({ out, quiet: true });

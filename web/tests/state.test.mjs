@@ -63,6 +63,34 @@ test('garbled and hostile queries name the parameter and fall back', () => {
   assert.equal(encodeQuery({ preset: 'B', ctl: ['proposed', 'pd'] }), '');
 });
 
+test('a valid state survives its own link (record_every follows dt, order does not matter)', () => {
+  const base = rl.defaultConfig('B', 'proposed');
+  // What the UI does: duration 100 s, then dt = 1e-4 (record_every becomes 100).
+  let cfg = setPath(setPath(base, 'duration', 100), 'dt', 0.0001);
+  cfg.record_every = recordEveryFor(cfg.dt);
+  opts.validate(cfg);
+  const q = encodeQuery({ preset: 'B', ctl: ['pd', 'proposed'], entries: diff(cfg, base) });
+  assert.equal(q, '?set=duration:100;dt:0.0001');
+  let s = parse(q);
+  assert.deepEqual(s.messages, []);
+  assert.deepEqual(s.config, cfg);
+  s = parse('?set=dt:0.0001;duration:100');
+  assert.deepEqual(s.messages, []);
+  assert.equal(s.config.record_every, 100);
+  // An explicit record_every given after dt is used for dt's check.
+  s = parse('?set=dt:0.0001;duration:100;record_every:20');
+  assert.deepEqual(s.messages, []);
+  assert.equal(s.config.record_every, 20);
+  assert.equal(s.config.dt, 0.0001);
+  // A real conflict still names the item that was dropped, and keeps the rest.
+  s = parse('?set=duration:100;dt:0.0001;record_every:2');
+  assert.equal(s.messages.length, 1, s.messages.join('\n'));
+  assert.match(s.messages[0], /^set: dt = 0\.0001 conflicts: record_every = 2: .*trace rows.*; using the default \(0\.001\)\.$/);
+  assert.equal(s.config.duration, 100);
+  assert.equal(s.config.record_every, 2);
+  assert.equal(s.config.dt, 0.001);
+});
+
 test('every message quotes user text in bounded length', () => {
   const s = parse('?preset=' + 'A'.repeat(500));
   assert.ok(s.messages[0].length < 200);
