@@ -34,28 +34,62 @@ fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsError> {
         .map_err(|e| JsError::new(&format!("internal: cannot convert the result to JS: {e}")))
 }
 
-/// Reads a JS config object over `base`, validating every field. The object
-/// goes through `JSON.stringify` and then the same parser as the CLI's
-/// `--config`: the numbers arrive with the same bits, a circular or absurdly
-/// deep object is a clean error rather than a Wasm stack overflow, and fields
-/// set to `undefined` count as omitted (NaN and ±Infinity become `null`,
-/// which is rejected with the field's name).
+/// Deepest nesting a config object may have (the real config has 5 levels).
+const MAX_DEPTH: usize = 32;
+
+/// Nesting depth of JSON text (brackets outside strings).
+fn json_depth(text: &str) -> usize {
+    let (mut depth, mut max, mut in_str, mut esc) = (0usize, 0usize, false, false);
+    for b in text.bytes() {
+        match (in_str, esc, b) {
+            (true, true, _) => esc = false,
+            (true, false, b'\\') => esc = true,
+            (true, false, b'"') => in_str = false,
+            (true, false, _) => {}
+            (false, _, b'"') => in_str = true,
+            (false, _, b'{' | b'[') => {
+                depth += 1;
+                max = max.max(depth);
+            }
+            (false, _, b'}' | b']') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    max
+}
+
+/// Reads a JS config object over `base`, validating every field.
+///
+/// The object is first normalised as `JSON.parse(JSON.stringify(config))`: a
+/// circular object or a BigInt is a clean error, a nesting deeper than
+/// [`MAX_DEPTH`] is refused before anything recurses over it (a Wasm stack
+/// overflow would kill the module), `undefined` fields count as omitted, and
+/// NaN and ±Infinity become `null`, which is rejected with the field's name.
+/// The numbers stay JS numbers throughout, so they keep their exact bits.
 fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> {
-    let cfg = if config.is_undefined() || config.is_null() {
-        base.clone()
-    } else {
-        let text = js_sys::JSON::stringify(&config)
-            .map_err(|e| {
-                let why = e
-                    .dyn_ref::<js_sys::Error>()
-                    .map(|e| String::from(e.message()))
-                    .unwrap_or_default();
-                JsError::new(&format!("(root): not a config object: {why}"))
-            })?
-            .as_string()
-            .ok_or_else(|| JsError::new("(root): not a config object"))?;
-        SimConfig::from_json_over(base, &text).map_err(js_err)?
+    if config.is_undefined() || config.is_null() {
+        sim::validate(base).map_err(js_err)?;
+        return Ok(base.clone());
+    }
+    let not_config = |why: String| JsError::new(&format!("(root): not a config object: {why}"));
+    let js_msg = |e: JsValue| {
+        e.dyn_ref::<js_sys::Error>()
+            .map(|e| String::from(e.message()))
+            .unwrap_or_default()
     };
+    let text = js_sys::JSON::stringify(&config).map_err(|e| not_config(js_msg(e)))?;
+    let text = text
+        .as_string()
+        .ok_or_else(|| not_config("it has no JSON form".into()))?;
+    if json_depth(&text) > MAX_DEPTH {
+        return Err(not_config(format!(
+            "nested more than {MAX_DEPTH} levels deep"
+        )));
+    }
+    let plain = js_sys::JSON::parse(&text).map_err(|e| not_config(js_msg(e)))?;
+    let overlay: serde_json::Value =
+        serde_wasm_bindgen::from_value(plain).map_err(|e| not_config(e.to_string()))?;
+    let cfg = SimConfig::from_value_over(base, overlay).map_err(js_err)?;
     sim::validate(&cfg).map_err(js_err)?;
     Ok(cfg)
 }
