@@ -58,7 +58,8 @@ fn json_depth(text: &str) -> usize {
     max
 }
 
-/// Reads a JS config object over `base`, validating every field.
+/// Reads a JS config object over `base` (not yet validated: `simulate`
+/// validates once, `effectiveConfig` explicitly).
 ///
 /// The object is first normalised as `JSON.parse(JSON.stringify(config))`: a
 /// circular object or a BigInt is a clean error, a nesting deeper than
@@ -68,7 +69,6 @@ fn json_depth(text: &str) -> usize {
 /// The numbers stay JS numbers throughout, so they keep their exact bits.
 fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> {
     if config.is_undefined() || config.is_null() {
-        sim::validate(base).map_err(js_err)?;
         return Ok(base.clone());
     }
     let not_config = |why: String| JsError::new(&format!("(root): not a config object: {why}"));
@@ -89,9 +89,7 @@ fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> 
     let plain = js_sys::JSON::parse(&text).map_err(|e| not_config(js_msg(e)))?;
     let overlay: serde_json::Value =
         serde_wasm_bindgen::from_value(plain).map_err(|e| not_config(e.to_string()))?;
-    let cfg = SimConfig::from_value_over(base, overlay).map_err(js_err)?;
-    sim::validate(&cfg).map_err(js_err)?;
-    Ok(cfg)
+    SimConfig::from_value_over(base, overlay).map_err(js_err)
 }
 
 /// One finished simulation: metrics, divergence and the trace columns.
@@ -224,7 +222,9 @@ pub fn effective_config(
     } else {
         read_config(&SimConfig::default(), base)?
     };
-    to_js(&read_config(&base, config)?)
+    let cfg = read_config(&base, config)?;
+    sim::validate(&cfg).map_err(js_err)?;
+    to_js(&cfg)
 }
 
 #[derive(Serialize)]

@@ -107,7 +107,10 @@ mod cli {
         let r = match cli.cmd {
             Cmd::Reproduce { json } => cmd_reproduce(json),
             Cmd::Run(a) => cmd_run(a),
-            Cmd::Config(s) => effective(&s).and_then(|c| emit(None, &pretty(&c.to_value()))),
+            Cmd::Config(s) => effective(&s).and_then(|c| {
+                rotorlab::sim::validate(&c)?;
+                emit(None, &pretty(&c.to_value()))
+            }),
             Cmd::Scenarios { json } => cmd_scenarios(json),
         };
         match r {
@@ -137,6 +140,7 @@ mod cli {
     }
 
     /// Scenario + controller, then --config, then each --set, in that order.
+    /// Not validated here: `simulate` validates once, `config` explicitly.
     fn effective(s: &Select) -> Result<SimConfig, Fail> {
         let mut cfg = scenarios::config(&s.scenario, &s.controller)?;
         if let Some(path) = &s.config {
@@ -156,7 +160,6 @@ mod cli {
                 .with_set(path.trim(), value.trim())
                 .map_err(|e| Fail(2, format!("--set {item}: {e}")))?;
         }
-        rotorlab::sim::validate(&cfg)?;
         Ok(cfg)
     }
 
