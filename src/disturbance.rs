@@ -64,11 +64,20 @@ pub struct DisturbanceEval {
     /// scale·bias in plant order Δ1..Δ6 (φ, θ, ψ, x, y, z).
     bias: [f64; 6],
     amp: [f64; 6],
+    /// (sin, cos − 1) of ω·dt/2 and ω·dt, for [`DisturbanceEval::stages`].
+    half: (f64, f64),
+    full: (f64, f64),
+}
+
+/// (sin a, cos a − 1), the latter as −2 sin²(a/2) so it keeps its digits.
+fn rotation(a: f64) -> (f64, f64) {
+    let h = math::sin(0.5 * a);
+    (math::sin(a), -2.0 * h * h)
 }
 
 impl DisturbanceEval {
-    /// Prepares `d` for evaluation.
-    pub fn new(d: &Disturbance) -> Self {
+    /// Prepares `d` for evaluation, with RK4 stages dt apart.
+    pub fn new(d: &Disturbance, dt: f64) -> Self {
         let plant = |p: &PerAxis<f64>| [p.phi, p.theta, p.psi, p.x, p.y, p.z];
         let (b, a) = (plant(&d.bias), plant(&d.amplitude));
         Self {
@@ -76,7 +85,23 @@ impl DisturbanceEval {
             omega: d.omega,
             bias: core::array::from_fn(|i| d.scale * b[i]),
             amp: core::array::from_fn(|i| d.scale * a[i]),
+            half: rotation(0.5 * d.omega * dt),
+            full: rotation(d.omega * dt),
         }
+    }
+
+    /// Δ at the RK4 stage times t, t + dt/2 and t + dt from one sin/cos of ωt:
+    /// `sin(ωt + a) = s + (s (cos a − 1) + c sin a)` with the constant rotations
+    /// a = ω dt/2 and ω dt (exact algebra; an ulp from evaluating each sine).
+    #[inline(always)]
+    pub fn stages(&self, t: f64) -> [[f64; 6]; 3] {
+        if !self.on {
+            return [[0.0; 6]; 3];
+        }
+        let (s, c) = math::sin_cos(self.omega * t);
+        let rot = |(sa, cm): (f64, f64)| s + (s * cm + c * sa);
+        [s, rot(self.half), rot(self.full)]
+            .map(|s| core::array::from_fn(|i| self.bias[i] + self.amp[i] * s))
     }
     /// Δ1..Δ6 at time t (plant order: φ, θ, ψ, x, y, z).
     #[inline(always)]

@@ -26,6 +26,31 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+/// (sin x, cos x) from (sin x0, cos x0) for x near x0, by angle addition:
+/// `sin x = s0 + (s0 (cos δ − 1) + c0 sin δ)`, `cos x = c0 + (c0 (cos δ − 1) − s0 sin δ)`
+/// with δ = x − x0 and sin δ, cos δ − 1 from their Taylor series. For
+/// |δ| ≤ 2⁻⁶ the dropped terms are below 2⁻⁶⁰ relative, so the result is as
+/// accurate as libm's to an ulp or two and costs about half as much; farther
+/// away (or for a non-finite δ) it is [`sin_cos`] of x.
+#[inline(always)]
+pub fn sin_cos_near(x: f64, x0: f64, (s0, c0): (f64, f64)) -> (f64, f64) {
+    let d = x - x0;
+    if d.abs() <= NEAR {
+        let d2 = d * d;
+        // sin δ = δ − δ³/6 + δ⁵/120 − δ⁷/5040 (next term δ⁹/9!)
+        let sd = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
+        // cos δ − 1 = −δ²/2 + δ⁴/24 − δ⁶/720 (next term δ⁸/8!)
+        let cm = d2 * (-0.5 + d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+        (s0 + (s0 * cm + c0 * sd), c0 + (c0 * cm - s0 * sd))
+    } else {
+        // Far away, or δ is NaN.
+        sin_cos(x)
+    }
+}
+
+/// Largest |x − x0| [`sin_cos_near`] handles by series.
+const NEAR: f64 = 1.0 / 64.0;
+
 /// asin(x), x in [-1, 1].
 #[inline(always)]
 pub fn asin(x: f64) -> f64 {
@@ -52,6 +77,32 @@ pub fn deg2rad(d: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    /// The angle-addition form agrees with libm to 2 ulps (and exactly falls
+    /// back to it beyond the series range).
+    #[test]
+    fn sin_cos_near_matches_libm() {
+        let ulp = |v: f64| f64::from_bits(v.abs().to_bits() + 1) - v.abs();
+        for &x0 in &[0.0, 1e-7, -0.3, 0.52, 1.5, -2.9, 3.1, 40.0] {
+            let base = super::sin_cos(x0);
+            for &d in &[0.0, 1e-12, -3e-6, 4e-4, -1e-3, 0.0078, -0.015625] {
+                let x = x0 + d;
+                let (s, c) = super::sin_cos_near(x, x0, base);
+                let (s1, c1) = super::sin_cos(x);
+                assert!(
+                    (s - s1).abs() <= 2.0 * ulp(s1).max(ulp(1.0) / 4.0),
+                    "sin {x0}+{d}: {s} vs {s1}"
+                );
+                assert!(
+                    (c - c1).abs() <= 2.0 * ulp(c1).max(ulp(1.0) / 4.0),
+                    "cos {x0}+{d}: {c} vs {c1}"
+                );
+            }
+            let far = x0 + 0.02;
+            assert_eq!(super::sin_cos_near(far, x0, base), super::sin_cos(far));
+            assert!(super::sin_cos_near(f64::NAN, x0, base).0.is_nan());
+        }
+    }
+
     #[test]
     fn sin_cos_matches_separate_calls() {
         for &x in &[0.0, 0.3, -1.2, 2.5, 100.0, 1e-9] {

@@ -13,7 +13,7 @@ use rotorlab::control::lqr::double_integrator_gains;
 use rotorlab::control::rbf::RbfBasis;
 use rotorlab::control::{AxisInput, AxisLaw};
 use rotorlab::disturbance::{Disturbance, DisturbanceEval};
-use rotorlab::model::{derivative, rk4_step, Inputs, Params, Range};
+use rotorlab::model::{derivative, rk4_step, Inputs, Params, Plant, Range};
 use rotorlab::reference::Reference;
 use rotorlab::scenarios;
 use rotorlab::sim::config::SimConfig;
@@ -58,22 +58,24 @@ fn dynamics_eq5() {
 fn rk4_step_eq50() {
     let v = json(include_str!("vectors/rk4_step.json"));
     let p = Params::default();
-    let dist = DisturbanceEval::new(&Disturbance::eq50());
+    let plant = Plant::new(&p);
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
         let u = inputs(&fs(&c["U"]));
-        let y = rk4_step(
-            |t, y| derivative(&p, y, &u, &dist.at(t)),
-            f(&c["t"]),
-            &arr(&c["state"]),
-            f(&c["dt"]),
-        );
-        close_all(
-            &format!("case {i}"),
-            &y,
-            &fs(&c["next_state"]),
-            SINGLE,
-            1e-12,
-        );
+        let (t, dt, s) = (f(&c["t"]), f(&c["dt"]), arr(&c["state"]));
+        let dist = DisturbanceEval::new(&Disturbance::eq50(), dt);
+        // Textbook RK4 with Δ and sin/cos evaluated afresh at every stage ...
+        let plain = rk4_step(|_, t, y| derivative(&p, y, &u, &dist.at(t)), t, &s, dt);
+        // ... and the simulator's step, which derives them from the step's start.
+        let y = plant.rk4_step(&s, &plant.trig(&s), &u, &dist.stages(t), t, dt);
+        for (what, got) in [("textbook", &plain), ("simulator", &y)] {
+            close_all(
+                &format!("case {i} {what}"),
+                got,
+                &fs(&c["next_state"]),
+                SINGLE,
+                1e-12,
+            );
+        }
     }
 }
 
@@ -170,7 +172,7 @@ fn antisat_eq27() {
 fn reference_disturbance_gains() {
     let v = json(include_str!("vectors/reference_disturbance.json"));
     let r = Reference::eq49();
-    let dist = DisturbanceEval::new(&Disturbance::eq50());
+    let dist = DisturbanceEval::new(&Disturbance::eq50(), 1e-3);
     for c in v["cases"].as_array().unwrap() {
         let t = f(&c["t"]);
         for (name, sig) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("psi", &r.psi)] {
@@ -293,7 +295,7 @@ fn dsc_axis_steps() {
         );
         close_all(
             &format!("step {i} theta_hat"),
-            law.weights(),
+            &law.weights(),
             &fs(&s["theta_hat_after"]),
             1e-9,
             1e-20,

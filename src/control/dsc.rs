@@ -3,7 +3,7 @@
 //! auxiliary system (Eqs. 11–28).
 
 use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
-use super::rbf::RbfBasis;
+use super::rbf::{Pair, RbfBasis};
 use super::{AxisInput, AxisLaw, AxisOutput};
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
@@ -98,20 +98,21 @@ pub struct DscAxis {
     basis: RbfBasis,
     /// Filter state a; `None` until the first step sets a(0).
     a: Option<f64>,
-    theta: Vec<f64>,
+    /// θ̂ as n rows of ⌈n/2⌉ pairs (see [`RbfBasis::estimate_and_adapt`]).
+    theta: Vec<Pair>,
     lam: f64,
 }
 
 impl DscAxis {
     /// A fresh law (θ̂(0) = 0, λ(0) = 0, a(0) set at the first step).
     pub fn new(gains: DscGains, opts: DscOptions, basis: RbfBasis) -> Self {
-        let n = basis.len();
+        let rows = basis.centre_count();
         Self {
             gains,
             opts,
-            basis,
             a: None,
-            theta: vec![0.0; n],
+            theta: vec![[0.0; 2]; rows * basis.row_pairs()],
+            basis,
             lam: 0.0,
         }
     }
@@ -121,9 +122,13 @@ impl DscAxis {
         self.a
     }
 
-    /// Current RBF weights θ̂.
-    pub fn weights(&self) -> &[f64] {
-        &self.theta
+    /// Current RBF weights θ̂ in neuron order (N = n² values).
+    pub fn weights(&self) -> Vec<f64> {
+        let n = self.basis.centre_count();
+        self.theta
+            .chunks_exact(self.basis.row_pairs())
+            .flat_map(|row| row.as_flattened()[..n].iter().copied())
+            .collect()
     }
 
     /// Current auxiliary state λ.
@@ -194,6 +199,6 @@ impl AxisLaw for DscAxis {
     }
 
     fn weight_norm(&self) -> f64 {
-        crate::math::sqrt(self.theta.iter().map(|t| t * t).sum())
+        crate::math::sqrt(self.theta.iter().flatten().map(|t| t * t).sum())
     }
 }

@@ -20,12 +20,16 @@ pub struct RbfBasis {
     /// Set when the grid is evenly spaced and the Gaussians overlap enough for
     /// the two-exponential form to stay in range (h²k ≤ 50).
     even: Option<EvenGrid>,
-    g1: [f64; MAX_CENTRES],
-    g2: [f64; MAX_CENTRES],
+    /// Gaussians of each input; entries past n stay zero (pair padding).
+    g1: [f64; G_LEN],
+    g2: [f64; G_LEN],
 }
 
 /// Most centres per input (the config allows up to this many).
 pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
+
+/// Length of the per-input Gaussian buffers: MAX_CENTRES rounded up to pairs.
+const G_LEN: usize = MAX_CENTRES.next_multiple_of(2);
 
 #[derive(Clone, Debug)]
 struct EvenGrid {
@@ -66,14 +70,19 @@ impl RbfBasis {
             centres: centres.to_vec(),
             k,
             even,
-            g1: [0.0; MAX_CENTRES],
-            g2: [0.0; MAX_CENTRES],
+            g1: [0.0; G_LEN],
+            g2: [0.0; G_LEN],
         }
     }
 
     /// Number of neurons N = n².
     pub fn len(&self) -> usize {
         self.centres.len() * self.centres.len()
+    }
+
+    /// Centres per input n.
+    pub fn centre_count(&self) -> usize {
+        self.centres.len()
     }
 
     /// Always false: a basis has at least one centre.
@@ -93,7 +102,7 @@ impl RbfBasis {
     /// the Gaussians of one input relative to the middle centre, every index
     /// fixed (no search, no branch on the data).
     #[inline(always)]
-    fn from_middle(g: &EvenGrid, n: usize, d: f64, scale: f64, out: &mut [f64; MAX_CENTRES]) {
+    fn from_middle(g: &EvenGrid, n: usize, d: f64, scale: f64, out: &mut [f64; G_LEN]) {
         let r = math::exp(g.two_hk * d);
         let ri = 1.0 / r;
         let mid = (n - 1) / 2;
@@ -154,14 +163,21 @@ impl RbfBasis {
         }
     }
 
+    /// Length of a weight row in [`Pair`]s: ⌈n/2⌉ (rows are padded to even
+    /// length with weights that stay zero).
+    pub fn row_pairs(&self) -> usize {
+        self.centres.len().div_ceil(2)
+    }
+
     /// One fused pass over the weights: returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the
     /// weights before the update, then applies the forward-Euler step of Eq. 24,
     /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)`, written as `θ̂(1 − Γηdt) + (Γ dt z2 g1) g2`.
+    /// `theta` holds n rows of [`RbfBasis::row_pairs`] pairs.
     #[inline(always)]
     pub fn estimate_and_adapt(
         &mut self,
         e: [f64; 2],
-        theta: &mut [f64],
+        theta: &mut [Pair],
         z2: f64,
         gamma: f64,
         eta: f64,
@@ -170,70 +186,99 @@ impl RbfBasis {
         self.factors(e);
         let gd = gamma * dt;
         let (c, decay) = (gd * z2, 1.0 - gd * eta);
-        // The default 5×5 grid gets a kernel the compiler unrolls fully; other
-        // sizes share the same arithmetic in the same order.
         let n = self.centres.len();
+        let g2 = pairs(&self.g2);
+        // The default 5×5 grid gets a kernel the compiler unrolls fully; other
+        // sizes run the same arithmetic in the same order.
         if n == 5 {
-            if let Ok(th) = <&mut [f64; 25]>::try_from(&mut *theta) {
-                return kernel5(first::<5>(&self.g1), first::<5>(&self.g2), th, c, decay);
+            if let Ok(rows) = <&mut [[Pair; 3]; 5]>::try_from(theta.as_chunks_mut::<3>().0) {
+                return kernel(first(&self.g1), first(g2), rows, c, decay);
             }
         }
-        adapt_rows(
-            self.g1[..n].iter().zip(theta.chunks_exact_mut(n)),
-            &self.g2[..n],
-            c,
-            decay,
-        )
+        let p = self.row_pairs();
+        adapt_rows(&self.g1[..n], &g2[..p], theta.chunks_exact_mut(p), c, decay)
     }
 }
 
-/// [`adapt_rows`] for the default 5×5 grid, fully unrolled, same arithmetic in
-/// the same order (the increment is formed first so the update is one flat,
-/// vectorisable pass).
+/// Two lanes of f64. The weight pass is written lane by lane over pairs, so the
+/// compiler maps it onto one 128-bit register (SSE2 natively, simd128 in Wasm);
+/// each lane does the same IEEE operations in the same order either way, so
+/// results are bit-identical with or without vector instructions.
+pub type Pair = [f64; 2];
+
+/// The Gaussians of one input as pairs (the padding past n is zero).
 #[inline(always)]
-fn kernel5(g1: &[f64; 5], g2: &[f64; 5], th: &mut [f64; 25], c: f64, decay: f64) -> f64 {
-    let mut dhat = 0.0;
-    let mut inc = [0.0; 25];
-    for a in 0..5 {
-        let r = &th[5 * a..5 * a + 5];
-        let dot = r[0] * g2[0] + r[1] * g2[1] + r[2] * g2[2] + r[3] * g2[3] + r[4] * g2[4];
-        dhat += g1[a] * dot;
-        let ca = c * g1[a];
-        for b in 0..5 {
-            inc[5 * a + b] = ca * g2[b];
-        }
-    }
-    for (t, i) in th.iter_mut().zip(&inc) {
-        *t = *t * decay + i;
-    }
-    dhat
+fn pairs(g: &[f64; G_LEN]) -> &[Pair; G_LEN / 2] {
+    g.as_chunks::<2>()
+        .0
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("G_LEN is even"))
 }
 
 #[inline(always)]
-fn first<const N: usize>(a: &[f64; MAX_CENTRES]) -> &[f64; N] {
-    a.first_chunk::<N>()
-        .unwrap_or_else(|| unreachable!("N ≤ MAX_CENTRES"))
+fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
+    a.first_chunk::<P>()
+        .unwrap_or_else(|| unreachable!("P ≤ M"))
 }
 
-/// Σ_a g1[a] (θ̂[a]·g2), then θ̂[a] ← θ̂[a](1 − Γηdt) + (Γ dt z2 g1[a]) g2.
+/// [`adapt_rows`] with the row length fixed at compile time (fully unrolled):
+/// the same arithmetic in the same order.
 #[inline(always)]
-fn adapt_rows<'a, R: AsMut<[f64]> + 'a>(
-    rows: impl Iterator<Item = (&'a f64, R)>,
-    g2: &[f64],
+fn kernel<const N: usize, const P: usize>(
+    g1: &[f64; N],
+    g2: &[Pair; P],
+    rows: &mut [[Pair; P]; N],
     c: f64,
     decay: f64,
 ) -> f64 {
-    let mut dhat = 0.0;
-    for (a, mut row) in rows {
-        let row = row.as_mut();
-        let dot: f64 = row.iter().zip(g2).map(|(t, b)| t * b).sum();
-        dhat += a * dot;
-        let ca = c * a;
-        for (th, b) in row.iter_mut().zip(g2) {
-            *th = *th * decay + ca * b;
+    let mut v = [[0.0; 2]; P];
+    for a in 0..N {
+        let (ga, row) = (g1[a], &mut rows[a]);
+        let ca = c * ga;
+        for j in 0..P {
+            for l in 0..2 {
+                v[j][l] += ga * row[j][l];
+                row[j][l] = row[j][l] * decay + ca * g2[j][l];
+            }
         }
     }
-    dhat
+    let mut w = [0.0; 2];
+    for j in 0..P {
+        for l in 0..2 {
+            w[l] += v[j][l] * g2[j][l];
+        }
+    }
+    w[0] + w[1]
+}
+
+/// Δ̂ = Σ_b g2[b] v[b] with v[b] = Σ_a g1[a] θ̂[a][b] (the column sums are the
+/// lanes), and θ̂[a] ← θ̂[a](1 − Γηdt) + (Γ dt z2 g1[a]) g2, in one pass.
+#[inline(always)]
+fn adapt_rows<R: AsMut<[Pair]>>(
+    g1: &[f64],
+    g2: &[Pair],
+    rows: impl Iterator<Item = R>,
+    c: f64,
+    decay: f64,
+) -> f64 {
+    let mut v = [[0.0; 2]; G_LEN / 2];
+    let v = &mut v[..g2.len()];
+    for (&a, mut row) in g1.iter().zip(rows) {
+        let ca = c * a;
+        for ((t, b), v) in row.as_mut().iter_mut().zip(g2).zip(v.iter_mut()) {
+            for l in 0..2 {
+                v[l] += a * t[l];
+                t[l] = t[l] * decay + ca * b[l];
+            }
+        }
+    }
+    let mut w = [0.0; 2];
+    for (v, b) in v.iter().zip(g2) {
+        for l in 0..2 {
+            w[l] += v[l] * b[l];
+        }
+    }
+    w[0] + w[1]
 }
 
 #[cfg(test)]
@@ -270,27 +315,50 @@ mod tests {
         }
     }
 
-    /// The unrolled 5-centre kernel computes exactly what the general one does.
+    /// The unrolled 5-centre kernel computes exactly what the general one does,
+    /// and both agree with the textbook θ̂ᵀξ and Euler step to rounding.
     #[test]
     fn fixed_kernel_matches_general() {
         let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
         let mut b = RbfBasis::new(&c, 2.0);
-        let mut th5 = vec![0.0; 25];
-        let mut thn = vec![0.0; 25];
+        assert_eq!(b.row_pairs(), 3);
+        let mut th5 = vec![[0.0; 2]; 15];
+        let mut thn = th5.clone();
+        let mut plain = [0.0; 25];
+        let mut xi = [0.0; 25];
+        let (gamma, eta, dt, z2) = (0.1, 0.02, 1e-3, 0.3);
         for step in 0..50 {
             let e = [0.1 * step as f64 - 2.0, 1.0 - 0.05 * step as f64];
-            let d5 = b.estimate_and_adapt(e, &mut th5, 0.3, 0.1, 0.02, 1e-3);
+            let d5 = b.estimate_and_adapt(e, &mut th5, z2, gamma, eta, dt);
             b.factors(e);
-            let gd = 0.1 * 1e-3;
+            let gd = gamma * dt;
+            let g2 = pairs(&b.g2);
             let dn = adapt_rows(
-                b.g1[..5].iter().zip(thn.chunks_exact_mut(5)),
-                &b.g2[..5],
-                gd * 0.3,
-                1.0 - gd * 0.02,
+                &b.g1[..5],
+                &g2[..3],
+                thn.chunks_exact_mut(3),
+                gd * z2,
+                1.0 - gd * eta,
             );
             assert_eq!(d5.to_bits(), dn.to_bits());
+            b.eval(e, &mut xi);
+            let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
+            assert!(
+                (d5 - want).abs() <= 1e-14 * (1.0 + want.abs()),
+                "{d5} vs {want}"
+            );
+            for (t, x) in plain.iter_mut().zip(&xi) {
+                *t += dt * gamma * (x * z2 - eta * *t);
+            }
         }
         assert_eq!(th5, thn);
+        for (r, row) in th5.chunks_exact(3).enumerate() {
+            assert_eq!(row[2][1], 0.0, "padding stays zero");
+            for (j, t) in row.as_flattened()[..5].iter().enumerate() {
+                let want = plain[5 * r + j];
+                assert!((t - want).abs() <= 1e-15 * (1.0 + want.abs()));
+            }
+        }
     }
 
     /// Uneven grids and widely separated Gaussians fall back to direct evaluation.

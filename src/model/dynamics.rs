@@ -1,3 +1,4 @@
+use super::integrator::Stage;
 use crate::math;
 use serde::{Deserialize, Serialize};
 
@@ -186,6 +187,43 @@ impl Plant {
             math::sin_cos(s[1]),
             math::sin_cos(s[2]),
         ]
+    }
+
+    /// sin/cos of `y`'s Euler angles given those of a nearby state `s`
+    /// (an RK4 stage from its step's state): see [`math::sin_cos_near`].
+    #[inline(always)]
+    pub fn trig_near(
+        &self,
+        y: &[f64; STATE_LEN],
+        s: &[f64; STATE_LEN],
+        trig: &AngleTrig,
+    ) -> AngleTrig {
+        core::array::from_fn(|i| math::sin_cos_near(y[i], s[i], trig[i]))
+    }
+
+    /// One RK4 step of Eq. 5 from `s` (whose angles' sin/cos are `trig`) with
+    /// `u` held and Δ at the stage times t, t + dt/2, t + dt given by `d`. The
+    /// stages' sin/cos come from `trig` by [`Plant::trig_near`].
+    #[inline(always)]
+    pub fn rk4_step(
+        &self,
+        s: &[f64; STATE_LEN],
+        trig: &AngleTrig,
+        u: &Inputs,
+        d: &[[f64; 6]; 3],
+        t: f64,
+        dt: f64,
+    ) -> [f64; STATE_LEN] {
+        super::integrator::rk4_step(
+            |stage, _, y| match stage {
+                Stage::Start => self.derivative(y, trig, u, &d[0]),
+                Stage::Middle => self.derivative(y, &self.trig_near(y, s, trig), u, &d[1]),
+                Stage::End => self.derivative(y, &self.trig_near(y, s, trig), u, &d[2]),
+            },
+            t,
+            s,
+            dt,
+        )
     }
 
     /// Known drifts f1, f2, f3 of the attitude subsystems (Eq. 5):

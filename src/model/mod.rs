@@ -5,7 +5,7 @@ mod dynamics;
 mod integrator;
 
 pub use dynamics::{derivative, AngleTrig, Inputs, Params, Plant, State, STATE_LEN};
-pub use integrator::rk4_step;
+pub use integrator::{rk4_step, Stage};
 
 use serde::{Deserialize, Serialize};
 

@@ -15,7 +15,7 @@ use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
 use crate::math;
 use crate::metrics::{Accumulator, Metrics};
-use crate::model::{rk4_step, Plant, State, STATE_LEN};
+use crate::model::{Plant, State, STATE_LEN};
 use serde::Serialize;
 
 /// Why and when a run stopped early.
@@ -162,7 +162,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
     let every = cfg.record_every;
     let mut until_record = 0u32;
     let (p, lim, refs) = (&cfg.params, &cfg.limits, &cfg.reference);
-    let dist = DisturbanceEval::new(&cfg.disturbance);
+    let dist = DisturbanceEval::new(&cfg.disturbance, dt);
     let plant = Plant::new(p);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
     let max_pos = cfg.divergence.max_position;
@@ -185,7 +185,9 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
             [0.0; 6]
         };
         let out = cascade.step(&st, &trig, &r, &plant, lim, dt);
-        let d0 = dist.at(t);
+        // Δ at t, t + dt/2, t + dt for RK4; the first is also recorded.
+        let d = dist.stages(t);
+        let d0 = d[0];
         // Δ in loop order x, y, z, φ, θ, ψ
         let d_axis = [d0[3], d0[4], d0[5], d0[0], d0[1], d0[2]];
         let (a, c) = (&out.applied, &out.commanded);
@@ -239,22 +241,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
             rows.extend_from_slice(&row);
         }
 
-        // RK4 with U held. Stage 1 reuses the sampled state's sin/cos; stages 2
-        // and 3 share t + dt/2, so Δ there is computed once.
-        let u = out.applied;
-        let mut cache = (t, d0);
-        s = rk4_step(
-            |tt, y| {
-                if tt != cache.0 {
-                    cache = (tt, dist.at(tt));
-                }
-                let tr = if tt == t { trig } else { plant.trig(y) };
-                plant.derivative(y, &tr, &u, &cache.1)
-            },
-            t,
-            &s,
-            dt,
-        );
+        s = plant.rk4_step(&s, &trig, &out.applied, &d, t, dt);
         if let Some(reason) = check_state(&s, max_tilt, max_pos) {
             diverged = Some(Divergence {
                 t: (k + 1) as f64 * dt,
