@@ -117,6 +117,68 @@ impl Reference {
     }
 }
 
+/// [`Reference`] ready for the step loop: signals that share a frequency share
+/// one sin/cos of ωt, and each phase is applied by angle addition,
+/// `sin(ωt + φ) = s + (s (cos φ − 1) + c sin φ)` (exact algebra; within an ulp
+/// or two of evaluating each sine on its own).
+#[derive(Clone, Debug)]
+pub struct ReferenceEval {
+    signals: [Signal; 4],
+    /// (sin φ, cos φ − 1) per signal.
+    phase: [(f64, f64); 4],
+    /// An earlier signal with the same ω whose sin/cos of ωt this one reuses.
+    share: [Option<usize>; 4],
+}
+
+impl ReferenceEval {
+    /// Prepares `r` (x, y, z, ψ).
+    pub fn new(r: &Reference) -> Self {
+        let signals = [r.x, r.y, r.z, r.psi];
+        let waves = |j: usize| signals[j].amp != 0.0;
+        Self {
+            signals,
+            phase: signals.map(|g| {
+                let h = math::sin(0.5 * g.phase);
+                (math::sin(g.phase), -2.0 * h * h)
+            }),
+            share: core::array::from_fn(|i| {
+                (0..i).find(|&j| waves(i) && waves(j) && signals[j].omega == signals[i].omega)
+            }),
+        }
+    }
+
+    /// xd, yd, zd, ψd with their derivatives at `t`.
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> [Sample; 4] {
+        let mut wave = [(0.0, 0.0); 4];
+        let mut out = [Sample::default(); 4];
+        for i in 0..4 {
+            let g = &self.signals[i];
+            let base = g.offset + g.rate * t;
+            if g.amp == 0.0 {
+                out[i] = Sample {
+                    r: base,
+                    dr: g.rate,
+                    ddr: 0.0,
+                };
+                continue;
+            }
+            wave[i] = match self.share[i] {
+                Some(j) => wave[j],
+                None => math::sin_cos(g.omega * t),
+            };
+            let ((s, c), (sp, cm)) = (wave[i], self.phase[i]);
+            let (s, c) = (s + (s * cm + c * sp), c + (c * cm - s * sp));
+            out[i] = Sample {
+                r: base + g.amp * s,
+                dr: g.rate + g.amp * g.omega * c,
+                ddr: -g.amp * g.omega * g.omega * s,
+            };
+        }
+        out
+    }
+}
+
 impl Default for Reference {
     fn default() -> Self {
         Self::eq49()

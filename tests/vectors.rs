@@ -14,7 +14,7 @@ use rotorlab::control::rbf::RbfBasis;
 use rotorlab::control::{AxisInput, AxisLaw};
 use rotorlab::disturbance::{Disturbance, DisturbanceEval};
 use rotorlab::model::{derivative, rk4_step, Inputs, Params, Plant, Range};
-use rotorlab::reference::Reference;
+use rotorlab::reference::{Reference, ReferenceEval};
 use rotorlab::scenarios;
 use rotorlab::sim::config::SimConfig;
 use serde_json::Value;
@@ -172,17 +172,34 @@ fn antisat_eq27() {
 fn reference_disturbance_gains() {
     let v = json(include_str!("vectors/reference_disturbance.json"));
     let r = Reference::eq49();
-    let dist = DisturbanceEval::new(&Disturbance::eq50(), 1e-3);
+    // The step loop's evaluator (x and y share one sin/cos of 0.5t).
+    let eval = ReferenceEval::new(&r);
+    let dt = 1e-3;
+    let dist = DisturbanceEval::new(&Disturbance::eq50(), dt);
     for c in v["cases"].as_array().unwrap() {
         let t = f(&c["t"]);
-        for (name, sig) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("psi", &r.psi)] {
-            let s = sig.at(t);
+        let stepped = eval.at(t);
+        let signals = [("x", &r.x), ("y", &r.y), ("z", &r.z), ("psi", &r.psi)];
+        for ((name, sig), st) in signals.into_iter().zip(stepped) {
+            for (what, s) in [("", sig.at(t)), (" step loop", st)] {
+                close_all(
+                    &format!("t={t} {name}{what}"),
+                    &[s.r, s.dr, s.ddr],
+                    &fs(&c["ref"][name]),
+                    SINGLE,
+                    1e-12,
+                );
+            }
+        }
+        // Δ at the three RK4 stage times from one sin/cos.
+        for (k, d) in dist.stages(t).iter().enumerate() {
+            let at = t + 0.5 * dt * k as f64;
             close_all(
-                &format!("t={t} {name}"),
-                &[s.r, s.dr, s.ddr],
-                &fs(&c["ref"][name]),
-                SINGLE,
-                1e-12,
+                &format!("t={t} dist stage {k}"),
+                d,
+                &dist.at(at),
+                1e-15,
+                1e-15,
             );
         }
         close_all(

@@ -3,7 +3,7 @@
 //! auxiliary system (Eqs. 11–28).
 
 use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
-use super::rbf::{Pair, RbfBasis};
+use super::rbf::{RbfBasis, RbfWeights};
 use super::{AxisInput, AxisLaw, AxisOutput};
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
@@ -98,20 +98,18 @@ pub struct DscAxis {
     basis: RbfBasis,
     /// Filter state a; `None` until the first step sets a(0).
     a: Option<f64>,
-    /// θ̂ as n rows of ⌈n/2⌉ pairs (see [`RbfBasis::estimate_and_adapt`]).
-    theta: Vec<Pair>,
+    theta: RbfWeights,
     lam: f64,
 }
 
 impl DscAxis {
     /// A fresh law (θ̂(0) = 0, λ(0) = 0, a(0) set at the first step).
     pub fn new(gains: DscGains, opts: DscOptions, basis: RbfBasis) -> Self {
-        let rows = basis.centre_count();
         Self {
             gains,
             opts,
             a: None,
-            theta: vec![[0.0; 2]; rows * basis.row_pairs()],
+            theta: RbfWeights::zeros(&basis),
             basis,
             lam: 0.0,
         }
@@ -124,11 +122,7 @@ impl DscAxis {
 
     /// Current RBF weights θ̂ in neuron order (N = n² values).
     pub fn weights(&self) -> Vec<f64> {
-        let n = self.basis.centre_count();
-        self.theta
-            .chunks_exact(self.basis.row_pairs())
-            .flat_map(|row| row.as_flattened()[..n].iter().copied())
-            .collect()
+        self.theta.values()
     }
 
     /// Current auxiliary state λ.
@@ -199,6 +193,6 @@ impl AxisLaw for DscAxis {
     }
 
     fn weight_norm(&self) -> f64 {
-        crate::math::sqrt(self.theta.iter().flatten().map(|t| t * t).sum())
+        self.theta.norm()
     }
 }

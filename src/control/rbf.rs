@@ -118,22 +118,22 @@ impl RbfBasis {
         }
     }
 
-    /// g1(e1), g2(e2) with ξ = g1 ⊗ g2. On an even grid, three exponentials:
-    /// the joint `exp(−((e1 − c_mid)² + (e2 − c_mid)²)k)` (folded into g1) and
+    /// g1(e1)/G, g2(e2) and G, with ξ = G·(g1/G) ⊗ g2. On an even grid, three
+    /// exponentials: the joint `G = exp(−((e1 − c_mid)² + (e2 − c_mid)²)k)` and
     /// one ratio R per input. When an input is so far from the grid that these
     /// would leave the normal floating-point range (or is not finite), one
-    /// exponential per centre and input instead.
+    /// exponential per centre and input instead (and G = 1).
     #[inline(always)]
-    fn factors_n(&mut self, n: usize, e: [f64; 2]) {
+    fn factors_n(&mut self, n: usize, e: [f64; 2]) -> f64 {
         let (c, k) = (&self.centres[..], self.k);
         if let Some(g) = &self.even {
             let d1 = e[0] - g.c_mid;
             let d2 = e[1] - g.c_mid;
             let x = (d1 * d1 + d2 * d2) * k;
             if x <= 600.0 && d1.abs().max(d2.abs()) <= g.max_offset {
-                Self::from_middle(g, n, d1, math::exp(-x), &mut self.g1);
+                Self::from_middle(g, n, d1, 1.0, &mut self.g1);
                 Self::from_middle(g, n, d2, 1.0, &mut self.g2);
-                return;
+                return math::exp(-x);
             }
         }
         for (g, e) in [(&mut self.g1, e[0]), (&mut self.g2, e[1])] {
@@ -142,10 +142,11 @@ impl RbfBasis {
                 *o = math::exp(-(d * d) * k);
             }
         }
+        1.0
     }
 
     #[inline(always)]
-    fn factors(&mut self, e: [f64; 2]) {
+    fn factors(&mut self, e: [f64; 2]) -> f64 {
         match self.centres.len() {
             5 => self.factors_n(5, e),
             n => self.factors_n(n, e),
@@ -154,49 +155,128 @@ impl RbfBasis {
 
     /// ξ(e) into `out` (length N).
     pub fn eval(&mut self, e: [f64; 2], out: &mut [f64]) {
-        self.factors(e);
+        let joint = self.factors(e);
         let n = self.centres.len();
         for (i, a) in self.g1[..n].iter().enumerate() {
             for (j, b) in self.g2[..n].iter().enumerate() {
-                out[i * n + j] = a * b;
+                out[i * n + j] = joint * a * b;
             }
         }
     }
 
-    /// Length of a weight row in [`Pair`]s: ⌈n/2⌉ (rows are padded to even
-    /// length with weights that stay zero).
+    /// Length of a weight row in [`Pair`]s: 3 for up to 6 centres (the default
+    /// 5 among them), else 8 (up to 16). The padding weights stay zero; two
+    /// fixed row lengths let the compiler unroll the weight pass completely.
     pub fn row_pairs(&self) -> usize {
-        self.centres.len().div_ceil(2)
+        row_pairs(self.centres.len())
     }
 
     /// One fused pass over the weights: returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the
     /// weights before the update, then applies the forward-Euler step of Eq. 24,
-    /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)`, written as `θ̂(1 − Γηdt) + (Γ dt z2 g1) g2`.
-    /// `theta` holds n rows of [`RbfBasis::row_pairs`] pairs.
+    /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂) = θ̂(1 − Γηdt) + Γ dt z2 ξ(e)`.
     #[inline(always)]
     pub fn estimate_and_adapt(
         &mut self,
         e: [f64; 2],
-        theta: &mut [Pair],
+        w: &mut RbfWeights,
         z2: f64,
         gamma: f64,
         eta: f64,
         dt: f64,
     ) -> f64 {
-        self.factors(e);
+        // The default 5×5 grid gets its own copy, with every loop bound known.
         let gd = gamma * dt;
-        let (c, decay) = (gd * z2, 1.0 - gd * eta);
-        let n = self.centres.len();
-        let g2 = pairs(&self.g2);
-        // The default 5×5 grid gets a kernel the compiler unrolls fully; other
-        // sizes run the same arithmetic in the same order.
-        if n == 5 {
-            if let Ok(rows) = <&mut [[Pair; 3]; 5]>::try_from(theta.as_chunks_mut::<3>().0) {
-                return kernel(first(&self.g1), first(g2), rows, c, decay);
-            }
+        match self.centres.len() {
+            5 => self.estimate_n::<3>(5, e, w, gd, z2, eta),
+            n @ ..=6 => self.estimate_n::<3>(n, e, w, gd, z2, eta),
+            n => self.estimate_n::<{ G_LEN / 2 }>(n, e, w, gd, z2, eta),
         }
-        let p = self.row_pairs();
-        adapt_rows(&self.g1[..n], &g2[..p], theta.chunks_exact_mut(p), c, decay)
+    }
+
+    /// [`RbfBasis::estimate_and_adapt`] for n centres and rows of P pairs,
+    /// with gd = Γ·dt.
+    #[inline(always)]
+    fn estimate_n<const P: usize>(
+        &mut self,
+        n: usize,
+        e: [f64; 2],
+        w: &mut RbfWeights,
+        gd: f64,
+        z2: f64,
+        eta: f64,
+    ) -> f64 {
+        let joint = self.factors_n(n, e);
+        let decay = 1.0 - gd * eta;
+        let g2 = first::<P, _, { G_LEN / 2 }>(pairs(&self.g2));
+        // θ̂ = σM: Δ̂ = σG·(h1ᵀ M g2) with h1 = g1/G; then σ' = σ(1 − Γηdt) and
+        // M' = M + (Γ dt z2 G/σ') h1 g2ᵀ, or, when σ' leaves its range, σ is
+        // folded into M by the plain step M' = M σ' + (Γ dt z2 G) h1 g2ᵀ.
+        let out = w.scale * joint;
+        let next = w.scale * decay;
+        let (h1, rows) = (&self.g1[..n], w.m.as_chunks_mut::<P>().0);
+        let dot = if (SCALE_MIN..=SCALE_MAX).contains(&next.abs()) {
+            w.scale = next;
+            pass::<P, false>(h1, g2, rows, gd * z2 * joint / next, 1.0)
+        } else {
+            w.scale = 1.0;
+            pass::<P, true>(h1, g2, rows, gd * z2 * joint, next)
+        };
+        out * dot
+    }
+}
+
+/// Row length in pairs for n centres (see [`RbfBasis::row_pairs`]).
+fn row_pairs(n: usize) -> usize {
+    if n <= 6 {
+        3
+    } else {
+        G_LEN / 2
+    }
+}
+
+#[inline(always)]
+fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
+    a.first_chunk::<P>()
+        .unwrap_or_else(|| unreachable!("P ≤ M"))
+}
+
+/// Range of the weight scale σ before it is folded back into M.
+const SCALE_MIN: f64 = 1.0 / (1u64 << 60) as f64;
+const SCALE_MAX: f64 = (1u64 << 60) as f64;
+
+/// The RBF weights θ̂ of one loop, stored as σ·M so that the leakage factor
+/// (1 − Γηdt) of each Euler step of Eq. 24 multiplies the scalar σ instead of
+/// all N weights. M has n rows of ⌈n/2⌉ [`Pair`]s (the padding stays zero).
+#[derive(Clone, Debug)]
+pub struct RbfWeights {
+    m: Vec<Pair>,
+    scale: f64,
+    n: usize,
+}
+
+impl RbfWeights {
+    /// θ̂ = 0 for `basis`.
+    pub fn zeros(basis: &RbfBasis) -> Self {
+        let n = basis.centre_count();
+        Self {
+            m: vec![[0.0; 2]; n * basis.row_pairs()],
+            scale: 1.0,
+            n,
+        }
+    }
+
+    /// θ̂ in neuron order (N = n² values).
+    pub fn values(&self) -> Vec<f64> {
+        let (n, p) = (self.n, row_pairs(self.n));
+        self.m
+            .chunks_exact(p)
+            .flat_map(|row| row.as_flattened()[..n].iter().map(|m| self.scale * m))
+            .collect()
+    }
+
+    /// ‖θ̂‖.
+    pub fn norm(&self) -> f64 {
+        self.scale.abs() * math::sqrt(self.m.iter().flatten().map(|t| t * t).sum())
     }
 }
 
@@ -215,30 +295,25 @@ fn pairs(g: &[f64; G_LEN]) -> &[Pair; G_LEN / 2] {
         .unwrap_or_else(|_| unreachable!("G_LEN is even"))
 }
 
+/// Returns h1ᵀ M g2 = Σ_b g2[b] v[b] with v[b] = Σ_a h1[a] M[a][b] (the column
+/// sums are the lanes), and in the same pass M[a] ← M[a]·decay + (c h1[a]) g2
+/// (`PLAIN`) or M[a] + (c h1[a]) g2.
 #[inline(always)]
-fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
-    a.first_chunk::<P>()
-        .unwrap_or_else(|| unreachable!("P ≤ M"))
-}
-
-/// [`adapt_rows`] with the row length fixed at compile time (fully unrolled):
-/// the same arithmetic in the same order.
-#[inline(always)]
-fn kernel<const N: usize, const P: usize>(
-    g1: &[f64; N],
+fn pass<const P: usize, const PLAIN: bool>(
+    h1: &[f64],
     g2: &[Pair; P],
-    rows: &mut [[Pair; P]; N],
+    rows: &mut [[Pair; P]],
     c: f64,
     decay: f64,
 ) -> f64 {
     let mut v = [[0.0; 2]; P];
-    for a in 0..N {
-        let (ga, row) = (g1[a], &mut rows[a]);
-        let ca = c * ga;
+    for (&a, row) in h1.iter().zip(rows) {
+        let ca = c * a;
         for j in 0..P {
             for l in 0..2 {
-                v[j][l] += ga * row[j][l];
-                row[j][l] = row[j][l] * decay + ca * g2[j][l];
+                let t = row[j][l];
+                v[j][l] += a * t;
+                row[j][l] = if PLAIN { t * decay } else { t } + ca * g2[j][l];
             }
         }
     }
@@ -246,36 +321,6 @@ fn kernel<const N: usize, const P: usize>(
     for j in 0..P {
         for l in 0..2 {
             w[l] += v[j][l] * g2[j][l];
-        }
-    }
-    w[0] + w[1]
-}
-
-/// Δ̂ = Σ_b g2[b] v[b] with v[b] = Σ_a g1[a] θ̂[a][b] (the column sums are the
-/// lanes), and θ̂[a] ← θ̂[a](1 − Γηdt) + (Γ dt z2 g1[a]) g2, in one pass.
-#[inline(always)]
-fn adapt_rows<R: AsMut<[Pair]>>(
-    g1: &[f64],
-    g2: &[Pair],
-    rows: impl Iterator<Item = R>,
-    c: f64,
-    decay: f64,
-) -> f64 {
-    let mut v = [[0.0; 2]; G_LEN / 2];
-    let v = &mut v[..g2.len()];
-    for (&a, mut row) in g1.iter().zip(rows) {
-        let ca = c * a;
-        for ((t, b), v) in row.as_mut().iter_mut().zip(g2).zip(v.iter_mut()) {
-            for l in 0..2 {
-                v[l] += a * t[l];
-                t[l] = t[l] * decay + ca * b[l];
-            }
-        }
-    }
-    let mut w = [0.0; 2];
-    for (v, b) in v.iter().zip(g2) {
-        for l in 0..2 {
-            w[l] += v[l] * b[l];
         }
     }
     w[0] + w[1]
@@ -315,48 +360,76 @@ mod tests {
         }
     }
 
-    /// The unrolled 5-centre kernel computes exactly what the general one does,
-    /// and both agree with the textbook θ̂ᵀξ and Euler step to rounding.
+    /// The fused estimate-and-adapt pass agrees with the textbook θ̂ᵀξ and
+    /// Euler step of Eq. 24 to rounding, on the default grid and on a size
+    /// that takes the general path, and the pair padding stays zero.
     #[test]
-    fn fixed_kernel_matches_general() {
-        let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
-        let mut b = RbfBasis::new(&c, 2.0);
-        assert_eq!(b.row_pairs(), 3);
-        let mut th5 = vec![[0.0; 2]; 15];
-        let mut thn = th5.clone();
-        let mut plain = [0.0; 25];
-        let mut xi = [0.0; 25];
-        let (gamma, eta, dt, z2) = (0.1, 0.02, 1e-3, 0.3);
-        for step in 0..50 {
-            let e = [0.1 * step as f64 - 2.0, 1.0 - 0.05 * step as f64];
-            let d5 = b.estimate_and_adapt(e, &mut th5, z2, gamma, eta, dt);
-            b.factors(e);
-            let gd = gamma * dt;
-            let g2 = pairs(&b.g2);
-            let dn = adapt_rows(
-                &b.g1[..5],
-                &g2[..3],
-                thn.chunks_exact_mut(3),
-                gd * z2,
-                1.0 - gd * eta,
-            );
-            assert_eq!(d5.to_bits(), dn.to_bits());
-            b.eval(e, &mut xi);
-            let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
-            assert!(
-                (d5 - want).abs() <= 1e-14 * (1.0 + want.abs()),
-                "{d5} vs {want}"
-            );
-            for (t, x) in plain.iter_mut().zip(&xi) {
-                *t += dt * gamma * (x * z2 - eta * *t);
+    fn pass_matches_textbook() {
+        for (c, w) in [
+            (vec![-2.0, -1.0, 0.0, 1.0, 2.0], 2.0),
+            (vec![-1.5, 0.0, 1.5], 1.0),
+        ] {
+            let mut b = RbfBasis::new(&c, w);
+            let n = c.len();
+            let mut weights = RbfWeights::zeros(&b);
+            let mut plain = vec![0.0; n * n];
+            let mut xi = vec![0.0; n * n];
+            let (gamma, eta, dt) = (0.1, 0.02, 1e-3);
+            for step in 0..200 {
+                let e = [0.02 * step as f64 - 2.0, 1.0 - 0.01 * step as f64];
+                let z2 = 0.3 - 0.004 * step as f64;
+                let got = b.estimate_and_adapt(e, &mut weights, z2, gamma, eta, dt);
+                b.eval(e, &mut xi);
+                let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
+                assert!(
+                    (got - want).abs() <= 1e-14 * (1.0 + want.abs()),
+                    "{got} vs {want}"
+                );
+                for (t, x) in plain.iter_mut().zip(&xi) {
+                    *t += dt * gamma * (x * z2 - eta * *t);
+                }
+            }
+            for (t, want) in weights.values().iter().zip(&plain) {
+                assert!(
+                    (t - want).abs() <= 1e-14 * (1.0 + want.abs()),
+                    "{t} vs {want}"
+                );
+            }
+            let p = b.row_pairs();
+            for row in weights.m.chunks_exact(p) {
+                assert!(
+                    row.as_flattened()[n..].iter().all(|&t| t == 0.0),
+                    "padding stays zero"
+                );
             }
         }
-        assert_eq!(th5, thn);
-        for (r, row) in th5.chunks_exact(3).enumerate() {
-            assert_eq!(row[2][1], 0.0, "padding stays zero");
-            for (j, t) in row.as_flattened()[..5].iter().enumerate() {
-                let want = plain[5 * r + j];
-                assert!((t - want).abs() <= 1e-15 * (1.0 + want.abs()));
+    }
+
+    /// A leakage factor that drives σ out of range (here 1 − Γηdt = 0.5 per
+    /// step, and exactly 0) folds σ back into M and keeps the plain result.
+    #[test]
+    fn scale_folds_back() {
+        let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
+        for (gamma, eta, dt) in [(10.0, 50.0, 1e-3), (1.0, 1000.0, 1e-3)] {
+            let mut b = RbfBasis::new(&c, 2.0);
+            let mut weights = RbfWeights::zeros(&b);
+            let mut plain = [0.0; 25];
+            let mut xi = [0.0; 25];
+            for step in 0..300 {
+                let e = [0.3, -0.2 + 0.001 * step as f64];
+                let got = b.estimate_and_adapt(e, &mut weights, 0.7, gamma, eta, dt);
+                b.eval(e, &mut xi);
+                let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
+                assert!(
+                    (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
+                    "step {step}: {got} vs {want}"
+                );
+                for (t, x) in plain.iter_mut().zip(&xi) {
+                    *t = *t * (1.0 - gamma * eta * dt) + dt * gamma * x * 0.7;
+                }
+                assert!(
+                    (SCALE_MIN..=SCALE_MAX).contains(&weights.scale.abs()) || weights.scale == 1.0
+                );
             }
         }
     }

@@ -16,6 +16,7 @@ use crate::error::ConfigError;
 use crate::math;
 use crate::metrics::{Accumulator, Metrics};
 use crate::model::{Plant, State, STATE_LEN};
+use crate::reference::ReferenceEval;
 use serde::Serialize;
 
 /// Why and when a run stopped early.
@@ -161,7 +162,8 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
     let dt = cfg.dt;
     let every = cfg.record_every;
     let mut until_record = 0u32;
-    let (p, lim, refs) = (&cfg.params, &cfg.limits, &cfg.reference);
+    let (p, lim) = (&cfg.params, &cfg.limits);
+    let refs = ReferenceEval::new(&cfg.reference);
     let dist = DisturbanceEval::new(&cfg.disturbance, dt);
     let plant = Plant::new(p);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
@@ -176,7 +178,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
         let t = k as f64 * dt;
         let st = State::from_array(&s);
         let trig = plant.trig(&s);
-        let r = [refs.x.at(t), refs.y.at(t), refs.z.at(t), refs.psi.at(t)];
+        let r = refs.at(t);
         let record = until_record == 0;
         until_record = if record { every - 1 } else { until_record - 1 };
         let norms = if record {
