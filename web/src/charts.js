@@ -153,6 +153,24 @@ export function makeLazy(fig) {
   if (!io) fig.visible = true;
 }
 
+const num = (v) => (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toPrecision(4));
+
+/** Writes t and each series' value at the cursor into `el` (hidden off the plot). */
+function showReadout(el, u) {
+  const i = u.cursor.idx;
+  if (i == null || !u.data[0] || i >= u.data[0].length) {
+    el.hidden = true;
+    return;
+  }
+  const parts = [`t = ${num(u.data[0][i])} s`];
+  for (let k = 1; k < u.series.length; k++) {
+    const v = u.data[k]?.[i];
+    if (v != null && Number.isFinite(v)) parts.push(`${u.series[k].label} ${num(v)}`);
+  }
+  el.textContent = parts.join(' · ');
+  el.hidden = false;
+}
+
 /** One figure: a section with a title, a legend and its charts. */
 export class Figure {
   constructor(id, def, parent, { height = 170, onCursor, onDrawn } = {}) {
@@ -210,9 +228,13 @@ export class Figure {
       const empty = document.createElement('p');
       empty.className = 'placeholder';
       empty.hidden = true;
-      box.append(empty);
+      // The values under the cursor (every chart follows one cursor).
+      const readout = document.createElement('p');
+      readout.className = 'readout';
+      readout.hidden = true;
+      box.append(empty, readout);
       this.el.append(box);
-      return { def: c, box, empty, plot: null, sig: '', points: 0 };
+      return { def: c, box, empty, readout, plot: null, sig: '', points: 0 };
     });
     parent.append(this.el);
     this.w = null;
@@ -286,7 +308,7 @@ export class Figure {
         allCharts.delete(s.plot);
         s.sig = sig;
         w ??= this.width();
-        s.plot = new uPlot(this.options(s.def, list, w, this.heightOf(i), i === this.slots.length - 1), data, s.box);
+        s.plot = new uPlot(this.options(s, list, w, this.heightOf(i), i === this.slots.length - 1), data, s.box);
         allCharts.add(s.plot);
       }
       s.points = t.length;
@@ -310,8 +332,9 @@ export class Figure {
     }));
   }
 
-  options(def, list, width, height, last) {
+  options(slot, list, width, height, last) {
     const fig = this;
+    const def = slot.def;
     return {
       width,
       height,
@@ -331,7 +354,10 @@ export class Figure {
           for (const o of allCharts) if (o !== u && o.scales.x.min !== min) o.setScale('x', { min, max });
           syncing = false;
         }],
-        setCursor: [(u) => fig.onCursor?.(u.cursor.idx)],
+        setCursor: [(u) => {
+          showReadout(slot.readout, u);
+          fig.onCursor?.(u.cursor.idx);
+        }],
       },
     };
   }

@@ -202,6 +202,27 @@ test('RBF centres survive a count of 1; hints are described; plots zoom from the
   await close();
 });
 
+test('hovering a chart reads out t and every series there, on every synced chart', async () => {
+  const { page, problems, close } = await open();
+  const over = page.locator('[data-chart="pos-x"] .u-over');
+  const box = await over.boundingBox();
+  await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
+  const readout = (id) => page.locator(`[data-chart="${id}"] .readout`);
+  await readout('pos-x').waitFor({ state: 'visible' });
+  const x = await readout('pos-x').innerText();
+  assert.match(x, /^t = 1[45]\.\d+ s · .+ -?\d/, x);
+  const t = x.split(' · ')[0];
+  // The cursor is synchronised: another figure's chart reads out the same instant.
+  const u1 = await readout('u1').innerText();
+  assert.equal(u1.split(' · ')[0], t, u1);
+  assert.ok(u1.split(' · ').length >= 3, u1);
+  await page.screenshot({ path: join(artifacts, 'readout.png'), clip: { x: box.x - 80, y: box.y - 40, width: box.width + 100, height: box.height + 60 } });
+  await page.mouse.move(2, 2);
+  await readout('pos-x').waitFor({ state: 'hidden' });
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('a worker that fails or traps is replaced, with a message; the next change runs', async () => {
   const { page, problems, close } = await open('?ctl=pd');
   const slider = page.locator('#pd-pos-kp-slider');
