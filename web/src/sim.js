@@ -1,9 +1,12 @@
 // A small pool of module workers (created by boot.js) running simulations, one job per idle worker.
 // A worker that fails (error / messageerror event, or a Wasm trap, which leaves its
-// instance unusable) is terminated and replaced; its job is rejected with a message.
+// instance unusable) or does not answer within `timeoutMs` is terminated and replaced;
+// its job is rejected with a message. The longest run a config may ask for
+// (3 million steps) takes a few seconds, so the default leaves a wide margin.
 export class SimPool {
-  constructor(workers, makeWorker = null) {
+  constructor(workers, makeWorker = null, { timeoutMs = 60000 } = {}) {
     this.makeWorker = makeWorker;
+    this.timeoutMs = timeoutMs; // tests shorten it
     this.module = null;
     this.restarts = 0;
     this.faults = []; // test hook: the next jobs carry these faults ('trap' | 'crash')
@@ -37,6 +40,7 @@ export class SimPool {
   lost(slot, why) {
     if (slot.dead) return;
     slot.dead = true;
+    clearTimeout(slot.timer);
     slot.w.onmessage = slot.w.onerror = slot.w.onmessageerror = null;
     slot.w.terminate();
     slot.onFail(new Error(why));
@@ -64,6 +68,7 @@ export class SimPool {
     if (data.type === 'error' && data.trap) return this.lost(slot, `the simulation crashed (${data.message})`);
     const job = slot.busy;
     slot.busy = null;
+    clearTimeout(slot.timer);
     if (job) {
       if (data.type === 'error') job.fail(new Error(data.message));
       else job.done(data);
@@ -77,6 +82,8 @@ export class SimPool {
       const job = this.queue.shift();
       s.busy = job;
       const fault = this.faults.shift();
+      const secs = this.timeoutMs / 1000;
+      s.timer = setTimeout(() => this.lost(s, `the simulation worker did not answer within ${secs} s`), this.timeoutMs);
       s.w.postMessage(fault ? { ...job.msg, fault } : job.msg);
     }
   }

@@ -223,15 +223,21 @@ test('hovering a chart reads out t and every series there, on every synced chart
   await close();
 });
 
-test('a worker that fails or traps is replaced, with a message; the next change runs', async () => {
+test('a worker that fails, traps or hangs is replaced, with a message; the next change runs', async () => {
   const { page, problems, close } = await open('?ctl=pd');
   const slider = page.locator('#pd-pos-kp-slider');
   const before = await hooks(page);
-  for (const [fault, want] of [['crash', /PD: simulation worker failed: .*test fault; the worker was restarted/], ['trap', /PD: the simulation crashed \(RuntimeError: unreachable \(test fault\)\); the worker was restarted/]]) {
+  await page.evaluate(() => { window.__rotorlab.pool.timeoutMs = 1500; });
+  const faults = [
+    ['crash', /PD: simulation worker failed: .*test fault; the worker was restarted/],
+    ['trap', /PD: the simulation crashed \(RuntimeError: unreachable \(test fault\)\); the worker was restarted/],
+    ['hang', /PD: the simulation worker did not answer within 1\.5 s; the worker was restarted/],
+  ];
+  for (const [i, [fault, want]] of faults.entries()) {
     await page.evaluate((f) => window.__rotorlab.pool.faults.push(f), fault);
     await slider.focus();
     await page.keyboard.press('ArrowRight');
-    await page.waitForFunction((f) => window.__rotorlab.messages.some((m) => m.includes('restarted')) && window.__rotorlab.pool.restarts === f, fault === 'crash' ? 1 : 2);
+    await page.waitForFunction((n) => window.__rotorlab.messages.some((m) => m.includes('restarted')) && window.__rotorlab.pool.restarts === n, i + 1);
     assert.match(await page.locator('#messages').innerText(), want);
     assert.match(await page.locator('#messages').innerText(), /last run that worked/);
   }
