@@ -69,12 +69,6 @@ pub struct DisturbanceEval {
     full: (f64, f64),
 }
 
-/// (sin a, cos a − 1), the latter as −2 sin²(a/2) so it keeps its digits.
-fn rotation(a: f64) -> (f64, f64) {
-    let h = math::sin(0.5 * a);
-    (math::sin(a), -2.0 * h * h)
-}
-
 impl DisturbanceEval {
     /// Prepares `d` for evaluation, with RK4 stages dt apart.
     pub fn new(d: &Disturbance, dt: f64) -> Self {
@@ -85,8 +79,8 @@ impl DisturbanceEval {
             omega: d.omega,
             bias: core::array::from_fn(|i| d.scale * b[i]),
             amp: core::array::from_fn(|i| d.scale * a[i]),
-            half: rotation(0.5 * d.omega * dt),
-            full: rotation(d.omega * dt),
+            half: math::rotation(0.5 * d.omega * dt),
+            full: math::rotation(d.omega * dt),
         }
     }
 
@@ -98,10 +92,13 @@ impl DisturbanceEval {
         if !self.on {
             return [[0.0; 6]; 3];
         }
-        let (s, c) = math::sin_cos(self.omega * t);
-        let rot = |(sa, cm): (f64, f64)| s + (s * cm + c * sa);
-        [s, rot(self.half), rot(self.full)]
-            .map(|s| core::array::from_fn(|i| self.bias[i] + self.amp[i] * s))
+        let sc = math::sin_cos(self.omega * t);
+        [
+            sc.0,
+            math::rotate(sc, self.half).0,
+            math::rotate(sc, self.full).0,
+        ]
+        .map(|s| core::array::from_fn(|i| self.bias[i] + self.amp[i] * s))
     }
     /// Δ1..Δ6 at time t (plant order: φ, θ, ψ, x, y, z).
     #[inline(always)]

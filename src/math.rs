@@ -41,11 +41,26 @@ pub fn sin_cos_near(x: f64, x0: f64, (s0, c0): (f64, f64)) -> (f64, f64) {
         let sd = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
         // cos δ − 1 = −δ²/2 + δ⁴/24 − δ⁶/720 (next term δ⁸/8!)
         let cm = d2 * (-0.5 + d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
-        (s0 + (s0 * cm + c0 * sd), c0 + (c0 * cm - s0 * sd))
+        rotate((s0, c0), (sd, cm))
     } else {
         // Far away, or δ is NaN.
         sin_cos(x)
     }
+}
+
+/// (sin a, cos a − 1), the latter as −2 sin²(a/2) so that it keeps its digits
+/// for small a: the form [`rotate`] takes.
+pub fn rotation(a: f64) -> (f64, f64) {
+    let h = sin(0.5 * a);
+    (sin(a), -2.0 * h * h)
+}
+
+/// (sin(x + a), cos(x + a)) from (sin x, cos x) and (sin a, cos a − 1), by angle
+/// addition: `sin(x + a) = sin x + (sin x (cos a − 1) + cos x sin a)` and likewise
+/// for cos (the small corrections are added last).
+#[inline(always)]
+pub fn rotate((s, c): (f64, f64), (sa, cm): (f64, f64)) -> (f64, f64) {
+    (s + (s * cm + c * sa), c + (c * cm - s * sa))
 }
 
 /// Largest |x − x0| [`sin_cos_near`] handles by series.
@@ -61,6 +76,14 @@ pub fn asin(x: f64) -> f64 {
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
     libm::exp(x)
+}
+
+/// 2^x. libm's exp2 is table-driven and about a third cheaper than its exp, so
+/// hot exponentials are written as `exp2(x·log₂e)` with log₂e folded into
+/// their constants.
+#[inline(always)]
+pub fn exp2(x: f64) -> f64 {
+    libm::exp2(x)
 }
 
 /// √x (IEEE 754 exactly rounded, identical on every target).

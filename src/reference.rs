@@ -137,10 +137,7 @@ impl ReferenceEval {
         let waves = |j: usize| signals[j].amp != 0.0;
         Self {
             signals,
-            phase: signals.map(|g| {
-                let h = math::sin(0.5 * g.phase);
-                (math::sin(g.phase), -2.0 * h * h)
-            }),
+            phase: signals.map(|g| math::rotation(g.phase)),
             share: core::array::from_fn(|i| {
                 (0..i).find(|&j| waves(i) && waves(j) && signals[j].omega == signals[i].omega)
             }),
@@ -167,8 +164,7 @@ impl ReferenceEval {
                 Some(j) => wave[j],
                 None => math::sin_cos(g.omega * t),
             };
-            let ((s, c), (sp, cm)) = (wave[i], self.phase[i]);
-            let (s, c) = (s + (s * cm + c * sp), c + (c * cm - s * sp));
+            let (s, c) = math::rotate(wave[i], self.phase[i]);
             out[i] = Sample {
                 r: base + g.amp * s,
                 dr: g.rate + g.amp * g.omega * c,

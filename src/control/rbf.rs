@@ -11,12 +11,15 @@ use crate::math;
 /// default) ξ takes three exponentials, not 2n: from the middle centre,
 /// `g[mid ± i] = g[mid] · R^{±i} · q[i]` with `R = exp(2hk(e − c_mid))` and
 /// `q[i] = exp(−h²k i²)` precomputed (k = 1/(2w²), h the spacing), and the two
-/// g[mid] are one joint exponential. This is exact algebra; rounding differs
-/// from direct evaluation by a few ulps (tested below and by the vectors).
+/// g[mid] are one joint exponential. Each exponential is `exp2` with log₂e
+/// folded into its constant (libm's exp2 is cheaper than its exp). This is
+/// exact algebra; rounding differs from direct evaluation by a few ulps
+/// (tested below and by the vectors).
 #[derive(Clone, Debug)]
 pub struct RbfBasis {
     centres: Vec<f64>,
-    k: f64,
+    /// k·log₂e with k = 1/(2w²): ξ = 2^(−‖e − d‖² k log₂e).
+    k2: f64,
     /// Set when the grid is evenly spaced and the Gaussians overlap enough for
     /// the two-exponential form to stay in range (h²k ≤ 50).
     even: Option<EvenGrid>,
@@ -37,8 +40,8 @@ struct EvenGrid {
     c_mid: f64,
     /// Largest |e − c_mid| for which R^{±(n−1)/2} stays below e^700.
     max_offset: f64,
-    /// 2hk
-    two_hk: f64,
+    /// 2hk·log₂e
+    two_hk2: f64,
     /// q[i] = exp(−h²k i²)
     q: [f64; MAX_CENTRES],
 }
@@ -63,12 +66,12 @@ impl RbfBasis {
             .map(|h| EvenGrid {
                 c_mid: centres[(n - 1) / 2],
                 max_offset: 700.0 / (2.0 * h * k * (n / 2).max(1) as f64),
-                two_hk: 2.0 * h * k,
+                two_hk2: 2.0 * h * k * core::f64::consts::LOG2_E,
                 q: core::array::from_fn(|i| math::exp(-h * h * k * (i * i) as f64)),
             });
         Self {
             centres: centres.to_vec(),
-            k,
+            k2: k * core::f64::consts::LOG2_E,
             even,
             g1: [0.0; G_LEN],
             g2: [0.0; G_LEN],
@@ -103,7 +106,7 @@ impl RbfBasis {
     /// fixed (no search, no branch on the data).
     #[inline(always)]
     fn from_middle(g: &EvenGrid, n: usize, d: f64, scale: f64, out: &mut [f64; G_LEN]) {
-        let r = math::exp(g.two_hk * d);
+        let r = math::exp2(g.two_hk2 * d);
         let ri = 1.0 / r;
         let mid = (n - 1) / 2;
         out[mid] = scale;
@@ -125,21 +128,22 @@ impl RbfBasis {
     /// exponential per centre and input instead (and G = 1).
     #[inline(always)]
     fn factors_n(&mut self, n: usize, e: [f64; 2]) -> f64 {
-        let (c, k) = (&self.centres[..], self.k);
+        let (c, k2) = (&self.centres[..], self.k2);
         if let Some(g) = &self.even {
             let d1 = e[0] - g.c_mid;
             let d2 = e[1] - g.c_mid;
-            let x = (d1 * d1 + d2 * d2) * k;
-            if x <= 600.0 && d1.abs().max(d2.abs()) <= g.max_offset {
+            // x = (d1² + d2²)k log₂e; up to 600 log₂e the joint factor stays normal.
+            let x = (d1 * d1 + d2 * d2) * k2;
+            if x <= 865.0 && d1.abs().max(d2.abs()) <= g.max_offset {
                 Self::from_middle(g, n, d1, 1.0, &mut self.g1);
                 Self::from_middle(g, n, d2, 1.0, &mut self.g2);
-                return math::exp(-x);
+                return math::exp2(-x);
             }
         }
         for (g, e) in [(&mut self.g1, e[0]), (&mut self.g2, e[1])] {
             for (c, o) in c.iter().zip(g[..n].iter_mut()) {
                 let d = e - c;
-                *o = math::exp(-(d * d) * k);
+                *o = math::exp2(-(d * d) * k2);
             }
         }
         1.0
