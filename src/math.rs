@@ -29,9 +29,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// (sin x, cos x) from (sin x0, cos x0) for x near x0, by angle addition:
 /// `sin x = s0 + (s0 (cos δ − 1) + c0 sin δ)`, `cos x = c0 + (c0 (cos δ − 1) − s0 sin δ)`
 /// with δ = x − x0 and sin δ, cos δ − 1 from their Taylor series. For
-/// |δ| ≤ 2⁻⁶ the dropped terms are below 2⁻⁶⁰ relative, so the result is as
-/// accurate as libm's to an ulp or two and costs about half as much; farther
-/// away (or for a non-finite δ) it is [`sin_cos`] of x.
+/// |δ| ≤ 2⁻⁶ the dropped terms are below 2⁻⁶³ of sin δ and of cos δ, and the
+/// result is within 2⁻⁵³ of libm's in absolute terms (2 ulps where it is at
+/// least 1/4), at about half the cost; farther away (or for a non-finite δ) it
+/// is [`sin_cos`] of x.
 #[inline(always)]
 pub fn sin_cos_near(x: f64, x0: f64, (s0, c0): (f64, f64)) -> (f64, f64) {
     let d = x - x0;
@@ -100,25 +101,47 @@ pub fn deg2rad(d: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    /// The angle-addition form agrees with libm to 2 ulps (and exactly falls
-    /// back to it beyond the series range).
+    fn ulp(v: f64) -> f64 {
+        f64::from_bits(v.abs().to_bits() + 1) - v.abs()
+    }
+
+    /// From x0 = 0 the result is the series itself: sin δ and cos δ within an
+    /// ulp of libm's over the whole series range (a dropped term shows here).
+    #[test]
+    fn sin_cos_near_series_is_accurate() {
+        for i in 1..=2000 {
+            for d in [
+                i as f64 / 2000.0 / 64.0,
+                -(i as f64) / 2000.0 / 64.0,
+                i as f64 * 1e-9,
+            ] {
+                let (s, c) = super::sin_cos_near(d, 0.0, (0.0, 1.0));
+                let (s1, c1) = super::sin_cos(d);
+                assert!((s - s1).abs() <= ulp(s1), "sin {d}: {s} vs {s1}");
+                assert!((c - c1).abs() <= ulp(c1), "cos {d}: {c} vs {c1}");
+            }
+        }
+    }
+
+    /// Away from 0 the angle-addition form is within 2⁻⁵³ of libm in absolute
+    /// terms, and within 2 ulps where the value is at least 1/4; beyond the
+    /// series range (and for NaN) it is libm's result.
     #[test]
     fn sin_cos_near_matches_libm() {
-        let ulp = |v: f64| f64::from_bits(v.abs().to_bits() + 1) - v.abs();
-        for &x0 in &[0.0, 1e-7, -0.3, 0.52, 1.5, -2.9, 3.1, 40.0] {
+        let half = f64::EPSILON / 2.0;
+        for &x0 in &[1e-7, -0.3, 0.52, 1.0, 1.5, -2.9, 3.1, 40.0, -1e4] {
             let base = super::sin_cos(x0);
-            for &d in &[0.0, 1e-12, -3e-6, 4e-4, -1e-3, 0.0078, -0.015625] {
-                let x = x0 + d;
+            for i in -400..=400 {
+                let x = x0 + i as f64 / 400.0 / 64.0;
                 let (s, c) = super::sin_cos_near(x, x0, base);
                 let (s1, c1) = super::sin_cos(x);
-                assert!(
-                    (s - s1).abs() <= 2.0 * ulp(s1).max(ulp(1.0) / 4.0),
-                    "sin {x0}+{d}: {s} vs {s1}"
-                );
-                assert!(
-                    (c - c1).abs() <= 2.0 * ulp(c1).max(ulp(1.0) / 4.0),
-                    "cos {x0}+{d}: {c} vs {c1}"
-                );
+                for (what, got, want) in [("sin", s, s1), ("cos", c, c1)] {
+                    let err = (got - want).abs();
+                    assert!(err <= half, "{what} {x0}→{x}: {got} vs {want}");
+                    if want.abs() >= 0.25 {
+                        assert!(err <= 2.0 * ulp(want), "{what} {x0}→{x}: {got} vs {want}");
+                    }
+                }
             }
             let far = x0 + 0.02;
             assert_eq!(super::sin_cos_near(far, x0, base), super::sin_cos(far));

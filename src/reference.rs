@@ -180,3 +180,65 @@ impl Default for Reference {
         Self::eq49()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step loop's evaluator gives each signal's own value and derivatives
+    /// to a few ulps of its scale, whichever signals share a frequency: a
+    /// constant with the same ω as a sine (it must not lend its zero "wave"),
+    /// equal ω with different phases, different ω, ω = 0 and negative ω.
+    #[test]
+    fn shared_frequencies_match_each_signal() {
+        let cases = [
+            Reference::eq49(),
+            Reference {
+                x: Signal {
+                    omega: 0.5,
+                    ..Signal::constant(1.0)
+                },
+                y: Signal::sine(0.5, 0.5, 0.0),
+                z: Signal::sine(2.0, 0.5, -1.3),
+                psi: Signal::sine(0.1, 0.7, 0.2),
+            },
+            Reference {
+                x: Signal::sine(1.0, 0.0, 0.4),
+                y: Signal::sine(0.3, -0.5, 2.0),
+                z: Signal {
+                    rate: 0.2,
+                    ..Signal::sine(0.7, -0.5, 0.0)
+                },
+                psi: Signal::sine(0.2, 0.5, 0.0),
+            },
+        ];
+        for r in &cases {
+            let eval = ReferenceEval::new(r);
+            for k in 0..3000 {
+                let t = k as f64 * 0.01;
+                let got = eval.at(t);
+                for (g, s) in [r.x, r.y, r.z, r.psi].iter().zip(got) {
+                    let want = g.at(t);
+                    let tol = 8.0 * f64::EPSILON;
+                    let scale = g.offset.abs() + (g.rate * t).abs() + g.amp.abs();
+                    assert!(
+                        (s.r - want.r).abs() <= tol * scale,
+                        "{g:?} t={t}: {s:?} vs {want:?}"
+                    );
+                    let w = g.amp.abs() * g.omega.abs();
+                    assert!(
+                        (s.dr - want.dr).abs() <= tol * (g.rate.abs() + w),
+                        "{g:?} t={t}"
+                    );
+                    assert!(
+                        (s.ddr - want.ddr).abs() <= tol * w * g.omega.abs(),
+                        "{g:?} t={t}"
+                    );
+                }
+            }
+        }
+        // Only waving signals with equal ω share.
+        let eval = ReferenceEval::new(&cases[1]);
+        assert_eq!(eval.share, [None, None, Some(1), None]);
+    }
+}

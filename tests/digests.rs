@@ -4,6 +4,11 @@
 //! (`wasm-pack test --node`). The digest covers every trace sample's bits and
 //! the final state, so one flipped bit anywhere fails the test.
 //!
+//! A few variants off the catalogue do the same for code paths the catalogue
+//! does not reach: 7 and 15 RBF centres (the 8-pair rows), an uneven grid (one
+//! exponential per centre), a leakage factor that folds the weight scale back
+//! often, and references that share a frequency with different phases.
+//!
 //! After an intended numerical change, regenerate the file natively with
 //! `ROTORLAB_BLESS=1 cargo test --release --test digests` and say why in the commit.
 
@@ -12,6 +17,63 @@ use common::*;
 use wasm_bindgen_test::wasm_bindgen_test;
 
 const STORED: &str = include_str!("vectors/digests.json");
+
+/// (name, scenario, controller, config overlay as JSON), run for 6 s.
+const VARIANTS: [(&str, &str, &str, &str); 5] = [
+    (
+        "rbf-7",
+        "B",
+        "proposed",
+        r#"{"controller": {"proposed": {"rbf_centres": [-3, -2, -1, 0, 1, 2, 3], "rbf_width": 1.5}}}"#,
+    ),
+    (
+        "rbf-15",
+        "C",
+        "proposed",
+        r#"{"controller": {"proposed": {"rbf_centres": [-3.5, -3, -2.5, -2, -1.5, -1, -0.5, 0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5], "rbf_width": 0.6}}}"#,
+    ),
+    (
+        "rbf-uneven",
+        "B",
+        "proposed",
+        r#"{"controller": {"proposed": {"rbf_centres": [-2, -0.3, 0, 1.1, 2.5], "rbf_width": 1.2}}}"#,
+    ),
+    (
+        "weight-fold",
+        "B",
+        "proposed",
+        r#"{"controller": {"proposed": {"gains": {"x": {"gamma": 50, "eta": 19.9}, "phi": {"gamma": 50, "eta": 19.9}}}}}"#,
+    ),
+    (
+        "shared-omega",
+        "B",
+        "pd",
+        r#"{"reference": {"x": {"amp": 0.5, "omega": 0.8, "phase": 1.2}, "y": {"amp": 0.3, "omega": 0.8, "phase": -0.4}, "z": {"offset": 2, "rate": 0.05, "amp": 0.2, "omega": -0.8}}}"#,
+    ),
+];
+
+fn variants() -> Vec<(String, String, serde_json::Value)> {
+    VARIANTS
+        .iter()
+        .map(|(name, s, c, overlay)| {
+            let base = rotorlab::scenarios::config(s, c).expect("catalogued");
+            let mut cfg = rotorlab::sim::config::SimConfig::from_json_over(&base, overlay)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            cfg.duration = 6.0;
+            let run = rotorlab::simulate(&cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(
+                run.diverged.is_none(),
+                "{name} diverged: {:?}",
+                run.diverged
+            );
+            (
+                name.to_string(),
+                run.digest(),
+                serde_json::to_value(run.metrics.iae).expect("serialisable"),
+            )
+        })
+        .collect()
+}
 
 fn compute() -> Vec<(String, String, String, serde_json::Value)> {
     rotorlab::scenarios::catalogue()
@@ -32,15 +94,21 @@ fn compute() -> Vec<(String, String, String, serde_json::Value)> {
 #[wasm_bindgen_test(unsupported = test)]
 fn catalogue_digests_match_stored() {
     let runs = compute();
+    let vars = variants();
     #[cfg(not(target_arch = "wasm32"))]
     if std::env::var_os("ROTORLAB_BLESS").is_some() {
         let rows: Vec<_> = runs
             .iter()
             .map(|(s, c, d, iae)| serde_json::json!({ "scenario": s, "controller": c, "digest": d, "iae": iae }))
             .collect();
+        let var_rows: Vec<_> = vars
+            .iter()
+            .map(|(n, d, iae)| serde_json::json!({ "variant": n, "digest": d, "iae": iae }))
+            .collect();
         let doc = serde_json::json!({
-            "doc": "FNV-1a-64 (word-wise) digest of every trace sample's bits and the final state, per catalogued run (30 s, dt = 1e-3, trace every 10 steps); checked natively and under wasm-pack test --node. Regenerate: ROTORLAB_BLESS=1 cargo test --release --test digests",
-            "runs": rows
+            "doc": "FNV-1a-64 (word-wise) digest of every trace sample's bits and the final state, per catalogued run (30 s, dt = 1e-3, trace every 10 steps) and per variant of tests/digests.rs (6 s); checked natively and under wasm-pack test --node. Regenerate: ROTORLAB_BLESS=1 cargo test --release --test digests",
+            "runs": rows,
+            "variants": var_rows
         });
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/vectors/digests.json");
         std::fs::write(
@@ -69,5 +137,18 @@ fn catalogue_digests_match_stored() {
             );
         }
         assert_eq!(d, row["digest"].as_str().unwrap_or(""), "{s}/{c} digest");
+    }
+    let stored_vars = stored["variants"].as_array().expect("variants");
+    assert_eq!(stored_vars.len(), vars.len(), "variants changed: re-bless");
+    for ((n, d, iae), row) in vars.iter().zip(stored_vars) {
+        assert_eq!(n, row["variant"].as_str().unwrap_or(""));
+        for axis in rotorlab::axes::AXES {
+            assert_eq!(
+                f(&iae[axis]).to_bits(),
+                f(&row["iae"][axis]).to_bits(),
+                "{n} iae {axis}"
+            );
+        }
+        assert_eq!(d, row["digest"].as_str().unwrap_or(""), "{n} digest");
     }
 }

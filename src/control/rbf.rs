@@ -13,7 +13,8 @@ use crate::math;
 /// `q[i] = exp(−h²k i²)` precomputed (k = 1/(2w²), h the spacing), and the two
 /// g[mid] are one joint exponential. Each exponential is `exp2` with log₂e
 /// folded into its constant (libm's exp2 is cheaper than its exp). This is
-/// exact algebra; rounding differs from direct evaluation by a few ulps
+/// exact algebra; rounding differs from direct evaluation by about 1e-15
+/// relative near the grid and up to about 1e-13 where the Gaussians are tiny
 /// (tested below and by the vectors).
 #[derive(Clone, Debug)]
 pub struct RbfBasis {
@@ -38,7 +39,8 @@ const G_LEN: usize = MAX_CENTRES.next_multiple_of(2);
 struct EvenGrid {
     /// The middle centre c[(n − 1)/2].
     c_mid: f64,
-    /// Largest |e − c_mid| for which R^{±(n−1)/2} stays below e^700.
+    /// Largest |e − c_mid| for which the highest power of R used, R^{±⌊n/2⌋},
+    /// stays below e^700.
     max_offset: f64,
     /// 2hk·log₂e
     two_hk2: f64,
@@ -244,13 +246,16 @@ fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
         .unwrap_or_else(|| unreachable!("P ≤ M"))
 }
 
-/// Range of the weight scale σ before it is folded back into M.
-const SCALE_MIN: f64 = 1.0 / (1u64 << 60) as f64;
-const SCALE_MAX: f64 = (1u64 << 60) as f64;
+/// Range of the weight scale σ before it is folded back into M: narrow enough
+/// that M = θ̂/σ keeps nearly all of f64's headroom, wide enough that a fold is
+/// rare (every 52 000 steps at the default attitude gains).
+const SCALE_MIN: f64 = 1.0 / (1u64 << 30) as f64;
+const SCALE_MAX: f64 = (1u64 << 30) as f64;
 
 /// The RBF weights θ̂ of one loop, stored as σ·M so that the leakage factor
 /// (1 − Γηdt) of each Euler step of Eq. 24 multiplies the scalar σ instead of
-/// all N weights. M has n rows of ⌈n/2⌉ [`Pair`]s (the padding stays zero).
+/// all N weights. M has n rows of [`RbfBasis::row_pairs`] [`Pair`]s (3 or 8;
+/// the padding stays zero).
 #[derive(Clone, Debug)]
 pub struct RbfWeights {
     m: Vec<Pair>,
@@ -364,76 +369,83 @@ mod tests {
         }
     }
 
-    /// The fused estimate-and-adapt pass agrees with the textbook θ̂ᵀξ and
-    /// Euler step of Eq. 24 to rounding, on the default grid and on a size
-    /// that takes the general path, and the pair padding stays zero.
-    #[test]
-    fn pass_matches_textbook() {
-        for (c, w) in [
-            (vec![-2.0, -1.0, 0.0, 1.0, 2.0], 2.0),
-            (vec![-1.5, 0.0, 1.5], 1.0),
-        ] {
-            let mut b = RbfBasis::new(&c, w);
-            let n = c.len();
-            let mut weights = RbfWeights::zeros(&b);
-            let mut plain = vec![0.0; n * n];
-            let mut xi = vec![0.0; n * n];
-            let (gamma, eta, dt) = (0.1, 0.02, 1e-3);
-            for step in 0..200 {
-                let e = [0.02 * step as f64 - 2.0, 1.0 - 0.01 * step as f64];
-                let z2 = 0.3 - 0.004 * step as f64;
-                let got = b.estimate_and_adapt(e, &mut weights, z2, gamma, eta, dt);
-                b.eval(e, &mut xi);
-                let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
-                assert!(
-                    (got - want).abs() <= 1e-14 * (1.0 + want.abs()),
-                    "{got} vs {want}"
-                );
-                for (t, x) in plain.iter_mut().zip(&xi) {
-                    *t += dt * gamma * (x * z2 - eta * *t);
-                }
-            }
-            for (t, want) in weights.values().iter().zip(&plain) {
-                assert!(
-                    (t - want).abs() <= 1e-14 * (1.0 + want.abs()),
-                    "{t} vs {want}"
-                );
-            }
-            let p = b.row_pairs();
-            for row in weights.m.chunks_exact(p) {
-                assert!(
-                    row.as_flattened()[n..].iter().all(|&t| t == 0.0),
-                    "padding stays zero"
-                );
-            }
-        }
+    /// ξ(e) straight from Eq. 22, one exponential per neuron (no shared code
+    /// with the basis under test).
+    fn textbook_xi(c: &[f64], w: f64, e: [f64; 2]) -> Vec<f64> {
+        let k = 1.0 / (2.0 * w * w);
+        c.iter()
+            .flat_map(|&a| c.iter().map(move |&b| [a, b]))
+            .map(|[a, b]| math::exp(-((e[0] - a).powi(2) + (e[1] - b).powi(2)) * k))
+            .collect()
     }
 
-    /// A leakage factor that drives σ out of range (here 1 − Γηdt = 0.5 per
-    /// step, and exactly 0) folds σ back into M and keeps the plain result.
+    /// The fused estimate-and-adapt pass gives the textbook Δ̂ = θ̂ᵀξ (Eq. 23)
+    /// and Euler step of Eq. 24 to rounding, for every row length (3 and 8
+    /// pairs), even and uneven grids, and leakage factors that fold σ back into
+    /// M often (1 − Γηdt = 0.005 and 0.5, both allowed by validation); the pair
+    /// padding stays zero.
     #[test]
-    fn scale_folds_back() {
-        let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
-        for (gamma, eta, dt) in [(10.0, 50.0, 1e-3), (1.0, 1000.0, 1e-3)] {
-            let mut b = RbfBasis::new(&c, 2.0);
-            let mut weights = RbfWeights::zeros(&b);
-            let mut plain = [0.0; 25];
-            let mut xi = [0.0; 25];
-            for step in 0..300 {
-                let e = [0.3, -0.2 + 0.001 * step as f64];
-                let got = b.estimate_and_adapt(e, &mut weights, 0.7, gamma, eta, dt);
-                b.eval(e, &mut xi);
-                let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
-                assert!(
-                    (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
-                    "step {step}: {got} vs {want}"
-                );
-                for (t, x) in plain.iter_mut().zip(&xi) {
-                    *t = *t * (1.0 - gamma * eta * dt) + dt * gamma * x * 0.7;
+    fn pass_matches_textbook() {
+        let grid = |n: usize, h: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| (i as f64 - (n - 1) as f64 / 2.0) * h)
+                .collect()
+        };
+        let grids = [
+            (grid(1, 1.0), 1.0),
+            (grid(2, 1.0), 1.0),
+            (grid(3, 1.5), 1.0),
+            (grid(5, 1.0), 2.0),
+            (grid(6, 0.8), 1.0),
+            (grid(7, 0.5), 0.7),
+            (grid(15, 0.4), 0.5),
+            (vec![-2.0, -0.3, 0.0, 1.1, 2.5], 1.2),
+        ];
+        let gains = [(0.1, 0.02, 1e-3), (50.0, 19.9, 1e-3), (10.0, 50.0, 1e-3)];
+        for (c, w) in &grids {
+            for &(gamma, eta, dt) in &gains {
+                let mut b = RbfBasis::new(c, *w);
+                let n = c.len();
+                let mut weights = RbfWeights::zeros(&b);
+                let mut plain = vec![0.0; n * n];
+                // Largest |θ̂| so far per neuron: a weight that passes through
+                // zero keeps the rounding of its larger past values.
+                let mut peak = vec![0.0f64; n * n];
+                let mut folds = 0;
+                for step in 0..400 {
+                    let e = [0.01 * step as f64 - 2.0, 1.0 - 0.007 * step as f64];
+                    let z2 = 0.3 - 0.002 * step as f64;
+                    let before = weights.scale;
+                    let got = b.estimate_and_adapt(e, &mut weights, z2, gamma, eta, dt);
+                    folds += usize::from(weights.scale == 1.0 && before != 1.0);
+                    let xi = textbook_xi(c, *w, e);
+                    let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
+                    let size: f64 = peak.iter().zip(&xi).map(|(t, x)| t * x).sum();
+                    assert!(
+                        (got - want).abs() <= 1e-13 * size + 1e-300,
+                        "n={n} γ={gamma} step {step}: {got} vs {want}"
+                    );
+                    for ((t, x), p) in plain.iter_mut().zip(&xi).zip(&mut peak) {
+                        *t += dt * gamma * (x * z2 - eta * *t);
+                        *p = p.max(t.abs());
+                    }
+                    let got = weights.values();
+                    for (j, (t, want)) in got.iter().zip(&plain).enumerate() {
+                        assert!(
+                            (t - want).abs() <= 1e-12 * peak[j] + 1e-300,
+                            "n={n} γ={gamma} step {step} θ̂[{j}]: {t} vs {want}"
+                        );
+                    }
                 }
-                assert!(
-                    (SCALE_MIN..=SCALE_MAX).contains(&weights.scale.abs()) || weights.scale == 1.0
-                );
+                if gamma > 1.0 {
+                    assert!(folds > 0, "n={n} γ={gamma}: σ never folded back");
+                }
+                for row in weights.m.chunks_exact(b.row_pairs()) {
+                    assert!(
+                        row.as_flattened()[n..].iter().all(|&t| t == 0.0),
+                        "padding stays zero"
+                    );
+                }
             }
         }
     }

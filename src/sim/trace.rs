@@ -147,13 +147,39 @@ impl Fnv64 {
     pub fn bytes(&mut self, b: &[u8]) {
         b.iter().for_each(|x| self.word(u64::from(*x)));
     }
-    /// Feeds an f64's exact bits.
+    /// Feeds an f64's exact bits; every NaN as one canonical NaN, because Wasm
+    /// leaves a NaN's sign and payload to the machine it runs on.
     #[inline(always)]
     pub fn f64(&mut self, v: f64) {
-        self.word(v.to_bits());
+        self.word(if v.is_nan() {
+            f64::NAN.to_bits()
+        } else {
+            v.to_bits()
+        });
     }
     /// The digest as 16 hex digits.
     pub fn hex(&self) -> String {
         format!("{:016x}", self.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Fnv64;
+
+    /// NaNs of any sign or payload hash alike; other bits (even −0 against +0) do not.
+    #[test]
+    fn digest_canonicalises_nan() {
+        let h = |v: f64| {
+            let mut f = Fnv64::default();
+            f.f64(v);
+            f.hex()
+        };
+        let odd = f64::from_bits(0xfff8_0000_0000_0001);
+        assert!(odd.is_nan());
+        assert_eq!(h(f64::NAN), h(-f64::NAN));
+        assert_eq!(h(f64::NAN), h(odd));
+        assert_ne!(h(0.0), h(-0.0));
+        assert_ne!(h(1.0), h(f64::NAN));
     }
 }

@@ -334,6 +334,16 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
   await close();
 });
 
+test('a browser without WebAssembly SIMD gets a message naming the browsers that work', async () => {
+  const context = await browser.newContext();
+  const page = await context.newPage();
+  await page.addInitScript(() => { WebAssembly.validate = () => false; });
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.__rotorlab?.fatal, null, { timeout: 15000 });
+  assert.match(await page.locator('#messages').innerText(), /could not start: this browser does not run WebAssembly SIMD.*Safari 16\.4/);
+  await context.close();
+});
+
 test('no request leaves 127.0.0.1', () => {
   assert.ok(requests.length > 20);
   const outside = requests.filter((u) => !u.startsWith(origin + '/') && !u.startsWith('blob:' + origin + '/') && !u.startsWith('data:'));
