@@ -129,26 +129,28 @@ fn catalogue_digests_match_stored() {
                 row["controller"].as_str().unwrap_or("")
             )
         );
-        for axis in rotorlab::axes::AXES {
-            assert_eq!(
-                f(&iae[axis]).to_bits(),
-                f(&row["iae"][axis]).to_bits(),
-                "{s}/{c} iae {axis}"
-            );
-        }
-        assert_eq!(d, row["digest"].as_str().unwrap_or(""), "{s}/{c} digest");
+        same_bits(&format!("{s}/{c}"), d, iae, row);
     }
     let stored_vars = stored["variants"].as_array().expect("variants");
     assert_eq!(stored_vars.len(), vars.len(), "variants changed: re-bless");
     for ((n, d, iae), row) in vars.iter().zip(stored_vars) {
         assert_eq!(n, row["variant"].as_str().unwrap_or(""));
-        for axis in rotorlab::axes::AXES {
-            assert_eq!(
-                f(&iae[axis]).to_bits(),
-                f(&row["iae"][axis]).to_bits(),
-                "{n} iae {axis}"
-            );
-        }
-        assert_eq!(d, row["digest"].as_str().unwrap_or(""), "{n} digest");
+        same_bits(n, d, iae, row);
     }
+}
+
+/// The run's IAE per axis and its digest equal the stored row's, bit for bit.
+fn same_bits(what: &str, digest: &str, iae: &serde_json::Value, row: &serde_json::Value) {
+    for axis in rotorlab::axes::AXES {
+        assert_eq!(
+            f(&iae[axis]).to_bits(),
+            f(&row["iae"][axis]).to_bits(),
+            "{what} iae {axis}"
+        );
+    }
+    assert_eq!(
+        digest,
+        row["digest"].as_str().unwrap_or(""),
+        "{what} digest"
+    );
 }
