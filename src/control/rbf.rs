@@ -240,8 +240,10 @@ fn row_pairs(n: usize) -> usize {
     }
 }
 
+/// The first P of M entries (P ≤ M is checked when the code is compiled).
 #[inline(always)]
 fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
+    const { assert!(P <= M) };
     a.first_chunk::<P>()
         .unwrap_or_else(|| unreachable!("P ≤ M"))
 }
@@ -298,6 +300,7 @@ pub type Pair = [f64; 2];
 /// The Gaussians of one input as pairs (the padding past n is zero).
 #[inline(always)]
 fn pairs(g: &[f64; G_LEN]) -> &[Pair; G_LEN / 2] {
+    const { assert!(G_LEN.is_multiple_of(2)) };
     g.as_chunks::<2>()
         .0
         .try_into()
