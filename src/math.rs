@@ -87,10 +87,25 @@ pub fn exp2(x: f64) -> f64 {
     libm::exp2(x)
 }
 
-/// √x (IEEE 754 exactly rounded, identical on every target).
+/// √x (IEEE 754 exactly rounded, identical on every target). This is the core
+/// operation, one instruction on x86-64 and on wasm32 (`f64.sqrt`); libm's
+/// `sqrt` is a software routine on stable wasm32, several times slower, with
+/// the same result.
 #[inline(always)]
 pub fn sqrt(x: f64) -> f64 {
-    libm::sqrt(x)
+    x.sqrt()
+}
+
+/// The larger of a and b, ignoring a NaN as [`f64::max`] does. On wasm32
+/// `f64::max` is a call to `fmax` (the `f64.max` instruction propagates NaN);
+/// these two comparisons stay inline in the step loop.
+#[inline(always)]
+pub fn max(a: f64, b: f64) -> f64 {
+    if a < b || a.is_nan() {
+        b
+    } else {
+        a
+    }
 }
 
 /// Degrees to radians.
@@ -147,6 +162,33 @@ mod tests {
             assert_eq!(super::sin_cos_near(far, x0, base), super::sin_cos(far));
             assert!(super::sin_cos_near(f64::NAN, x0, base).0.is_nan());
         }
+    }
+
+    /// The core √ is the same IEEE operation as libm's: equal bits over a
+    /// sweep of magnitudes (subnormal to huge) and the special values.
+    #[test]
+    fn sqrt_is_libm_sqrt() {
+        let mut x = f64::from_bits(1);
+        while x.is_finite() {
+            for v in [x, x * 1.37, x * 1.999_999_999] {
+                assert_eq!(super::sqrt(v).to_bits(), libm::sqrt(v).to_bits(), "√{v}");
+            }
+            x *= 3.1;
+        }
+        for v in [0.0, -0.0, f64::INFINITY, 2.0, 0.25] {
+            assert_eq!(super::sqrt(v).to_bits(), libm::sqrt(v).to_bits(), "√{v}");
+        }
+        assert!(super::sqrt(-1.0).is_nan() && super::sqrt(f64::NAN).is_nan());
+    }
+
+    /// `max` ignores a NaN on either side, as `f64::max` does.
+    #[test]
+    fn max_ignores_nan() {
+        let nan = f64::NAN;
+        for (a, b) in [(1.0, 2.0), (2.0, 1.0), (-3.0, -4.0), (nan, 5.0), (5.0, nan)] {
+            assert_eq!(super::max(a, b), a.max(b), "max({a}, {b})");
+        }
+        assert!(super::max(nan, nan).is_nan());
     }
 
     #[test]

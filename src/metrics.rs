@@ -85,8 +85,8 @@ impl Accumulator {
             self.abs[i] += a;
             self.sq[i] += e[i] * e[i];
             self.tabs[i] += t * a;
-            self.peak_cmd[i] = self.peak_cmd[i].max(cmd[i].abs());
-            self.peak_applied[i] = self.peak_applied[i].max(applied[i].abs());
+            self.peak_cmd[i] = crate::math::max(self.peak_cmd[i], cmd[i].abs());
+            self.peak_applied[i] = crate::math::max(self.peak_applied[i], applied[i].abs());
             self.sat_steps[i] += u64::from(cmd[i] != applied[i]);
             self.est_sq[i] += est_err[i] * est_err[i];
         }

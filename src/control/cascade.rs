@@ -242,7 +242,7 @@ impl<L: AxisLaw> Cascade<L> {
             dt,
         );
         // 2. horizontal position, with the thrust actually applied
-        let bxy = oz.u.max(1e-6) * p.inv_m();
+        let bxy = math::max(oz.u, 1e-6) * p.inv_m();
         let ox = self.laws[0].step(&inp(s.x, s.x_dot, rx, 0.0, bxy), &lim.uxy, dt);
         let oy = self.laws[1].step(&inp(s.y, s.y_dot, ry, 0.0, bxy), &lim.uxy, dt);
         // 3. Eq. 7

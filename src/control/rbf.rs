@@ -136,7 +136,7 @@ impl RbfBasis {
             let d2 = e[1] - g.c_mid;
             // x = (d1² + d2²)k log₂e; up to 600 log₂e the joint factor stays normal.
             let x = (d1 * d1 + d2 * d2) * k2;
-            if x <= 865.0 && d1.abs().max(d2.abs()) <= g.max_offset {
+            if x <= 865.0 && math::max(d1.abs(), d2.abs()) <= g.max_offset {
                 Self::from_middle(g, n, d1, 1.0, &mut self.g1);
                 Self::from_middle(g, n, d2, 1.0, &mut self.g2);
                 return math::exp2(-x);

@@ -127,8 +127,30 @@ fn pd_laws(g: &PerAxis<crate::control::pd::PdGains>) -> [PdAxis; 6] {
     })
 }
 
-/// Divergence check on the state after a step.
+/// Divergence check on the state after a step: a few comparisons when all is
+/// well (every step), the message only when something is not.
+#[inline(always)]
 fn check_state(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<String> {
+    // v·0 is ±0 for finite v and NaN otherwise, so the sum is 0 only when
+    // every state is finite.
+    let finite = s.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
+    let within = |v: f64, bound: f64| v.abs() <= bound;
+    if finite
+        && within(s[0], max_tilt)
+        && within(s[1], max_tilt)
+        && within(s[3], max_pos)
+        && within(s[4], max_pos)
+        && within(s[5], max_pos)
+    {
+        return None;
+    }
+    divergence_reason(s, max_tilt, max_pos)
+}
+
+/// What [`check_state`] found, in words.
+#[cold]
+#[inline(never)]
+fn divergence_reason(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<String> {
     let names = State::names();
     if let Some(i) = s.iter().position(|v| !v.is_finite()) {
         return Some(format!("state {} became non-finite ({})", names[i], s[i]));
