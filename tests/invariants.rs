@@ -289,3 +289,38 @@ fn runs_are_deterministic_and_digest_sensitive() {
         );
     }
 }
+
+/// Each divergence bound stops the run at the first step whose state passes
+/// it, and names the state: with the bound lowered below scenario B's own
+/// excursions (z climbs to 5 m, θ reaches 0.16 rad), the stop comes exactly
+/// at the first step where an unbounded, every-step trace passes the bound.
+#[test]
+fn divergence_bounds_stop_at_the_first_step_past_them() {
+    let mut free = scenarios::config("B", "proposed").unwrap();
+    free.duration = 10.0;
+    free.record_every = 1;
+    let reference = simulate(&free).unwrap();
+    assert!(reference.diverged.is_none());
+    let cases: [(&str, f64, fn(&mut SimConfig)); 2] = [
+        ("z", 2.0, |c| c.divergence.max_position = 2.0),
+        ("theta", 5f64.to_radians(), |c| {
+            c.divergence.max_tilt_deg = 5.0
+        }),
+    ];
+    for (name, bound, set) in cases {
+        let first = col(&reference, name)
+            .iter()
+            .position(|v| v.abs() > bound)
+            .unwrap_or_else(|| panic!("scenario B's {name} never passes {bound}"));
+        let mut c = free.clone();
+        set(&mut c);
+        let run = simulate(&c).unwrap();
+        let d = run.diverged.as_ref().expect("the run must stop");
+        assert_eq!(d.step as usize, first, "{name}: {}", d.reason);
+        assert!(
+            d.reason.contains(&format!("|{name}|")) && d.reason.contains("divergence bound"),
+            "{name}: {}",
+            d.reason
+        );
+    }
+}
