@@ -301,7 +301,8 @@ fn divergence_bounds_stop_at_the_first_step_past_them() {
     free.record_every = 1;
     let reference = simulate(&free).unwrap();
     assert!(reference.diverged.is_none());
-    let cases: [(&str, f64, fn(&mut SimConfig)); 2] = [
+    type Lower = fn(&mut SimConfig);
+    let cases: [(&str, f64, Lower); 2] = [
         ("z", 2.0, |c| c.divergence.max_position = 2.0),
         ("theta", 5f64.to_radians(), |c| {
             c.divergence.max_tilt_deg = 5.0
