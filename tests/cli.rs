@@ -13,6 +13,11 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// A command line written as one string, split at spaces (no argument here contains one).
+fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
+
 fn rotorlab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rotorlab"))
         .args(args)
@@ -141,17 +146,7 @@ fn config_round_trips_through_file() {
         "--columns",
         "none",
     ]);
-    let b = json(&[
-        "run",
-        "-s",
-        "C",
-        "-c",
-        "pd",
-        "--format",
-        "json",
-        "--columns",
-        "none",
-    ]);
+    let b = json(&words("run -s C -c pd --format json --columns none"));
     assert_eq!(a["digest"], b["digest"]);
     assert_eq!(a["digest"], simulate(&lib).unwrap().digest());
 }
@@ -159,15 +154,7 @@ fn config_round_trips_through_file() {
 /// `run --format json` has the six IAE keys, no divergence and the named trace columns, equal to the library's.
 #[test]
 fn run_json_matches_library() {
-    let v = json(&[
-        "run",
-        "--scenario",
-        "B",
-        "--controller",
-        "pd",
-        "--format",
-        "json",
-    ]);
+    let v = json(&words("run --scenario B --controller pd --format json"));
     let lib = simulate(&scenarios::config("B", "pd").unwrap()).unwrap();
     let iae = v["iae"].as_object().expect("iae object");
     let mut keys: Vec<&str> = iae.keys().map(String::as_str).collect();
@@ -216,34 +203,14 @@ fn run_csv_has_header_and_rows() {
     assert_eq!(rows[0][0], 0.0);
     assert!((rows[2999][0] - 29.99).abs() < 1e-9);
 
-    let some = ok(&[
-        "run",
-        "-s",
-        "A",
-        "-c",
-        "lqr",
-        "--format",
-        "csv",
-        "--columns",
-        "t,z",
-    ]);
+    let some = ok(&words("run -s A -c lqr --format csv --columns t,z"));
     assert!(some.starts_with("t,z\n"));
 }
 
 /// `--set controller.pd.gains.z.kp=3` changes the z result and the digest, and nothing it should not.
 #[test]
 fn set_changes_result() {
-    let args = [
-        "run",
-        "-s",
-        "B",
-        "-c",
-        "pd",
-        "--format",
-        "json",
-        "--columns",
-        "none",
-    ];
+    let args = words("run -s B -c pd --format json --columns none");
     let base = json(&args);
     let mut with = args.to_vec();
     with.extend(["--set", "controller.pd.gains.z.kp=3"]);
@@ -268,19 +235,11 @@ fn run_summary() {
 /// A diverging run still succeeds, warns on stderr and reports the divergence in its output.
 #[test]
 fn run_reports_divergence() {
-    let o = rotorlab(&[
-        "run",
-        "-c",
-        "pd",
-        "--format",
-        "json",
-        "--columns",
-        "t",
-        "--set",
-        "controller.pd.gains.phi.kp=0",
-        "--set",
-        "controller.pd.gains.phi.kd=0",
-    ]);
+    let mut args = words("run -c pd --format json --columns t");
+    args.extend(words(
+        "--set controller.pd.gains.phi.kp=0 --set controller.pd.gains.phi.kd=0",
+    ));
+    let o = rotorlab(&args);
     assert!(o.status.success());
     assert!(stderr(&o).contains("warning: the run diverged"));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
