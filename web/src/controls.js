@@ -34,6 +34,23 @@ const setInvalid = (on, ...fields) => {
   }
 };
 
+/**
+ * The error line under a control (`node`) and `show(msg)`, which shows or
+ * clears it (null) and marks `fields` aria-invalid while it shows; `show`
+ * returns false when nothing changed.
+ */
+const errorLine = (id, ...fields) => {
+  const node = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
+  const show = (msg) => {
+    if ((msg ?? '') === node.textContent && node.hidden === !msg) return false;
+    node.hidden = !msg;
+    node.textContent = msg ?? '';
+    setInvalid(!!msg, ...fields);
+    return true;
+  };
+  return { node, show };
+};
+
 const decimals = (step) => (String(step).split('.')[1] ?? '').length;
 const fmtNum = (v) => (Number.isFinite(v) ? String(v) : '');
 
@@ -108,8 +125,8 @@ export class Controls {
       type: 'text', id, inputMode: 'decimal', autocomplete: 'off', spellcheck: false, class: 'num',
       'aria-describedby': hint.ids,
     });
-    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
-    const row = el('div', { class: 'ctl-row' }, lab, sliderLabel, slider, field, el('span', { class: 'unit', text: unit }), err);
+    const err = errorLine(id, field, slider);
+    const row = el('div', { class: 'ctl-row' }, lab, sliderLabel, slider, field, el('span', { class: 'unit', text: unit }), err.node);
     if (hint.node) row.append(hint.node);
     const c = {
       id, paths, row, slider, field,
@@ -120,11 +137,7 @@ export class Controls {
         c.setError(null);
       },
       setError: (msg) => {
-        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
-        err.hidden = !msg;
-        err.textContent = msg ?? '';
-        setInvalid(!!msg, field, slider);
-        row.classList.toggle('invalid', !!msg);
+        if (err.show(msg)) row.classList.toggle('invalid', !!msg);
       },
     };
     const rejected = (v) => {
@@ -157,18 +170,13 @@ export class Controls {
     const lab = el('label', { for: id, text: label });
     const h = hintFor(id, hint, lab);
     const box = el('input', { type: 'checkbox', id, 'aria-describedby': h.ids });
-    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
-    const row = el('div', { class: 'ctl-row check' }, box, lab, err);
+    const err = errorLine(id, box);
+    const row = el('div', { class: 'ctl-row check' }, box, lab, err.node);
     if (h.node) row.append(h.node);
     const c = {
       id, paths: [path], row,
       sync: (cfg) => { box.checked = !!getPath(cfg, path); c.setError(null); },
-      setError: (msg) => {
-        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
-        err.hidden = !msg;
-        err.textContent = msg ?? '';
-        setInvalid(!!msg, box);
-      },
+      setError: err.show,
     };
     box.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, box.checked)));
     return this.add(c);
@@ -179,18 +187,13 @@ export class Controls {
     const h = hintFor(id, hint, lab);
     const sel = el('select', { id, 'aria-describedby': h.ids },
       ...options.map(([v, t]) => el('option', { value: v, text: t })));
-    const err = el('p', { id: `${id}-err`, class: 'err', hidden: true, role: 'alert' });
-    const row = el('div', { class: 'ctl-row select' }, lab, sel, err);
+    const err = errorLine(id, sel);
+    const row = el('div', { class: 'ctl-row select' }, lab, sel, err.node);
     if (h.node) row.append(h.node);
     const c = {
       id, paths: [path], row,
       sync: (cfg) => { sel.value = String(getPath(cfg, path)); c.setError(null); },
-      setError: (msg) => {
-        if ((msg ?? '') === err.textContent && err.hidden === !msg) return;
-        err.hidden = !msg;
-        err.textContent = msg ?? '';
-        setInvalid(!!msg, sel);
-      },
+      setError: err.show,
     };
     sel.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, sel.value)));
     return this.add(c);
