@@ -1,6 +1,6 @@
 // Prints the paper's Table 4 (IAE under the Eq. 50 disturbance) through the Wasm
 // package, beside the paper's numbers. Build the package first:
-//   wasm-pack build --target nodejs --out-dir target/pkg-node --mode no-install --release
+//   wasm-pack build --target nodejs --out-dir target/pkg-node --mode no-install --release -- --features typescript
 // then: node examples/table4.mjs
 import { createRequire } from 'node:module';
 const require = createRequire(import.meta.url);

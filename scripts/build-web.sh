@@ -8,7 +8,7 @@ case "$(command -v wasm-opt || true)" in
   "$PWD"/web/node_modules/.bin/*) ;;
   *) echo "wasm-opt must come from web/node_modules (npm binaryen); run scripts/setup.sh" >&2; exit 1 ;;
 esac
-wasm-pack build --target web --out-dir web/pkg --mode no-install --release -- --locked
+wasm-pack build --target web --out-dir web/pkg --mode no-install --release -- --locked --features typescript
 node web/build.mjs
 raw=$(wc -c < web/pkg/rotorlab_bg.wasm)
 gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)

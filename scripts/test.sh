@@ -20,7 +20,7 @@ wasm-pack test --node --release --mode no-install -- --locked --test vectors --t
 
 step "the package from Node"
 cargo build --locked --release --bin rotorlab
-wasm-pack build --target nodejs --out-dir target/pkg-node --mode no-install --release -- --locked
+wasm-pack build --target nodejs --out-dir target/pkg-node --mode no-install --release -- --locked --features typescript
 node --test tests/node/
 
 step "the page: build, size budget, browser tests"

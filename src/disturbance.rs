@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 /// acceleration (m/s² on x, y, z; rad/s² on φ, θ, ψ). Eq. 50 is the default:
 /// biases 0.5, 0.5, 0.5 (x, y, z) and 0.3, 0.5, 1.0 (φ, θ, ψ), amplitude 0.1, ω = 1 rad/s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct Disturbance {
     /// Off means Δ ≡ 0 (the paper's Table 3 run).
@@ -61,9 +61,10 @@ impl Disturbance {
 pub struct DisturbanceEval {
     on: bool,
     omega: f64,
-    /// scale·bias in plant order Δ1..Δ6 (φ, θ, ψ, x, y, z).
-    bias: [f64; 6],
-    amp: [f64; 6],
+    /// scale·bias per subsystem.
+    bias: PerAxis<f64>,
+    /// scale·amplitude per subsystem.
+    amp: PerAxis<f64>,
     /// (sin, cos − 1) of ω·dt/2 and ω·dt, for [`DisturbanceEval::stages`].
     half: (f64, f64),
     full: (f64, f64),
@@ -72,25 +73,29 @@ pub struct DisturbanceEval {
 impl DisturbanceEval {
     /// Prepares `d` for evaluation, with RK4 stages dt apart.
     pub fn new(d: &Disturbance, dt: f64) -> Self {
-        let plant = |p: &PerAxis<f64>| [p.phi, p.theta, p.psi, p.x, p.y, p.z];
-        let (b, a) = (plant(&d.bias), plant(&d.amplitude));
         Self {
             on: d.enabled && d.scale != 0.0,
             omega: d.omega,
-            bias: core::array::from_fn(|i| d.scale * b[i]),
-            amp: core::array::from_fn(|i| d.scale * a[i]),
+            bias: d.bias.map(|b| d.scale * b),
+            amp: d.amplitude.map(|a| d.scale * a),
             half: math::rotation(0.5 * d.omega * dt),
             full: math::rotation(d.omega * dt),
         }
+    }
+
+    /// `bias + amp·s` on every subsystem.
+    #[inline(always)]
+    fn with_sine(&self, s: f64) -> PerAxis<f64> {
+        self.bias.zip_with(&self.amp, |b, a| b + a * s)
     }
 
     /// Δ at the RK4 stage times t, t + dt/2 and t + dt from one sin/cos of ωt:
     /// `sin(ωt + a) = s + (s (cos a − 1) + c sin a)` with the constant rotations
     /// a = ω dt/2 and ω dt (exact algebra; an ulp from evaluating each sine).
     #[inline(always)]
-    pub fn stages(&self, t: f64) -> [[f64; 6]; 3] {
+    pub fn stages(&self, t: f64) -> [PerAxis<f64>; 3] {
         if !self.on {
-            return [[0.0; 6]; 3];
+            return [PerAxis::default(); 3];
         }
         let sc = math::sin_cos(self.omega * t);
         [
@@ -98,15 +103,15 @@ impl DisturbanceEval {
             math::rotate(sc, self.half).0,
             math::rotate(sc, self.full).0,
         ]
-        .map(|s| core::array::from_fn(|i| self.bias[i] + self.amp[i] * s))
+        .map(|s| self.with_sine(s))
     }
-    /// Δ1..Δ6 at time t (plant order: φ, θ, ψ, x, y, z).
+
+    /// Δ at time t.
     #[inline(always)]
-    pub fn at(&self, t: f64) -> [f64; 6] {
+    pub fn at(&self, t: f64) -> PerAxis<f64> {
         if !self.on {
-            return [0.0; 6];
+            return PerAxis::default();
         }
-        let s = math::sin(self.omega * t);
-        core::array::from_fn(|i| self.bias[i] + self.amp[i] * s)
+        self.with_sine(math::sin(self.omega * t))
     }
 }

@@ -2,38 +2,12 @@
 //! (left Riemann sum), e = actual − desired; for φ and θ the desired value is
 //! the outer-loop command φd, θd of the same step.
 
-use crate::axes::PerAxis;
+use crate::axes::{Axis, Input, PerAxis, PerInput};
 use serde::Serialize;
-
-/// One value per plant or virtual input.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
-#[allow(missing_docs)]
-pub struct PerInput {
-    pub u1: f64,
-    pub u2: f64,
-    pub u3: f64,
-    pub u4: f64,
-    pub ux: f64,
-    pub uy: f64,
-}
-
-impl PerInput {
-    fn from_array(a: [f64; 6]) -> Self {
-        Self {
-            u1: a[0],
-            u2: a[1],
-            u3: a[2],
-            u4: a[3],
-            ux: a[4],
-            uy: a[5],
-        }
-    }
-}
 
 /// Metrics of one run (over the steps actually simulated, if it diverged).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Metrics {
     /// IAE per DoF: Σ_{k<N} |e(t_k)| dt (left Riemann sum, spec §6).
     pub iae: PerAxis<f64>,
@@ -44,11 +18,11 @@ pub struct Metrics {
     /// Root-mean-square error per DoF.
     pub rms: PerAxis<f64>,
     /// Largest |u| commanded (before the limits).
-    pub peak_cmd: PerInput,
+    pub peak_cmd: PerInput<f64>,
     /// Largest |u| applied (after the limits).
-    pub peak_applied: PerInput,
+    pub peak_applied: PerInput<f64>,
     /// Time during which the command lay outside its limit, s.
-    pub time_saturated: PerInput,
+    pub time_saturated: PerInput<f64>,
     /// RMS of the RBF estimate error Δ̂ − Δ per subsystem (proposed with RBF only).
     pub rbf_error_rms: Option<PerAxis<f64>>,
     /// Steps simulated.
@@ -75,11 +49,13 @@ impl Accumulator {
     pub(crate) fn add(
         &mut self,
         t: f64,
-        e: &[f64; 6],
-        cmd: &[f64; 6],
-        applied: &[f64; 6],
-        est_err: &[f64; 6],
+        e: &PerAxis<f64>,
+        cmd: &PerInput<f64>,
+        applied: &PerInput<f64>,
+        est_err: &PerAxis<f64>,
     ) {
+        let (e, est_err) = (e.to_array(), est_err.to_array());
+        let (cmd, applied) = (cmd.to_array(), applied.to_array());
         for i in 0..6 {
             let a = e[i].abs();
             self.abs[i] += a;
@@ -95,18 +71,18 @@ impl Accumulator {
 
     pub(crate) fn finish(&self, dt: f64, with_rbf: bool) -> Metrics {
         let n = self.steps.max(1) as f64;
-        let axes = |f: &dyn Fn(usize) -> f64| PerAxis::from_fn(f);
+        let axes =
+            |v: &[f64; 6], f: &dyn Fn(f64) -> f64| PerAxis::from_fn(|a: Axis| f(v[a.index()]));
+        let inputs = |v: &[f64; 6]| PerInput::from_fn(|i: Input| v[i.index()]);
         Metrics {
-            iae: axes(&|i| self.abs[i] * dt),
-            ise: axes(&|i| self.sq[i] * dt),
-            itae: axes(&|i| self.tabs[i] * dt),
-            rms: axes(&|i| crate::math::sqrt(self.sq[i] / n)),
-            peak_cmd: PerInput::from_array(self.peak_cmd),
-            peak_applied: PerInput::from_array(self.peak_applied),
-            time_saturated: PerInput::from_array(core::array::from_fn(|i| {
-                self.sat_steps[i] as f64 * dt
-            })),
-            rbf_error_rms: with_rbf.then(|| axes(&|i| crate::math::sqrt(self.est_sq[i] / n))),
+            iae: axes(&self.abs, &|s| s * dt),
+            ise: axes(&self.sq, &|s| s * dt),
+            itae: axes(&self.tabs, &|s| s * dt),
+            rms: axes(&self.sq, &|s| crate::math::sqrt(s / n)),
+            peak_cmd: inputs(&self.peak_cmd),
+            peak_applied: inputs(&self.peak_applied),
+            time_saturated: inputs(&self.sat_steps.map(|k| k as f64 * dt)),
+            rbf_error_rms: with_rbf.then(|| axes(&self.est_sq, &|s| crate::math::sqrt(s / n))),
             steps: self.steps,
         }
     }

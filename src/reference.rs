@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// `r(t) = offset + rate·t + amp·sin(omega·t + phase)`, which covers every
 /// reference in the paper. Value, first and second derivative are analytic.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct Signal {
     /// Constant part (m or rad).
@@ -85,7 +85,7 @@ impl Signal {
 
 /// Desired x, y, z and yaw. Roll and pitch commands come from the outer loop (Eq. 7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct Reference {
     /// xd(t), m.
@@ -117,6 +117,16 @@ impl Reference {
     }
 }
 
+/// The references of one step: xd, yd, zd and ψd, each with its derivatives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct ReferenceSample {
+    pub x: Sample,
+    pub y: Sample,
+    pub z: Sample,
+    pub psi: Sample,
+}
+
 /// [`Reference`] ready for the step loop: signals that share a frequency share
 /// one sin/cos of ωt, and each phase is applied by angle addition,
 /// `sin(ωt + φ) = s + (s (cos φ − 1) + c sin φ)` (exact algebra; within an ulp
@@ -146,7 +156,7 @@ impl ReferenceEval {
 
     /// xd, yd, zd, ψd with their derivatives at `t`.
     #[inline(always)]
-    pub fn at(&self, t: f64) -> [Sample; 4] {
+    pub fn at(&self, t: f64) -> ReferenceSample {
         let mut wave = [(0.0, 0.0); 4];
         let mut out = [Sample::default(); 4];
         for i in 0..4 {
@@ -171,7 +181,8 @@ impl ReferenceEval {
                 ddr: -g.amp * g.omega * g.omega * s,
             };
         }
-        out
+        let [x, y, z, psi] = out;
+        ReferenceSample { x, y, z, psi }
     }
 }
 
@@ -217,7 +228,10 @@ mod tests {
             for k in 0..3000 {
                 let t = k as f64 * 0.01;
                 let got = eval.at(t);
-                for (g, s) in [r.x, r.y, r.z, r.psi].iter().zip(got) {
+                for (g, s) in [r.x, r.y, r.z, r.psi]
+                    .iter()
+                    .zip([got.x, got.y, got.z, got.psi])
+                {
                     let want = g.at(t);
                     let tol = 8.0 * f64::EPSILON;
                     let scale = g.offset.abs() + (g.rate * t).abs() + g.amp.abs();

@@ -3,7 +3,7 @@
 //! (spec section 8), and the points where the paper is wrong or silent.
 #![allow(clippy::approx_constant)] // Table 4 prints 3.141; it is not π
 
-use crate::axes::AXES;
+use crate::axes::Axis;
 use crate::control::dsc::FilterStart;
 use crate::error::ConfigError;
 use crate::scenarios::{self, CONTROLLERS};
@@ -241,7 +241,7 @@ fn table(
     }
     let rows = (0..6)
         .map(|d| Row {
-            dof: AXES[d],
+            dof: Axis::ALL[d].id(),
             cells: (0..5)
                 .map(|c| Cell::new(iae[c][d], paper[d][c], indep[d][c]))
                 .collect(),
@@ -295,8 +295,8 @@ pub fn reference_table(scenario: &str) -> Option<ReferenceTable> {
         name,
         scenario: id,
         controllers: TABLE_CONTROLLERS,
-        paper: (0..6).map(|d| (AXES[d], paper[d])).collect(),
-        independent: (0..6).map(|d| (AXES[d], indep[d])).collect(),
+        paper: (0..6).map(|d| (Axis::ALL[d].id(), paper[d])).collect(),
+        independent: (0..6).map(|d| (Axis::ALL[d].id(), indep[d])).collect(),
     })
 }
 

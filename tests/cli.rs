@@ -161,7 +161,7 @@ fn run_json_matches_library() {
     keys.sort_unstable();
     assert_eq!(keys, ["phi", "psi", "theta", "x", "y", "z"]);
     for (axis, want) in lib.metrics.iae.iter() {
-        assert_eq!(iae[axis].as_f64(), Some(*want), "iae.{axis}");
+        assert_eq!(iae[axis.id()].as_f64(), Some(*want), "iae.{axis}");
     }
     assert!(v["diverged"].is_null());
     assert_eq!(v["digest"], lib.digest());

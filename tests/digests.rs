@@ -141,7 +141,7 @@ fn catalogue_digests_match_stored() {
 
 /// The run's IAE per axis and its digest equal the stored row's, bit for bit.
 fn same_bits(what: &str, digest: &str, iae: &serde_json::Value, row: &serde_json::Value) {
-    for axis in rotorlab::axes::AXES {
+    for axis in rotorlab::axes::Axis::ALL.map(|a| a.id()) {
         assert_eq!(
             f(&iae[axis]).to_bits(),
             f(&row["iae"][axis]).to_bits(),

@@ -7,10 +7,11 @@
 
 use proptest::prelude::*;
 use proptest::sample::{select, Index};
+use rotorlab::axes::PerInput;
 use rotorlab::control::antisat::LambdaJump;
 use rotorlab::control::cascade::{AttitudeRefDerivative, YawInEq7};
 use rotorlab::control::dsc::FilterStart;
-use rotorlab::metrics::{Metrics, PerInput};
+use rotorlab::metrics::Metrics;
 use rotorlab::sim::{validate, ControllerKind};
 use rotorlab::{scenarios, simulate, SimConfig};
 use serde_json::Value;
@@ -225,7 +226,7 @@ fn build(k: &Case) -> SimConfig {
     c
 }
 
-fn per_input(p: &PerInput) -> [f64; 6] {
+fn per_input(p: &PerInput<f64>) -> [f64; 6] {
     [p.u1, p.u2, p.u3, p.u4, p.ux, p.uy]
 }
 

@@ -4,15 +4,18 @@
 //! and what is allowed; values on the boundary are accepted. Parse errors from
 //! `SimConfig::from_json_over` and `SimConfig::with_set` name their path too.
 
-use rotorlab::axes::{PerAxis, AXES};
+use rotorlab::axes::{Axis, PerAxis};
 use rotorlab::model::State;
 use rotorlab::sim::validate;
 use rotorlab::{scenarios, simulate, ConfigError, SimConfig};
 
 /// Loop `i` (0 = x … 5 = ψ) of a per-axis value.
 fn nth<T>(p: &mut PerAxis<T>, i: usize) -> &mut T {
-    p.as_array_mut().into_iter().nth(i).unwrap()
+    &mut p[Axis::ALL[i]]
 }
+
+/// The axis ids in loop order.
+const AXES: [&str; 6] = ["x", "y", "z", "phi", "theta", "psi"];
 
 fn base() -> SimConfig {
     scenarios::config("B", "proposed").unwrap()

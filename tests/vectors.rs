@@ -6,14 +6,15 @@
 
 mod common;
 use common::*;
+use rotorlab::axes::PerAxis;
 use rotorlab::control::antisat::{lambda_dot, lambda_step, LambdaJump};
-use rotorlab::control::cascade::{eq6, eq7};
+use rotorlab::control::cascade::{attitude_commands, virtual_inputs};
 use rotorlab::control::dsc::{DscAxis, DscGains, DscOptions, FilterStart};
 use rotorlab::control::lqr::double_integrator_gains;
 use rotorlab::control::rbf::RbfBasis;
 use rotorlab::control::{AxisInput, AxisLaw};
 use rotorlab::disturbance::{Disturbance, DisturbanceEval};
-use rotorlab::model::{derivative, rk4_step, Inputs, Params, Plant, Range};
+use rotorlab::model::{derivative, rk4_step, Inputs, Params, Plant, Range, State};
 use rotorlab::reference::{Reference, ReferenceEval};
 use rotorlab::scenarios;
 use rotorlab::sim::config::SimConfig;
@@ -36,13 +37,36 @@ fn arr<const N: usize>(v: &Value) -> [f64; N] {
     fs(v).try_into().expect("length")
 }
 
+/// Δ from the vectors' paper order Δ1..Δ6 (φ, θ, ψ, x, y, z).
+fn delta(v: &Value) -> PerAxis<f64> {
+    let [phi, theta, psi, x, y, z] = arr(v);
+    PerAxis {
+        x,
+        y,
+        z,
+        phi,
+        theta,
+        psi,
+    }
+}
+
+/// Δ in the paper's order Δ1..Δ6, as the vectors hold it.
+fn paper_order(d: &PerAxis<f64>) -> [f64; 6] {
+    [d.phi, d.theta, d.psi, d.x, d.y, d.z]
+}
+
 /// Eq. 5 derivative for four (state, U, Δ) cases.
 #[wasm_bindgen_test(unsupported = test)]
 fn dynamics_eq5() {
     let v = json(include_str!("vectors/dynamics.json"));
     let p = Params::default();
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
-        let d = derivative(&p, &arr(&c["state"]), &inputs(&fs(&c["U"])), &arr(&c["D"]));
+        let d = derivative(
+            &p,
+            &arr(&c["state"]),
+            &inputs(&fs(&c["U"])),
+            &delta(&c["D"]),
+        );
         close_all(
             &format!("case {i}"),
             &d,
@@ -66,7 +90,10 @@ fn rk4_step_eq50() {
         // Textbook RK4 with Δ and sin/cos evaluated afresh at every stage ...
         let plain = rk4_step(|_, t, y| derivative(&p, y, &u, &dist.at(t)), t, &s, dt);
         // ... and the simulator's step, which derives them from the step's start.
-        let y = plant.rk4_step(&s, &plant.trig(&s), &u, &dist.stages(t), t, dt);
+        let start = State::from_array(&s);
+        let y = plant
+            .rk4_step(&start, &plant.trig(&start), &u, &dist.stages(t), t, dt)
+            .to_array();
         for (what, got) in [("textbook", &plain), ("simulator", &y)] {
             close_all(
                 &format!("case {i} {what}"),
@@ -81,11 +108,11 @@ fn rk4_step_eq50() {
 
 /// Eq. 7 with clipping and the ±30° clamp, and Eq. 6.
 #[wasm_bindgen_test(unsupported = test)]
-fn attitude_eq6_eq7() {
+fn attitude_eq6_attitude_commands() {
     let v = json(include_str!("vectors/attitude_eq7.json"));
     for (i, c) in v["eq7_cases"].as_array().unwrap().iter().enumerate() {
         let psi = f(&c["psi"]);
-        let (phi_d, theta_d) = eq7(
+        let (phi_d, theta_d) = attitude_commands(
             f(&c["Ux"]),
             f(&c["Uy"]),
             rotorlab::math::sin(psi),
@@ -108,7 +135,7 @@ fn attitude_eq6_eq7() {
         );
     }
     for (i, c) in v["eq6_cases"].as_array().unwrap().iter().enumerate() {
-        let (ux, uy) = eq6(f(&c["phi"]), f(&c["theta"]), f(&c["psi"]));
+        let (ux, uy) = virtual_inputs(f(&c["phi"]), f(&c["theta"]), f(&c["psi"]));
         close(&format!("eq6 {i} Ux"), ux, f(&c["Ux"]), SINGLE, 1e-12);
         close(&format!("eq6 {i} Uy"), uy, f(&c["Uy"]), SINGLE, 1e-12);
     }
@@ -180,6 +207,7 @@ fn reference_disturbance_gains() {
         let t = f(&c["t"]);
         let stepped = eval.at(t);
         let signals = [("x", &r.x), ("y", &r.y), ("z", &r.z), ("psi", &r.psi)];
+        let stepped = [stepped.x, stepped.y, stepped.z, stepped.psi];
         for ((name, sig), st) in signals.into_iter().zip(stepped) {
             for (what, s) in [("", sig.at(t)), (" step loop", st)] {
                 close_all(
@@ -196,15 +224,15 @@ fn reference_disturbance_gains() {
             let at = t + 0.5 * dt * k as f64;
             close_all(
                 &format!("t={t} dist stage {k}"),
-                d,
-                &dist.at(at),
+                &paper_order(d),
+                &paper_order(&dist.at(at)),
                 1e-15,
                 1e-15,
             );
         }
         close_all(
             &format!("t={t} dist"),
-            &dist.at(t),
+            &paper_order(&dist.at(t)),
             &fs(&c["dist"]),
             SINGLE,
             1e-12,
@@ -216,13 +244,13 @@ fn reference_disturbance_gains() {
         close_all(
             &format!("lqr {axis}"),
             &[k.kp, k.kd],
-            &fs(&v["lqr_gains"][axis]),
+            &fs(&v["lqr_gains"][axis.id()]),
             SINGLE,
             0.0,
         );
     }
     for (axis, g) in cfg.controller.pd.gains.iter() {
-        assert_eq!(vec![g.kp, g.kd], fs(&v["pd_gains"][axis]), "pd {axis}");
+        assert_eq!(vec![g.kp, g.kd], fs(&v["pd_gains"][axis.id()]), "pd {axis}");
     }
 }
 
@@ -392,7 +420,7 @@ fn closed_loop(text: &str, controller: &str) {
         close(
             &format!("{controller} iae {axis}"),
             *got,
-            f(&v["iae"][axis]),
+            f(&v["iae"][axis.id()]),
             CLOSED,
             0.0,
         );

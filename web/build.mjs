@@ -22,7 +22,7 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   for (const [rel, why] of need) {
     if (!existsSync(join(here, rel))) {
       const hint = rel.startsWith('pkg/')
-        ? 'build it first, from the repository root:\n  PATH=$PWD/web/node_modules/.bin:$PATH wasm-pack build --target web --out-dir web/pkg --mode no-install --release'
+        ? 'build it first, from the repository root:\n  PATH=$PWD/web/node_modules/.bin:$PATH wasm-pack build --target web --out-dir web/pkg --mode no-install --release -- --features typescript'
         : rel.startsWith('node_modules/') ? 'run `npm ci` in web/ first' : '';
       throw new Error(`build: ${why} (web/${rel} not found)${hint ? '; ' + hint : ''}`);
     }

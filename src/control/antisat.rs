@@ -2,7 +2,7 @@
 
 /// How λ is initialised when saturation starts while λ is inactive.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum LambdaJump {
     /// λ0 = Δu/b, as the remark after Eq. 27 prints (default).

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// Backstepping gains of one subsystem.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct BacksteppingGains {
     /// First surface gain k1.

@@ -1,14 +1,15 @@
 //! The position/attitude cascade (Eqs. 6–10) shared by every controller.
 
 use super::{AxisInput, AxisLaw, AxisOutput};
+use crate::axes::{Axis, PerAxis, PerInput};
 use crate::math;
 use crate::model::{AngleTrig, Inputs, Limits, Plant, Range, State};
-use crate::reference::Sample;
+use crate::reference::{ReferenceSample, Sample};
 use serde::{Deserialize, Serialize};
 
 /// How φd and θd, which have no analytic derivative, are differentiated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum AttitudeRefDerivative {
     /// (r_k − r_{k−1})/dt, 0 at k = 0; the second derivative likewise, 0 for k ≤ 1 (default).
@@ -22,7 +23,7 @@ pub enum AttitudeRefDerivative {
 
 /// Which yaw Eq. 7 uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum YawInEq7 {
     /// The measured ψ (default).
@@ -34,7 +35,7 @@ pub enum YawInEq7 {
 
 /// Options of the cascade that the paper leaves open.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct CascadeOptions {
     /// Derivative of φd, θd.
@@ -55,9 +56,9 @@ impl Default for CascadeOptions {
     }
 }
 
-/// Eq. 6: the virtual inputs the attitude (φ, θ, ψ) produces,
+/// The virtual inputs an attitude (φ, θ, ψ) produces (Eq. 6):
 /// `Ux = cφ sθ cψ + sφ sψ`, `Uy = cφ sθ sψ − sφ cψ`.
-pub fn eq6(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
+pub fn virtual_inputs(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
     let (sphi, cphi) = math::sin_cos(phi);
     let (sth, _) = math::sin_cos(theta);
     let (spsi, cpsi) = math::sin_cos(psi);
@@ -67,11 +68,12 @@ pub fn eq6(phi: f64, theta: f64, psi: f64) -> (f64, f64) {
     )
 }
 
-/// Eq. 7: `φd = asin(Ux sψ − Uy cψ)`, `θd = asin((Ux cψ + Uy sψ)/cos φd)`, each
+/// The attitude that realises the virtual inputs Ux, Uy (Eq. 7, the inverse of
+/// Eq. 6): `φd = asin(Ux sψ − Uy cψ)`, `θd = asin((Ux cψ + Uy sψ)/cos φd)`, each
 /// asin argument clipped to [−1, 1]; φd is clamped to ±`max_tilt` before θd
 /// uses it, then θd is clamped too.
 #[inline]
-pub fn eq7(ux: f64, uy: f64, spsi: f64, cpsi: f64, max_tilt: f64) -> (f64, f64) {
+pub fn attitude_commands(ux: f64, uy: f64, spsi: f64, cpsi: f64, max_tilt: f64) -> (f64, f64) {
     let tilt = Range::symmetric(max_tilt);
     let s_phi = (ux * spsi - uy * cpsi).clamp(-1.0, 1.0);
     let raw = math::asin(s_phi);
@@ -156,24 +158,34 @@ pub struct Commands {
 /// Everything the cascade produced at one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepOutput {
-    /// Applied plant inputs (after the Eq. 45 limits).
-    pub applied: Inputs,
-    /// Commanded plant inputs (before the limits).
-    pub commanded: Inputs,
-    /// Virtual inputs Ux, Uy commanded (before the ±1.32 limit).
-    pub uxy_cmd: (f64, f64),
-    /// Virtual inputs Ux, Uy applied.
-    pub uxy: (f64, f64),
+    /// Inputs commanded (before the limits of Eqs. 45 and 48).
+    pub cmd: PerInput<f64>,
+    /// Inputs applied (after the limits).
+    pub applied: PerInput<f64>,
     /// Attitude commands.
     pub commands: Commands,
-    /// Per-loop outputs in loop order x, y, z, φ, θ, ψ.
-    pub loops: [AxisOutput; 6],
+    /// Per-loop outputs.
+    pub loops: PerAxis<AxisOutput>,
 }
 
-/// The cascade: six subsystem laws in loop order x, y, z, φ, θ, ψ.
+impl StepOutput {
+    /// The plant's inputs U1..U4 as applied.
+    #[inline(always)]
+    pub fn plant_inputs(&self) -> Inputs {
+        let a = &self.applied;
+        Inputs {
+            u1: a.u1,
+            u2: a.u2,
+            u3: a.u3,
+            u4: a.u4,
+        }
+    }
+}
+
+/// The cascade: one subsystem law per axis.
 #[derive(Clone, Debug)]
 pub struct Cascade<L> {
-    laws: [L; 6],
+    laws: PerAxis<L>,
     /// ±limit on φd, θd, rad.
     max_tilt: f64,
     opts: CascadeOptions,
@@ -183,7 +195,7 @@ pub struct Cascade<L> {
 
 impl<L: AxisLaw> Cascade<L> {
     /// A cascade over the given laws, with the attitude-command clamp of `lim`.
-    pub fn new(laws: [L; 6], opts: &CascadeOptions, lim: &Limits) -> Self {
+    pub fn new(laws: PerAxis<L>, opts: &CascadeOptions, lim: &Limits) -> Self {
         let d = CommandDerivative::new(opts.attitude_ref_derivative, opts.dirty_tau);
         Self {
             laws,
@@ -195,18 +207,18 @@ impl<L: AxisLaw> Cascade<L> {
     }
 
     /// ‖θ̂‖ per loop.
-    pub fn weight_norms(&self) -> [f64; 6] {
-        core::array::from_fn(|i| self.laws[i].weight_norm())
+    pub fn weight_norms(&self) -> PerAxis<f64> {
+        self.laws.map(|l| l.weight_norm())
     }
 
-    /// The laws, in loop order.
-    pub fn laws(&self) -> &[L; 6] {
+    /// The laws.
+    pub fn laws(&self) -> &PerAxis<L> {
         &self.laws
     }
 
     /// One control step from the sampled state `s` (with its trig values) and
-    /// the position/yaw references `r` = [x, y, z, ψ]:
-    /// 1. z loop → U1 (f6 = −g, b6 = cθ cφ / m);
+    /// the position and yaw references `r`:
+    /// 1. z loop → U1 (f = −g, b = cθ cφ / m);
     /// 2. x, y loops (f = 0, b = max(U1, 1e−6)/m) → Ux, Uy;
     /// 3. Eq. 7 → φd, θd;
     /// 4. φ, θ, ψ loops (f1..f3 of Eq. 5, b = 1/I) → U2, U3, U4.
@@ -215,78 +227,78 @@ impl<L: AxisLaw> Cascade<L> {
         &mut self,
         s: &State,
         trig: &AngleTrig,
-        r: &[Sample; 4],
+        r: &ReferenceSample,
         p: &Plant,
         lim: &Limits,
         dt: f64,
     ) -> StepOutput {
-        let inp = |x1: f64, x2: f64, rs: &Sample, f: f64, b: f64| AxisInput {
-            x1,
-            x2,
+        let inp = |axis: Axis, rs: &Sample, f: f64, b: f64| AxisInput {
+            x1: s.get(axis),
+            x2: s.rate(axis),
             xd: rs.r,
             xd_dot: rs.dr,
             xd_ddot: rs.ddr,
             f,
             b,
         };
-        let [rx, ry, rz, rpsi] = r;
-        let [f1, f2, f3] = p.attitude_drift(s.phi_dot, s.theta_dot, s.psi_dot);
-        let [b1, b2, b3] = p.attitude_gain();
+        let [(_, cphi), (_, ctheta), yaw_trig] = *trig;
+        let [f_phi, f_theta, f_psi] = p.attitude_drift(s.phi_dot, s.theta_dot, s.psi_dot);
+        let [b_phi, b_theta, b_psi] = p.attitude_gain();
+        let laws = &mut self.laws;
         // The yaw loop needs nothing from this step's other loops: computing it
         // first lets the CPU overlap it with the z → x, y → Eq. 7 chain.
-        let opsi = self.laws[5].step(&inp(s.psi, s.psi_dot, rpsi, f3, b3), &lim.u4, dt);
+        let opsi = laws
+            .psi
+            .step(&inp(Axis::Psi, &r.psi, f_psi, b_psi), &lim.u4, dt);
         // 1. altitude
-        let oz = self.laws[2].step(
-            &inp(s.z, s.z_dot, rz, -p.g(), trig[1].1 * trig[0].1 * p.inv_m()),
-            &lim.u1,
-            dt,
-        );
+        let b_z = ctheta * cphi * p.inv_m();
+        let oz = laws.z.step(&inp(Axis::Z, &r.z, -p.g(), b_z), &lim.u1, dt);
         // 2. horizontal position, with the thrust actually applied
-        let bxy = math::max(oz.u, 1e-6) * p.inv_m();
-        let ox = self.laws[0].step(&inp(s.x, s.x_dot, rx, 0.0, bxy), &lim.uxy, dt);
-        let oy = self.laws[1].step(&inp(s.y, s.y_dot, ry, 0.0, bxy), &lim.uxy, dt);
+        let b_xy = math::max(oz.u, 1e-6) * p.inv_m();
+        let ox = laws.x.step(&inp(Axis::X, &r.x, 0.0, b_xy), &lim.uxy, dt);
+        let oy = laws.y.step(&inp(Axis::Y, &r.y, 0.0, b_xy), &lim.uxy, dt);
         // 3. Eq. 7
         let (spsi, cpsi) = match self.opts.yaw_in_eq7 {
-            YawInEq7::Measured => trig[2],
-            YawInEq7::Desired => math::sin_cos(rpsi.r),
+            YawInEq7::Measured => yaw_trig,
+            YawInEq7::Desired => math::sin_cos(r.psi.r),
         };
-        let (phi_d, theta_d) = eq7(ox.u, oy.u, spsi, cpsi, self.max_tilt);
+        let (phi_d, theta_d) = attitude_commands(ox.u, oy.u, spsi, cpsi, self.max_tilt);
         let (dphi, ddphi) = self.phi_deriv.next(phi_d, dt);
         let (dtheta, ddtheta) = self.theta_deriv.next(theta_d, dt);
-        let cphi = Sample {
+        let cmd_phi = Sample {
             r: phi_d,
             dr: dphi,
             ddr: ddphi,
         };
-        let ctheta = Sample {
+        let cmd_theta = Sample {
             r: theta_d,
             dr: dtheta,
             ddr: ddtheta,
         };
         // 4. attitude
-        let ophi = self.laws[3].step(&inp(s.phi, s.phi_dot, &cphi, f1, b1), &lim.u2, dt);
-        let otheta = self.laws[4].step(&inp(s.theta, s.theta_dot, &ctheta, f2, b2), &lim.u3, dt);
+        let ophi = laws
+            .phi
+            .step(&inp(Axis::Phi, &cmd_phi, f_phi, b_phi), &lim.u2, dt);
+        let otheta = laws
+            .theta
+            .step(&inp(Axis::Theta, &cmd_theta, f_theta, b_theta), &lim.u3, dt);
+        let loops = PerAxis {
+            x: ox,
+            y: oy,
+            z: oz,
+            phi: ophi,
+            theta: otheta,
+            psi: opsi,
+        };
         StepOutput {
-            applied: Inputs {
-                u1: oz.u,
-                u2: ophi.u,
-                u3: otheta.u,
-                u4: opsi.u,
-            },
-            commanded: Inputs {
-                u1: oz.u_cmd,
-                u2: ophi.u_cmd,
-                u3: otheta.u_cmd,
-                u4: opsi.u_cmd,
-            },
-            uxy_cmd: (ox.u_cmd, oy.u_cmd),
-            uxy: (ox.u, oy.u),
+            cmd: PerInput::from_fn(|i| loops[i.axis()].u_cmd),
+            applied: PerInput::from_fn(|i| loops[i.axis()].u),
             commands: Commands {
-                phi_d: cphi,
-                theta_d: ctheta,
-                psi_d: *rpsi,
+                phi_d: cmd_phi,
+                theta_d: cmd_theta,
+                psi_d: r.psi,
             },
-            loops: [ox, oy, oz, ophi, otheta, opsi],
+            loops,
         }
     }
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// Table 2 gains of one subsystem, plus the RBF adaptation gain Γ (= γ·I).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct DscGains {
     /// Surface gain k1 of Eq. 15.
@@ -65,7 +65,7 @@ impl DscGains {
 
 /// Initial value of the Eq. 16 filter state a.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum FilterStart {
     /// a(0) = x̄2(0), as printed (default): nothing saturates in scenario C.

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Weights of one subsystem's LQR: Q = diag(q_pos, q_vel), R = r.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct LqrWeights {
     /// `Q[0,0]`, weight on the tracking error (> 0).

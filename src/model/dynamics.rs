@@ -1,10 +1,11 @@
 use super::integrator::Stage;
+use crate::axes::{Axis, PerAxis};
 use crate::math;
 use serde::{Deserialize, Serialize};
 
 /// Physical parameters (Table 1). SI units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
     /// Mass, kg (0.65).
@@ -46,7 +47,7 @@ pub const STATE_LEN: usize = 12;
 /// The 12 plant states in the paper's order: φ, θ, ψ (rad), x, y, z (m), then
 /// their rates. Euler-angle rates are used as printed (no body-rate conversion).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct State {
@@ -121,6 +122,30 @@ impl State {
     pub const fn names() -> [&'static str; STATE_LEN] {
         STATE_NAMES
     }
+    /// The position-like state of `axis`: x, y, z (m) or φ, θ, ψ (rad).
+    #[inline(always)]
+    pub fn get(&self, axis: Axis) -> f64 {
+        match axis {
+            Axis::X => self.x,
+            Axis::Y => self.y,
+            Axis::Z => self.z,
+            Axis::Phi => self.phi,
+            Axis::Theta => self.theta,
+            Axis::Psi => self.psi,
+        }
+    }
+    /// The rate of `axis`: ẋ, ẏ, ż (m/s) or φ̇, θ̇, ψ̇ (rad/s).
+    #[inline(always)]
+    pub fn rate(&self, axis: Axis) -> f64 {
+        match axis {
+            Axis::X => self.x_dot,
+            Axis::Y => self.y_dot,
+            Axis::Z => self.z_dot,
+            Axis::Phi => self.phi_dot,
+            Axis::Theta => self.theta_dot,
+            Axis::Psi => self.psi_dot,
+        }
+    }
 }
 
 /// Plant inputs: thrust U1 (N) and torques U2, U3, U4 (N·m).
@@ -133,17 +158,23 @@ pub struct Inputs {
     pub u4: f64,
 }
 
-/// Eq. 5: the time derivative of the state, for inputs `u` and disturbance
-/// accelerations `d` = Δ1..Δ6 (rad/s² for φ, θ, ψ; m/s² for x, y, z).
+/// Eq. 5: the time derivative of the state (paper order), for inputs `u` and
+/// disturbance accelerations `d` (Δ1..Δ6 of the paper are `d.phi`, `d.theta`,
+/// `d.psi` in rad/s² and `d.x`, `d.y`, `d.z` in m/s²).
 ///
 /// ```text
 /// φ̈ = (U2 + (Ix − Iz) θ̇ ψ̇)/Ix + Δ1      ẍ = (sψ sφ + cψ sθ cφ) U1/m + Δ4
 /// θ̈ = (U3 + (Iz − Ix) φ̇ ψ̇)/Iy + Δ2      ÿ = (−cψ sφ + sψ sθ cφ) U1/m + Δ5
 /// ψ̈ = (U4 + (Ix − Iy) θ̇ φ̇)/Iz + Δ3      z̈ = cθ cφ U1/m − g + Δ6
 /// ```
-pub fn derivative(p: &Params, s: &[f64; STATE_LEN], u: &Inputs, d: &[f64; 6]) -> [f64; STATE_LEN] {
+pub fn derivative(
+    p: &Params,
+    s: &[f64; STATE_LEN],
+    u: &Inputs,
+    d: &PerAxis<f64>,
+) -> [f64; STATE_LEN] {
     let plant = Plant::new(p);
-    plant.derivative(s, &plant.trig(s), u, d)
+    plant.derivative(s, &plant.trig_of(s), u, d)
 }
 
 /// sin/cos of φ, θ, ψ.
@@ -181,7 +212,17 @@ impl Plant {
 
     /// sin/cos of the state's Euler angles.
     #[inline(always)]
-    pub fn trig(&self, s: &[f64; STATE_LEN]) -> AngleTrig {
+    pub fn trig(&self, s: &State) -> AngleTrig {
+        [
+            math::sin_cos(s.phi),
+            math::sin_cos(s.theta),
+            math::sin_cos(s.psi),
+        ]
+    }
+
+    /// [`Plant::trig`] of a state vector in the paper's order.
+    #[inline(always)]
+    fn trig_of(&self, s: &[f64; STATE_LEN]) -> AngleTrig {
         [
             math::sin_cos(s[0]),
             math::sin_cos(s[1]),
@@ -192,12 +233,7 @@ impl Plant {
     /// sin/cos of `y`'s Euler angles given those of a nearby state `s`
     /// (an RK4 stage from its step's state): see [`math::sin_cos_near`].
     #[inline(always)]
-    pub fn trig_near(
-        &self,
-        y: &[f64; STATE_LEN],
-        s: &[f64; STATE_LEN],
-        trig: &AngleTrig,
-    ) -> AngleTrig {
+    fn trig_near(&self, y: &[f64; STATE_LEN], s: &[f64; STATE_LEN], trig: &AngleTrig) -> AngleTrig {
         core::array::from_fn(|i| math::sin_cos_near(y[i], s[i], trig[i]))
     }
 
@@ -207,14 +243,15 @@ impl Plant {
     #[inline(always)]
     pub fn rk4_step(
         &self,
-        s: &[f64; STATE_LEN],
+        state: &State,
         trig: &AngleTrig,
         u: &Inputs,
-        d: &[[f64; 6]; 3],
+        d: &[PerAxis<f64>; 3],
         t: f64,
         dt: f64,
-    ) -> [f64; STATE_LEN] {
-        super::integrator::rk4_step(
+    ) -> State {
+        let s = &state.to_array();
+        State::from_array(&super::integrator::rk4_step(
             |stage, _, y| match stage {
                 Stage::Start => self.derivative(y, trig, u, &d[0]),
                 Stage::Middle => self.derivative(y, &self.trig_near(y, s, trig), u, &d[1]),
@@ -223,7 +260,7 @@ impl Plant {
             t,
             s,
             dt,
-        )
+        ))
     }
 
     /// Known drifts f1, f2, f3 of the attitude subsystems (Eq. 5):
@@ -262,7 +299,7 @@ impl Plant {
         s: &[f64; STATE_LEN],
         trig: &AngleTrig,
         u: &Inputs,
-        d: &[f64; 6],
+        d: &PerAxis<f64>,
     ) -> [f64; STATE_LEN] {
         let [(sphi, cphi), (sth, cth), (spsi, cpsi)] = *trig;
         let (phid, thd, psid) = (s[6], s[7], s[8]);
@@ -275,12 +312,12 @@ impl Plant {
             s[9],
             s[10],
             s[11],
-            u.u2 * self.inv_ix + f1 + d[0],
-            u.u3 * self.inv_iy + f2 + d[1],
-            u.u4 * self.inv_iz + f3 + d[2],
-            (spsi * sphi + cpsi * sth * cphi) * um + d[3],
-            (-cpsi * sphi + spsi * sth * cphi) * um + d[4],
-            cth * cphi * um - self.g + d[5],
+            u.u2 * self.inv_ix + f1 + d.phi,
+            u.u3 * self.inv_iy + f2 + d.theta,
+            u.u4 * self.inv_iz + f3 + d.psi,
+            (spsi * sphi + cpsi * sth * cphi) * um + d.x,
+            (-cpsi * sphi + spsi * sth * cphi) * um + d.y,
+            cth * cphi * um - self.g + d.z,
         ]
     }
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// A closed interval `[min, max]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(deny_unknown_fields)]
 pub struct Range {
     /// Lower bound.
@@ -38,7 +38,7 @@ impl Range {
 
 /// Actuator limits, applied to the plant input of every controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct Limits {
     /// Thrust U1, N (Eq. 45: 0 ≤ U1 ≤ 107).

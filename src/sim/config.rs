@@ -30,7 +30,7 @@ pub const MAX_RBF_CENTRES: usize = 15;
 
 /// Which law runs on the six subsystems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
     /// DSC + RBF + anti-saturation (Eqs. 11–28); RBF and λ can be switched off.
@@ -46,7 +46,7 @@ pub enum ControllerKind {
 
 /// Settings of the proposed controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct ProposedConfig {
     /// Use the RBF disturbance estimate (off = "proposed without RBF").
@@ -91,7 +91,7 @@ impl Default for ProposedConfig {
 
 /// Settings of the PD baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct PdConfig {
     /// (kp, kd) per loop.
@@ -108,7 +108,7 @@ impl Default for PdConfig {
 
 /// Settings of the LQR baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct LqrConfig {
     /// Q = diag(q_pos, q_vel), R per loop.
@@ -125,7 +125,7 @@ impl Default for LqrConfig {
 
 /// Settings of the backstepping baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct BacksteppingConfig {
     /// (k1, k2) per loop.
@@ -144,7 +144,7 @@ impl Default for BacksteppingConfig {
 /// side, so switching `kind` (or overlaying several controllers on one run)
 /// keeps each one's settings.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerConfig {
     /// Which controller runs.
@@ -161,7 +161,7 @@ pub struct ControllerConfig {
 
 /// When a run counts as diverged and stops.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct DivergenceLimits {
     /// |φ| or |θ| beyond this (degrees) stops the run (Eq. 5's Euler angles are singular at 90°).
@@ -181,7 +181,7 @@ impl Default for DivergenceLimits {
 
 /// A whole simulation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Simulated time T, s (30).

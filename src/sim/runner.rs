@@ -1,27 +1,27 @@
 //! The step loop: sample, control, record, integrate, check.
 
 use super::config::{ControllerKind, SimConfig};
-use super::trace::{Fnv64, Trace, COLUMNS};
+use super::trace::{record, Fnv64, StepView, Trace, COLUMNS};
 use super::validate::validate;
-use crate::axes::PerAxis;
+use crate::axes::{Axis, Input, PerAxis};
 use crate::control::backstepping::BacksteppingAxis;
 use crate::control::cascade::Cascade;
 use crate::control::dsc::{DscAxis, DscOptions};
 use crate::control::lqr;
-use crate::control::pd::PdAxis;
+use crate::control::pd::{PdAxis, PdGains};
 use crate::control::rbf::RbfBasis;
 use crate::control::AxisLaw;
 use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
 use crate::math;
 use crate::metrics::{Accumulator, Metrics};
-use crate::model::{Plant, State, STATE_LEN};
+use crate::model::{Plant, State};
 use crate::reference::ReferenceEval;
 use serde::Serialize;
 
 /// Why and when a run stopped early.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-#[cfg_attr(target_arch = "wasm32", derive(tsify::Tsify))]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Divergence {
     /// Time at which the bad value appeared, s.
     pub t: f64,
@@ -63,13 +63,6 @@ impl RunResult {
 pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
     validate(cfg)?;
     let c = &cfg.controller;
-    let laws_err = |axis: &str, e: lqr::RiccatiError| {
-        ConfigError::invalid(
-            format!("controller.lqr.weights.{axis}"),
-            "(weights)",
-            e.to_string(),
-        )
-    };
     Ok(match c.kind {
         ControllerKind::Proposed => {
             let p = &c.proposed;
@@ -81,66 +74,47 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
                 epsilon: p.epsilon,
             };
             let basis = RbfBasis::new(&p.rbf_centres, p.rbf_width);
-            let laws = p
-                .gains
-                .as_array()
-                .map(|g| DscAxis::new(*g, opts, basis.clone()));
-            run(cfg, Cascade::new(laws, &cfg.cascade, &cfg.limits), p.rbf)
+            let laws = p.gains.map(|g| DscAxis::new(*g, opts, basis.clone()));
+            run(cfg, laws, p.rbf)
         }
-        ControllerKind::Pd => {
-            let g = &c.pd.gains;
-            run(
-                cfg,
-                Cascade::new(pd_laws(&g.map(|g| *g)), &cfg.cascade, &cfg.limits),
-                false,
-            )
-        }
+        ControllerKind::Pd => run(cfg, pd_laws(&c.pd.gains), false),
         ControllerKind::Lqr => {
-            let mut gains = Vec::with_capacity(6);
+            let mut gains = PerAxis::all(PdGains::default());
             for (axis, w) in c.lqr.weights.iter() {
-                gains.push(lqr::double_integrator_gains(w).map_err(|e| laws_err(axis, e))?);
+                let g = lqr::double_integrator_gains(w).map_err(|e| {
+                    let path = format!("controller.lqr.weights.{}", axis.id());
+                    ConfigError::invalid(path, "(weights)", e.to_string())
+                })?;
+                gains[axis] = g;
             }
-            let g = PerAxis::from_fn(|i| gains[i]);
-            run(
-                cfg,
-                Cascade::new(pd_laws(&g), &cfg.cascade, &cfg.limits),
-                false,
-            )
+            run(cfg, pd_laws(&gains), false)
         }
         ControllerKind::Backstepping => {
-            let laws = c
-                .backstepping
-                .gains
-                .as_array()
-                .map(|g| BacksteppingAxis::new(*g));
-            run(cfg, Cascade::new(laws, &cfg.cascade, &cfg.limits), false)
+            let laws = c.backstepping.gains.map(|g| BacksteppingAxis::new(*g));
+            run(cfg, laws, false)
         }
     })
 }
 
 /// PD laws per loop; only the z loop feeds gravity forward.
-fn pd_laws(g: &PerAxis<crate::control::pd::PdGains>) -> [PdAxis; 6] {
-    let mut i = 0;
-    g.as_array().map(|g| {
-        i += 1;
-        PdAxis::new(*g, i == 3)
-    })
+fn pd_laws(g: &PerAxis<PdGains>) -> PerAxis<PdAxis> {
+    PerAxis::from_fn(|a| PdAxis::new(g[a], a == Axis::Z))
 }
 
 /// Divergence check on the state after a step: a few comparisons when all is
 /// well (every step), the message only when something is not.
 #[inline(always)]
-fn check_state(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<String> {
+fn check_state(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
     // v·0 is ±0 for finite v and NaN otherwise, so the sum is 0 only when
     // every state is finite.
-    let finite = s.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
+    let finite = s.to_array().iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
     let within = |v: f64, bound: f64| v.abs() <= bound;
     if finite
-        && within(s[0], max_tilt)
-        && within(s[1], max_tilt)
-        && within(s[3], max_pos)
-        && within(s[4], max_pos)
-        && within(s[5], max_pos)
+        && within(s.phi, max_tilt)
+        && within(s.theta, max_tilt)
+        && within(s.x, max_pos)
+        && within(s.y, max_pos)
+        && within(s.z, max_pos)
     {
         return None;
     }
@@ -150,28 +124,34 @@ fn check_state(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<Stri
 /// What [`check_state`] found, in words.
 #[cold]
 #[inline(never)]
-fn divergence_reason(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Option<String> {
-    let names = State::names();
-    if let Some(i) = s.iter().position(|v| !v.is_finite()) {
-        return Some(format!("state {} became non-finite ({})", names[i], s[i]));
+fn divergence_reason(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
+    let values = s.to_array();
+    if let Some((name, v)) = State::names()
+        .into_iter()
+        .zip(values)
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Some(format!("state {name} became non-finite ({v})"));
     }
-    for i in 0..2 {
-        if s[i].abs() > max_tilt {
+    for a in [Axis::Phi, Axis::Theta] {
+        let v = s.get(a).abs();
+        if v > max_tilt {
             return Some(format!(
                 "|{}| = {:.4} rad ({:.1}°) passed the divergence bound of {:.1}°",
-                names[i],
-                s[i].abs(),
-                s[i].abs().to_degrees(),
+                a.id(),
+                v,
+                v.to_degrees(),
                 max_tilt.to_degrees()
             ));
         }
     }
-    for i in 3..6 {
-        if s[i].abs() > max_pos {
+    for a in [Axis::X, Axis::Y, Axis::Z] {
+        let v = s.get(a).abs();
+        if v > max_pos {
             return Some(format!(
                 "|{}| = {:.4e} m passed the divergence bound of {:.1e} m",
-                names[i],
-                s[i].abs(),
+                a.id(),
+                v,
                 max_pos
             ));
         }
@@ -179,93 +159,84 @@ fn divergence_reason(s: &[f64; STATE_LEN], max_tilt: f64, max_pos: f64) -> Optio
     None
 }
 
-fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> RunResult {
+fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>, with_rbf: bool) -> RunResult {
+    let mut cascade = Cascade::new(laws, &cfg.cascade, &cfg.limits);
     let n = cfg.steps();
     let dt = cfg.dt;
     let every = cfg.record_every;
     let mut until_record = 0u32;
-    let (p, lim) = (&cfg.params, &cfg.limits);
+    let lim = &cfg.limits;
     let refs = ReferenceEval::new(&cfg.reference);
     let dist = DisturbanceEval::new(&cfg.disturbance, dt);
-    let plant = Plant::new(p);
+    let plant = Plant::new(&cfg.params);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
     let max_pos = cfg.divergence.max_position;
 
-    let mut s = cfg.initial_state.to_array();
+    let mut s = cfg.initial_state;
     let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * COLUMNS);
     let mut acc = Accumulator::default();
     let mut diverged = None;
 
     for k in 0..n {
         let t = k as f64 * dt;
-        let st = State::from_array(&s);
         let trig = plant.trig(&s);
         let r = refs.at(t);
-        let record = until_record == 0;
-        until_record = if record { every - 1 } else { until_record - 1 };
-        let norms = if record {
+        let record_now = until_record == 0;
+        until_record = if record_now {
+            every - 1
+        } else {
+            until_record - 1
+        };
+        let weight_norms = if record_now {
             cascade.weight_norms()
         } else {
-            [0.0; 6]
+            PerAxis::default()
         };
-        let out = cascade.step(&st, &trig, &r, &plant, lim, dt);
+        let out = cascade.step(&s, &trig, &r, &plant, lim, dt);
         // Δ at t, t + dt/2, t + dt for RK4; the first is also recorded.
-        let d = dist.stages(t);
-        let d0 = d[0];
-        // Δ in loop order x, y, z, φ, θ, ψ
-        let d_axis = [d0[3], d0[4], d0[5], d0[0], d0[1], d0[2]];
-        let (a, c) = (&out.applied, &out.commanded);
-        let cmd = [c.u1, c.u2, c.u3, c.u4, out.uxy_cmd.0, out.uxy_cmd.1];
-        let applied = [a.u1, a.u2, a.u3, a.u4, out.uxy.0, out.uxy.1];
+        let delta = dist.stages(t);
         let cm = &out.commands;
-        let desired = [r[0].r, r[1].r, r[2].r, cm.phi_d.r, cm.theta_d.r, cm.psi_d.r];
-        let actual = [st.x, st.y, st.z, st.phi, st.theta, st.psi];
-        let e: [f64; 6] = core::array::from_fn(|i| actual[i] - desired[i]);
-        let est: [f64; 6] = core::array::from_fn(|i| out.loops[i].dhat - d_axis[i]);
+        let desired = PerAxis {
+            x: r.x.r,
+            y: r.y.r,
+            z: r.z.r,
+            phi: cm.phi_d.r,
+            theta: cm.theta_d.r,
+            psi: cm.psi_d.r,
+        };
         // A non-finite command stops the run before it is recorded or applied.
-        if let Some(i) = (0..6).find(|&i| !cmd[i].is_finite() || !applied[i].is_finite()) {
-            let names = ["u1", "u2", "u3", "u4", "ux", "uy"];
+        if let Some(i) = Input::ALL
+            .into_iter()
+            .find(|&i| !out.cmd[i].is_finite() || !out.applied[i].is_finite())
+        {
             diverged = Some(Divergence {
                 t,
                 step: k,
                 reason: format!(
                     "controller output {} became non-finite (commanded {})",
-                    names[i], cmd[i]
+                    i.id(),
+                    out.cmd[i]
                 ),
             });
             break;
         }
-        acc.add(t, &e, &cmd, &applied, &est);
+        let error = PerAxis::from_fn(|a| s.get(a) - desired[a]);
+        let est_error = out.loops.zip_with(&delta[0], |l, d| l.dhat - d);
+        acc.add(t, &error, &out.cmd, &out.applied, &est_error);
 
-        if record {
-            let mut row = [0.0; COLUMNS];
-            row[0] = t;
-            row[1..7].copy_from_slice(&actual);
-            row[7..13].copy_from_slice(&[
-                st.x_dot,
-                st.y_dot,
-                st.z_dot,
-                st.phi_dot,
-                st.theta_dot,
-                st.psi_dot,
-            ]);
-            row[13..19].copy_from_slice(&desired);
-            row[19] = cm.phi_d.dr;
-            row[20] = cm.theta_d.dr;
-            for i in 0..6 {
-                let l = &out.loops[i];
-                row[21 + 2 * i] = cmd[i];
-                row[22 + 2 * i] = applied[i];
-                row[33 + i] = l.lam;
-                row[39 + i] = l.dhat;
-                row[45 + i] = d_axis[i];
-                row[51 + i] = norms[i];
-                row[57 + i] = l.filter;
-            }
-            rows.extend_from_slice(&row);
+        if record_now {
+            let view = StepView {
+                t,
+                state: &s,
+                desired: &desired,
+                out: &out,
+                delta: &delta[0],
+                weight_norms: &weight_norms,
+            };
+            record(&view, &mut rows);
         }
 
-        s = plant.rk4_step(&s, &trig, &out.applied, &d, t, dt);
+        s = plant.rk4_step(&s, &trig, &out.plant_inputs(), &delta, t, dt);
         if let Some(reason) = check_state(&s, max_tilt, max_pos) {
             diverged = Some(Divergence {
                 t: (k + 1) as f64 * dt,
@@ -279,7 +250,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, mut cascade: Cascade<L>, with_rbf: bool) -> 
     RunResult {
         metrics: acc.finish(dt, with_rbf),
         diverged,
-        final_state: State::from_array(&s),
+        final_state: s,
         trace: Trace::from_rows(&rows),
     }
 }

@@ -1,37 +1,253 @@
 //! The recorded trace: named columns of f64, one row every `record_every` steps.
+//!
+//! [`COLUMN_GROUPS`] is the one table of columns: each entry gives the names,
+//! unit and meaning of a group of columns and how its values are read from a
+//! step. The trace's header and rows, the CLI's `columns` list, the README's
+//! list and the Wasm `columns()` export all come from it; adding a column is
+//! one entry.
 
-use crate::axes::AXES;
+use crate::axes::{Axis, Input, PerAxis};
+use crate::control::cascade::StepOutput;
+use crate::model::State;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
-/// Trace column names, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
-///
-/// - `t`; the six positions/angles `x … psi`; their rates `x_dot … psi_dot`;
-/// - references `x_ref … psi_ref` (φ, θ: the Eq. 7 commands φd, θd of the same step),
-///   and the derivatives `phi_ref_dot`, `theta_ref_dot` the attitude loops used;
-/// - plant inputs commanded and applied: `u1_cmd, u1, …, u4_cmd, u4`, and the
-///   virtual inputs `ux_cmd, ux, uy_cmd, uy`;
-/// - `lam_*` (λ used in u), `dhat_*` (RBF estimate Δ̂ used in u), `delta_*`
-///   (the true disturbance Δ at t), `theta_norm_*` (‖θ̂‖ at t), `filter_*`
-///   (the Eq. 16 filter state a after the step's update).
-pub fn column_names() -> Vec<String> {
-    let mut v = vec!["t".to_string()];
-    v.extend(AXES.iter().map(|a| a.to_string()));
-    v.extend(AXES.iter().map(|a| format!("{a}_dot")));
-    v.extend(AXES.iter().map(|a| format!("{a}_ref")));
-    v.push("phi_ref_dot".into());
-    v.push("theta_ref_dot".into());
-    for u in ["u1", "u2", "u3", "u4", "ux", "uy"] {
-        v.push(format!("{u}_cmd"));
-        v.push(u.to_string());
-    }
-    for group in ["lam", "dhat", "delta", "theta_norm", "filter"] {
-        v.extend(AXES.iter().map(|a| format!("{group}_{a}")));
-    }
-    v
+/// What one recorded step offers the column table.
+pub(crate) struct StepView<'a> {
+    /// Time t_k, s.
+    pub t: f64,
+    /// The state sampled at t_k.
+    pub state: &'a State,
+    /// Desired value per axis (φ, θ: the Eq. 7 commands of this step).
+    pub desired: &'a PerAxis<f64>,
+    /// What the cascade computed.
+    pub out: &'a StepOutput,
+    /// The true disturbance Δ(t_k).
+    pub delta: &'a PerAxis<f64>,
+    /// ‖θ̂‖ per loop at t_k (before this step's update).
+    pub weight_norms: &'a PerAxis<f64>,
 }
 
+/// How a group's column names are formed; `{}` stands for the axis or input id.
+#[derive(Clone, Copy, Debug)]
+pub enum Names {
+    /// One column.
+    One(&'static str),
+    /// One column per axis, x … ψ.
+    Axes(&'static str),
+    /// Per input (U1 … Uy), one column per (name, meaning) pattern.
+    Inputs(&'static [(&'static str, &'static str)]),
+}
+
+impl Names {
+    const fn len(&self) -> usize {
+        match self {
+            Names::One(_) => 1,
+            Names::Axes(_) => 6,
+            Names::Inputs(p) => 6 * p.len(),
+        }
+    }
+}
+
+/// The unit of a group's columns.
+#[derive(Clone, Copy, Debug)]
+pub enum Unit {
+    /// The same for every column.
+    Fixed(&'static str),
+    /// One unit for x, y, z and one for φ, θ, ψ.
+    ByAxis(&'static str, &'static str),
+    /// The unit of the input (N, N·m, 1).
+    OfInput,
+    /// The unit of the input the axis's loop computes (Ux, Uy: 1; U1: N; U2–U4: N·m).
+    OfLoopInput,
+}
+
+impl Unit {
+    fn of_axis(self, a: Axis) -> &'static str {
+        match self {
+            Unit::Fixed(u) => u,
+            Unit::ByAxis(pos, att) => {
+                if a.is_position() {
+                    pos
+                } else {
+                    att
+                }
+            }
+            Unit::OfInput | Unit::OfLoopInput => a.input().unit(),
+        }
+    }
+}
+
+/// A group of trace columns: names, unit, meaning (`{}` stands for the axis or
+/// input symbol) and how its values are read from a step, in name order.
+#[derive(Clone, Copy, Debug)]
+pub struct ColumnGroup {
+    /// Column names.
+    pub names: Names,
+    /// Their unit.
+    pub unit: Unit,
+    /// One line on what they hold.
+    pub meaning: &'static str,
+    fill: fn(&StepView, &mut [f64]),
+}
+
+fn axes(out: &mut [f64], v: &PerAxis<f64>) {
+    out.copy_from_slice(&v.to_array());
+}
+
+/// Every trace column, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
+pub const COLUMN_GROUPS: &[ColumnGroup] = &[
+    ColumnGroup {
+        names: Names::One("t"),
+        unit: Unit::Fixed("s"),
+        meaning: "time",
+        fill: |s, o| o[0] = s.t,
+    },
+    ColumnGroup {
+        names: Names::Axes("{}"),
+        unit: Unit::ByAxis("m", "rad"),
+        meaning: "{}, sampled at t",
+        fill: |s, o| axes(o, &PerAxis::from_fn(|a| s.state.get(a))),
+    },
+    ColumnGroup {
+        names: Names::Axes("{}_dot"),
+        unit: Unit::ByAxis("m/s", "rad/s"),
+        meaning: "rate of {}",
+        fill: |s, o| axes(o, &PerAxis::from_fn(|a| s.state.rate(a))),
+    },
+    ColumnGroup {
+        names: Names::Axes("{}_ref"),
+        unit: Unit::ByAxis("m", "rad"),
+        meaning: "desired {}: the reference, or for φ and θ the Eq. 7 command of the same step",
+        fill: |s, o| axes(o, s.desired),
+    },
+    ColumnGroup {
+        names: Names::One("phi_ref_dot"),
+        unit: Unit::Fixed("rad/s"),
+        meaning: "derivative of φd that the φ loop used",
+        fill: |s, o| o[0] = s.out.commands.phi_d.dr,
+    },
+    ColumnGroup {
+        names: Names::One("theta_ref_dot"),
+        unit: Unit::Fixed("rad/s"),
+        meaning: "derivative of θd that the θ loop used",
+        fill: |s, o| o[0] = s.out.commands.theta_d.dr,
+    },
+    ColumnGroup {
+        names: Names::Inputs(&[
+            ("{}_cmd", "{} commanded, before its limit"),
+            ("{}", "{} applied, after its limit"),
+        ]),
+        unit: Unit::OfInput,
+        meaning: "",
+        fill: |s, o| {
+            for (k, i) in Input::ALL.into_iter().enumerate() {
+                o[2 * k] = s.out.cmd[i];
+                o[2 * k + 1] = s.out.applied[i];
+            }
+        },
+    },
+    ColumnGroup {
+        names: Names::Axes("lam_{}"),
+        unit: Unit::OfLoopInput,
+        meaning: "anti-saturation state λ in the {} loop's input (Eq. 28; 0 but in the proposed controller)",
+        fill: |s, o| axes(o, &s.out.loops.map(|l| l.lam)),
+    },
+    ColumnGroup {
+        names: Names::Axes("dhat_{}"),
+        unit: Unit::ByAxis("m/s²", "rad/s²"),
+        meaning: "RBF estimate Δ̂ used in the {} loop (Eq. 23; 0 without the RBF)",
+        fill: |s, o| axes(o, &s.out.loops.map(|l| l.dhat)),
+    },
+    ColumnGroup {
+        names: Names::Axes("delta_{}"),
+        unit: Unit::ByAxis("m/s²", "rad/s²"),
+        meaning: "true disturbance Δ on {} at t",
+        fill: |s, o| axes(o, s.delta),
+    },
+    ColumnGroup {
+        names: Names::Axes("theta_norm_{}"),
+        unit: Unit::ByAxis("m/s²", "rad/s²"),
+        meaning: "norm ‖θ̂‖ of the {} loop's RBF weights at t",
+        fill: |s, o| axes(o, s.weight_norms),
+    },
+    ColumnGroup {
+        names: Names::Axes("filter_{}"),
+        unit: Unit::ByAxis("m/s", "rad/s"),
+        meaning: "Eq. 16 filter state a of the {} loop after the step's update (0 but in the proposed controller)",
+        fill: |s, o| axes(o, &s.out.loops.map(|l| l.filter)),
+    },
+];
+
 /// Number of trace columns.
-pub const COLUMNS: usize = 1 + 6 * 3 + 2 + 12 + 6 * 5;
+pub const COLUMNS: usize = {
+    let (mut n, mut i) = (0, 0);
+    while i < COLUMN_GROUPS.len() {
+        n += COLUMN_GROUPS[i].names.len();
+        i += 1;
+    }
+    n
+};
+
+/// One trace column: its name, unit (`1` for dimensionless) and meaning.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct ColumnInfo {
+    /// Name, as in the CSV header and the JSON keys.
+    pub name: String,
+    /// Unit.
+    pub unit: &'static str,
+    /// What it holds.
+    pub meaning: String,
+}
+
+/// Every column, in trace order, expanded from [`COLUMN_GROUPS`].
+pub fn columns() -> Vec<ColumnInfo> {
+    let mut out = Vec::with_capacity(COLUMNS);
+    for g in COLUMN_GROUPS {
+        let mut push = |name: String, unit, meaning: String| {
+            out.push(ColumnInfo {
+                name,
+                unit,
+                meaning,
+            })
+        };
+        match g.names {
+            Names::One(n) => push(n.into(), g.unit.of_axis(Axis::X), g.meaning.into()),
+            Names::Axes(p) => {
+                for a in Axis::ALL {
+                    let meaning = g.meaning.replace("{}", a.symbol());
+                    push(p.replace("{}", a.id()), g.unit.of_axis(a), meaning);
+                }
+            }
+            Names::Inputs(patterns) => {
+                for i in Input::ALL {
+                    for (p, m) in patterns {
+                        let what = format!("{} ({})", i.symbol(), i.meaning());
+                        push(p.replace("{}", i.id()), i.unit(), m.replace("{}", &what));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Column names, in order.
+pub fn column_names() -> Vec<String> {
+    columns().into_iter().map(|c| c.name).collect()
+}
+
+/// Appends one row for `step` to `rows` (row-major, [`COLUMNS`] values).
+#[inline]
+pub(crate) fn record(step: &StepView, rows: &mut Vec<f64>) {
+    let mut row = [0.0; COLUMNS];
+    let mut at = 0;
+    for g in COLUMN_GROUPS {
+        let n = g.names.len();
+        (g.fill)(step, &mut row[at..at + n]);
+        at += n;
+    }
+    rows.extend_from_slice(&row);
+}
 
 /// Named columns of equal length.
 #[derive(Clone, Debug, PartialEq)]
