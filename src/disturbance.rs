@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// biases 0.5, 0.5, 0.5 (x, y, z) and 0.3, 0.5, 1.0 (φ, θ, ψ), amplitude 0.1, ω = 1 rad/s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Disturbance {
     /// Off means Δ ≡ 0 (the paper's Table 3 run).
     pub enabled: bool,

@@ -24,6 +24,7 @@ pub struct Metrics {
     /// Time during which the command lay outside its limit, s.
     pub time_saturated: PerInput<f64>,
     /// RMS of the RBF estimate error Δ̂ − Δ per subsystem (proposed with RBF only).
+    #[cfg_attr(feature = "typescript", tsify(type = "PerAxis<number> | null"))]
     pub rbf_error_rms: Option<PerAxis<f64>>,
     /// Steps simulated.
     pub steps: u64,

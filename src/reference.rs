@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// reference in the paper. Value, first and second derivative are analytic.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Signal {
     /// Constant part (m or rad).
     pub offset: f64,
@@ -86,7 +86,7 @@ impl Signal {
 /// Desired x, y, z and yaw. Roll and pitch commands come from the outer loop (Eq. 7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Reference {
     /// xd(t), m.
     pub x: Signal,

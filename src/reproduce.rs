@@ -88,12 +88,15 @@ const INDEPENDENT_TABLE4: [[f64; 5]; 6] = [
 
 /// One number beside its references.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Cell {
     /// rotorlab's value.
     pub rotorlab: f64,
     /// The paper's value, if it gives one.
+    #[cfg_attr(feature = "typescript", tsify(type = "number | null"))]
     pub paper: Option<f64>,
     /// (rotorlab − paper)/paper.
+    #[cfg_attr(feature = "typescript", tsify(type = "number | null"))]
     pub paper_rel_diff: Option<f64>,
     /// The independent implementation's value (spec section 8).
     pub independent: f64,
@@ -115,6 +118,7 @@ impl Cell {
 
 /// One DoF's row of an IAE table.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Row {
     /// x, y, z, phi, theta or psi.
     pub dof: &'static str,
@@ -124,6 +128,7 @@ pub struct Row {
 
 /// Table 3 or 4.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct IaeTable {
     /// "Table 3" or "Table 4".
     pub name: &'static str,
@@ -139,6 +144,7 @@ pub struct IaeTable {
 
 /// One run of the saturation experiment.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct SaturationRow {
     /// Description of the variant.
     pub label: &'static str,
@@ -157,6 +163,7 @@ pub struct SaturationRow {
 /// A point where the paper is wrong or leaves a choice open, and the config
 /// option that concerns it.
 #[derive(Clone, Copy, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct PaperNote {
     /// What the paper does.
     pub text: &'static str,
@@ -206,6 +213,7 @@ pub const PAPER_NOTES: [PaperNote; 9] = [
 
 /// A qualitative claim of the paper and whether rotorlab's numbers bear it out.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Claim {
     /// The claim.
     pub text: String,
@@ -215,6 +223,7 @@ pub struct Claim {
 
 /// Everything `reproduce` prints.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Reproduction {
     /// Table 3 (scenario A).
     pub table3: IaeTable,
@@ -271,6 +280,7 @@ fn table(
 /// The paper's and the independent implementation's IAE for a scenario's
 /// table, without simulating: for pages that show them beside their own runs.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct ReferenceTable {
     /// "Table 3" or "Table 4".
     pub name: &'static str,
@@ -279,6 +289,7 @@ pub struct ReferenceTable {
     /// Controller ids, the column order.
     pub controllers: [&'static str; 5],
     /// Per DoF (x … ψ): the paper's value per controller (null where it gives none).
+    #[cfg_attr(feature = "typescript", tsify(type = "[string, (number | null)[]][]"))]
     pub paper: Vec<(&'static str, [Option<f64>; 5])>,
     /// Per DoF: the independent implementation's value per controller.
     pub independent: Vec<(&'static str, [f64; 5])>,

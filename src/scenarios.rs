@@ -2,15 +2,22 @@
 //! benches, the command line and the page's presets all read it; nothing else
 //! spells a scenario out.
 
+use crate::axes::{Axis, Input};
 use crate::control::dsc::FilterStart;
+use crate::control::rbf::MAX_CENTRES;
+use crate::control::Tunable;
 use crate::disturbance::Disturbance;
 use crate::error::ConfigError;
 use crate::reference::Reference;
-use crate::sim::config::{ControllerKind, SimConfig};
+use crate::sim::config::{
+    ControllerKind, SimConfig, DT_RANGE, MAX_DURATION, MAX_STEPS, MAX_TRACE_ROWS,
+};
+use crate::sim::trace::{self, ColumnInfo};
 use serde::Serialize;
 
 /// A named experiment of the paper.
 #[derive(Clone, Copy, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Scenario {
     /// Short id used everywhere: `A`, `B`, `C`.
     pub id: &'static str,
@@ -33,19 +40,25 @@ impl Scenario {
 
 /// A named controller setting applied on top of a scenario.
 #[derive(Clone, Copy, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct ControllerPreset {
     /// Id used everywhere: `proposed`, `proposed-no-rbf`, `pd`, `lqr`, `backstepping`.
     pub id: &'static str,
     /// Label for tables and legends.
     pub label: &'static str,
+    /// The controller it runs.
+    pub kind: ControllerKind,
+    /// What it sets besides the kind (the "no RBF" switch).
     #[serde(skip)]
-    apply: fn(&mut SimConfig),
+    extra: fn(&mut SimConfig),
 }
 
 impl ControllerPreset {
-    /// Applies this preset to `cfg` (selects the controller; keeps its settings).
+    /// Applies this preset to `cfg`: selects the controller and sets what the
+    /// preset fixes; every other setting stays as it is.
     pub fn apply(&self, cfg: &mut SimConfig) {
-        (self.apply)(cfg)
+        cfg.controller.kind = self.kind;
+        (self.extra)(cfg)
     }
 }
 
@@ -83,33 +96,32 @@ pub const CONTROLLERS: [ControllerPreset; 5] = [
     ControllerPreset {
         id: "pd",
         label: "PD",
-        apply: |c| c.controller.kind = ControllerKind::Pd,
+        kind: ControllerKind::Pd,
+        extra: |_| {},
     },
     ControllerPreset {
         id: "lqr",
         label: "LQR",
-        apply: |c| c.controller.kind = ControllerKind::Lqr,
+        kind: ControllerKind::Lqr,
+        extra: |_| {},
     },
     ControllerPreset {
         id: "backstepping",
         label: "Backstepping",
-        apply: |c| c.controller.kind = ControllerKind::Backstepping,
+        kind: ControllerKind::Backstepping,
+        extra: |_| {},
     },
     ControllerPreset {
         id: "proposed-no-rbf",
         label: "Proposed, no RBF",
-        apply: |c| {
-            c.controller.kind = ControllerKind::Proposed;
-            c.controller.proposed.rbf = false;
-        },
+        kind: ControllerKind::Proposed,
+        extra: |c| c.controller.proposed.rbf = false,
     },
     ControllerPreset {
         id: "proposed",
         label: "Proposed",
-        apply: |c| {
-            c.controller.kind = ControllerKind::Proposed;
-            c.controller.proposed.rbf = true;
-        },
+        kind: ControllerKind::Proposed,
+        extra: |c| c.controller.proposed.rbf = true,
     },
 ];
 
@@ -149,8 +161,135 @@ pub fn config(scenario_id: &str, controller_id: &str) -> Result<SimConfig, Confi
 }
 
 /// Every catalogued run: each scenario with each controller, as `(scenario, controller)` ids.
-pub fn catalogue() -> impl Iterator<Item = (&'static str, &'static str)> {
+pub fn runs() -> impl Iterator<Item = (&'static str, &'static str)> {
     SCENARIOS
         .iter()
         .flat_map(|s| CONTROLLERS.iter().map(move |c| (s.id, c.id)))
+}
+
+/// A controller kind's settings, as a front end lists them.
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct KindInfo {
+    /// `controller.kind` value.
+    pub id: &'static str,
+    /// Title of its settings panel.
+    pub title: &'static str,
+    /// Dotted path of its per-axis gains.
+    pub gains_path: &'static str,
+    /// The gains offered as sliders.
+    pub tuning: &'static [Tunable],
+}
+
+/// One axis, as a front end labels it.
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct AxisInfo {
+    /// Id in paths and columns (`phi`).
+    pub id: &'static str,
+    /// Symbol (`φ`).
+    pub symbol: &'static str,
+    /// Unit of its position-like state (m, rad).
+    pub unit: &'static str,
+    /// A position loop (x, y, z) or an attitude loop.
+    pub position: bool,
+    /// The input its loop computes (`u1` …).
+    pub input: &'static str,
+}
+
+/// One control input, as a front end labels it.
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct InputInfo {
+    /// Id in columns and metrics (`u1`).
+    pub id: &'static str,
+    /// Symbol (`U1`).
+    pub symbol: &'static str,
+    /// What it is (`thrust`).
+    pub meaning: &'static str,
+    /// Unit (N, N·m, 1).
+    pub unit: &'static str,
+}
+
+/// The caps every config must respect (see `sim::config`).
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct Caps {
+    /// Longest duration, s.
+    pub max_duration: f64,
+    /// Smallest and largest dt, s.
+    pub dt_range: (f64, f64),
+    /// Most steps in a run.
+    pub max_steps: u64,
+    /// Most trace rows in a run.
+    pub max_trace_rows: u64,
+    /// Most RBF centres per input.
+    pub max_rbf_centres: usize,
+}
+
+/// Everything a front end needs to present runs without re-spelling the
+/// core: the scenarios and controller presets, each controller's tunable
+/// gains, the axes, the inputs, the trace columns and the config caps. The
+/// CLI's `scenarios --format json` and the Wasm `catalogue()` print this.
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct Catalogue {
+    /// The crate version.
+    pub version: &'static str,
+    /// The named experiments.
+    pub scenarios: &'static [Scenario],
+    /// The controller presets runs are named by.
+    pub controllers: &'static [ControllerPreset],
+    /// Each controller kind's settings.
+    pub kinds: Vec<KindInfo>,
+    /// The six axes, loop order.
+    pub axes: Vec<AxisInfo>,
+    /// The six inputs.
+    pub inputs: Vec<InputInfo>,
+    /// Every trace column, in order.
+    pub columns: Vec<ColumnInfo>,
+    /// Config caps.
+    pub caps: Caps,
+}
+
+/// The catalogue (see [`Catalogue`]).
+pub fn catalogue() -> Catalogue {
+    Catalogue {
+        version: crate::VERSION,
+        scenarios: &SCENARIOS,
+        controllers: &CONTROLLERS,
+        kinds: ControllerKind::ALL
+            .map(|k| KindInfo {
+                id: k.id(),
+                title: k.title(),
+                gains_path: k.gains_path(),
+                tuning: k.tuning(),
+            })
+            .to_vec(),
+        axes: Axis::ALL
+            .map(|a| AxisInfo {
+                id: a.id(),
+                symbol: a.symbol(),
+                unit: a.unit(),
+                position: a.is_position(),
+                input: a.input().id(),
+            })
+            .to_vec(),
+        inputs: Input::ALL
+            .map(|i| InputInfo {
+                id: i.id(),
+                symbol: i.symbol(),
+                meaning: i.meaning(),
+                unit: i.unit(),
+            })
+            .to_vec(),
+        columns: trace::columns(),
+        caps: Caps {
+            max_duration: MAX_DURATION,
+            dt_range: DT_RANGE,
+            max_steps: MAX_STEPS,
+            max_trace_rows: MAX_TRACE_ROWS,
+            max_rbf_centres: MAX_CENTRES,
+        },
+    }
 }

@@ -6,6 +6,7 @@
 
 use crate::reproduce::PAPER_NOTES;
 use crate::scenarios::{self, CONTROLLERS, SCENARIOS};
+use crate::sim::trace::ColumnInfo;
 use crate::sim::{self, RunResult, SimConfig};
 use crate::ConfigError;
 use serde::Serialize;
@@ -194,13 +195,8 @@ pub fn simulate(
     #[wasm_bindgen(unchecked_param_type = "DeepPartial<SimConfig>")] config: JsValue,
 ) -> Result<Run, JsError> {
     let cfg = read_config(&SimConfig::default(), config)?;
+    // A run that diverged is a result, not an error: `run.diverged` says when and why.
     let inner = sim::simulate(&cfg).map_err(js_err)?;
-    if let Some(d) = &inner.diverged {
-        web_sys::console::warn_1(&JsValue::from_str(&format!(
-            "rotorlab: run diverged at t = {} s: {}",
-            d.t, d.reason
-        )));
-    }
     Ok(Run { inner })
 }
 
@@ -228,24 +224,52 @@ pub fn effective_config(
 }
 
 #[derive(Serialize)]
-struct Catalogue {
+struct ScenarioList {
     scenarios: &'static [scenarios::Scenario],
     controllers: &'static [scenarios::ControllerPreset],
 }
 
-/// The catalogue: `{ scenarios: [{ id, title, paper, description }], controllers: [{ id, label }] }`.
+/// The scenarios and the controller presets: `{ scenarios, controllers }`.
 #[wasm_bindgen(
-    unchecked_return_type = "{ scenarios: { id: string; title: string; paper: string; description: string }[]; controllers: { id: string; label: string }[] }"
+    unchecked_return_type = "{ scenarios: Scenario[]; controllers: ControllerPreset[] }"
 )]
 pub fn scenarios() -> Result<JsValue, JsError> {
-    to_js(&Catalogue {
+    to_js(&ScenarioList {
         scenarios: &SCENARIOS,
         controllers: &CONTROLLERS,
     })
 }
 
+/// Everything a front end needs without re-spelling the core: scenarios,
+/// controller presets (with their kind), each kind's tunable gains, axes,
+/// inputs, trace columns and the config caps.
+#[wasm_bindgen(unchecked_return_type = "Catalogue")]
+pub fn catalogue() -> Result<JsValue, JsError> {
+    to_js(&scenarios::catalogue())
+}
+
+/// The trace columns in order: `[{ name, unit, meaning }]`.
+#[wasm_bindgen(unchecked_return_type = "ColumnInfo[]")]
+pub fn columns() -> Result<JsValue, JsError> {
+    to_js::<[ColumnInfo]>(&crate::sim::trace::columns())
+}
+
+/// `config` (full or partial, over the default) with the controller preset
+/// `controller` applied: the config that preset runs. Not validated.
+#[wasm_bindgen(js_name = controllerConfig, unchecked_return_type = "SimConfig")]
+pub fn controller_config(
+    #[wasm_bindgen(unchecked_param_type = "DeepPartial<SimConfig>")] config: JsValue,
+    controller: &str,
+) -> Result<JsValue, JsError> {
+    let mut cfg = read_config(&SimConfig::default(), config)?;
+    scenarios::controller(controller)
+        .map_err(js_err)?
+        .apply(&mut cfg);
+    to_js(&cfg)
+}
+
 /// Tables 3 and 4 and the saturation experiment, as `rotorlab reproduce --json`.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "Reproduction")]
 pub fn reproduce() -> Result<JsValue, JsError> {
     to_js(&crate::reproduce::reproduce().map_err(js_err)?)
 }
@@ -253,13 +277,13 @@ pub fn reproduce() -> Result<JsValue, JsError> {
 /// The paper's Table 3 (scenario "A") or Table 4 ("B") with the independent
 /// implementation's values, without simulating; `null` for other scenarios.
 /// `{ name, scenario, controllers: [5 ids], paper: [[dof, [5 numbers|null]]], independent: [[dof, [5 numbers]]] }`.
-#[wasm_bindgen(js_name = referenceTable)]
+#[wasm_bindgen(js_name = referenceTable, unchecked_return_type = "ReferenceTable | null")]
 pub fn reference_table(scenario: &str) -> Result<JsValue, JsError> {
     to_js(&crate::reproduce::reference_table(scenario))
 }
 
 /// Where the paper is wrong or silent: `[{ text, option }]`.
-#[wasm_bindgen(js_name = paperNotes, unchecked_return_type = "{ text: string; option: string }[]")]
+#[wasm_bindgen(js_name = paperNotes, unchecked_return_type = "PaperNote[]")]
 pub fn paper_notes() -> Result<JsValue, JsError> {
     to_js(&PAPER_NOTES)
 }

@@ -76,7 +76,7 @@ fn variants() -> Vec<(String, String, serde_json::Value)> {
 }
 
 fn compute() -> Vec<(String, String, String, serde_json::Value)> {
-    rotorlab::scenarios::catalogue()
+    rotorlab::scenarios::runs()
         .map(|(s, c)| {
             let cfg = rotorlab::scenarios::config(s, c).expect("catalogued");
             let run = rotorlab::simulate(&cfg).expect("valid");

@@ -115,7 +115,7 @@ fn assert_limits(cfg: &SimConfig, what: &str) -> RunResult {
 #[test]
 fn applied_inputs_within_limits_for_catalogue() {
     let mut saturated = 0;
-    for (s, c) in scenarios::catalogue() {
+    for (s, c) in scenarios::runs() {
         let cfg = scenarios::config(s, c).unwrap();
         let run = assert_limits(&cfg, &format!("{s}/{c}"));
         saturated += usize::from(run.metrics.time_saturated.u1 > 0.0);

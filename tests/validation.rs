@@ -699,7 +699,7 @@ fn backstepping_gains_positive() {
 /// Every catalogued config passes validation.
 #[test]
 fn catalogue_is_valid() {
-    for (s, c) in scenarios::catalogue() {
+    for (s, c) in scenarios::runs() {
         accepts(&scenarios::config(s, c).unwrap(), &format!("{s}/{c}"));
     }
 }
@@ -823,7 +823,8 @@ fn set_err(path: &str, value: &str) -> (String, String) {
     }
 }
 
-/// with_set changes exactly the named field; a non-JSON value is read as a string.
+/// with_set changes exactly the named field; a non-JSON value is read as a
+/// string; an object merges into the field's current value.
 #[test]
 fn set_known_paths() {
     let b = base();
@@ -843,9 +844,14 @@ fn set_known_paths() {
     let c = b.with_set("reference.z", r#"{"offset": 1}"#).unwrap();
     assert_eq!(c.reference.z.offset, 1.0);
     assert_eq!(
-        c.reference.z.rate, 0.0,
-        "a whole object replaces, not merges"
+        c.reference.z.rate, b.reference.z.rate,
+        "an object merges into the field"
     );
+    let mut expect = b.clone();
+    expect.reference.z.offset = 1.0;
+    assert_eq!(c, expect);
+    let e = b.with_set("reference.z", r#"{"offst": 1}"#).unwrap_err();
+    assert_eq!(e.path(), "reference.z.offst");
 }
 
 /// with_set parses but does not validate: a bad value is caught by simulate.

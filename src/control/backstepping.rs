@@ -1,13 +1,13 @@
 //! The backstepping baseline: Table 2's k1, k2 without the filter, RBF or λ.
 
-use super::{AxisInput, AxisLaw, AxisOutput};
+use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
 /// Backstepping gains of one subsystem.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BacksteppingGains {
     /// First surface gain k1.
     pub k1: f64,
@@ -26,6 +26,25 @@ impl BacksteppingGains {
     pub const POSITION: Self = Self { k1: 1.2, k2: 4.0 };
     /// Table 2, φ, θ, ψ.
     pub const ATTITUDE: Self = Self { k1: 10.0, k2: 10.0 };
+    /// The gains a front end offers as sliders.
+    pub const TUNING: &'static [Tunable] = &[
+        Tunable {
+            key: "k1",
+            label: "k1",
+            hint: "",
+            pos: (0.1, 20.0),
+            att: (0.5, 100.0),
+            log: true,
+        },
+        Tunable {
+            key: "k2",
+            label: "k2",
+            hint: "",
+            pos: (0.1, 40.0),
+            att: (0.5, 100.0),
+            log: true,
+        },
+    ];
 }
 
 /// The backstepping baseline of spec §4 (Table 2's k1, k2; no filter, RBF or λ).

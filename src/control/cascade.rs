@@ -36,7 +36,7 @@ pub enum YawInEq7 {
 /// Options of the cascade that the paper leaves open.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct CascadeOptions {
     /// Derivative of φd, θd.
     pub attitude_ref_derivative: AttitudeRefDerivative,

@@ -4,14 +4,14 @@
 
 use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
 use super::rbf::{RbfBasis, RbfWeights};
-use super::{AxisInput, AxisLaw, AxisOutput};
+use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
 /// Table 2 gains of one subsystem, plus the RBF adaptation gain Γ (= γ·I).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct DscGains {
     /// Surface gain k1 of Eq. 15.
     pub k1: f64,
@@ -61,6 +61,33 @@ impl DscGains {
         eta: 0.4,
         gamma: 1.0,
     };
+    /// The gains a front end offers as sliders.
+    pub const TUNING: &'static [Tunable] = &[
+        Tunable {
+            key: "k1",
+            label: "k1",
+            hint: "surface gain k1 (Eq. 15)",
+            pos: (0.1, 20.0),
+            att: (0.5, 100.0),
+            log: true,
+        },
+        Tunable {
+            key: "k2",
+            label: "k2",
+            hint: "surface gain k2 (Eq. 25)",
+            pos: (0.1, 40.0),
+            att: (0.5, 100.0),
+            log: true,
+        },
+        Tunable {
+            key: "gamma",
+            label: "Γ = γ·I",
+            hint: "RBF adaptation gain (Eq. 24)",
+            pos: (0.001, 100.0),
+            att: (0.001, 100.0),
+            log: true,
+        },
+    ];
 }
 
 /// Initial value of the Eq. 16 filter state a.

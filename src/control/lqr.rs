@@ -2,13 +2,14 @@
 //! algebraic Riccati equation solved in code.
 
 use super::pd::PdGains;
+use super::Tunable;
 use nalgebra::{Matrix2, Matrix4, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// Weights of one subsystem's LQR: Q = diag(q_pos, q_vel), R = r.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LqrWeights {
     /// `Q[0,0]`, weight on the tracking error (> 0).
     pub q_pos: f64,
@@ -37,6 +38,25 @@ impl LqrWeights {
         q_vel: 1.0,
         r: 1.0,
     };
+    /// The weights a front end offers as sliders.
+    pub const TUNING: &'static [Tunable] = &[
+        Tunable {
+            key: "q_pos",
+            label: "q_pos",
+            hint: "Q = diag(q_pos, q_vel)",
+            pos: (0.01, 1000.0),
+            att: (1.0, 1e6),
+            log: true,
+        },
+        Tunable {
+            key: "r",
+            label: "R",
+            hint: "",
+            pos: (0.01, 100.0),
+            att: (0.01, 100.0),
+            log: true,
+        },
+    ];
 }
 
 /// Why the Riccati solver failed.

@@ -16,6 +16,28 @@ pub mod pd;
 pub mod rbf;
 
 use crate::model::Range;
+use serde::Serialize;
+
+/// A gain a front end offers as a slider, per loop group: its field name in
+/// the controller's per-axis gains, a label, a hint and the slider's range on
+/// the position loops (x, y, z) and on the attitude loops (φ, θ, ψ). The ranges
+/// are for exploring, inside what validation accepts.
+#[derive(Clone, Copy, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct Tunable {
+    /// Field of the per-axis gains struct (`k1`, `kp`, …).
+    pub key: &'static str,
+    /// Label for people.
+    pub label: &'static str,
+    /// One line on what it does ("" when the label says it).
+    pub hint: &'static str,
+    /// Slider range on x, y, z.
+    pub pos: (f64, f64),
+    /// Slider range on φ, θ, ψ.
+    pub att: (f64, f64),
+    /// Slider on a log scale.
+    pub log: bool,
+}
 
 /// What a subsystem law sees at step k.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

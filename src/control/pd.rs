@@ -1,13 +1,13 @@
 //! The PD baseline (also the law LQR uses with its Riccati gains).
 
-use super::{AxisInput, AxisLaw, AxisOutput};
+use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
 /// Proportional and derivative gains of one subsystem.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PdGains {
     /// Proportional gain kp (1/s²).
     pub kp: f64,
@@ -26,6 +26,25 @@ impl PdGains {
     pub const POSITION: Self = Self { kp: 2.0, kd: 3.0 };
     /// Defaults for φ, θ, ψ: (25, 10).
     pub const ATTITUDE: Self = Self { kp: 25.0, kd: 10.0 };
+    /// The gains a front end offers as sliders.
+    pub const TUNING: &'static [Tunable] = &[
+        Tunable {
+            key: "kp",
+            label: "kp",
+            hint: "",
+            pos: (0.1, 50.0),
+            att: (1.0, 500.0),
+            log: true,
+        },
+        Tunable {
+            key: "kd",
+            label: "kd",
+            hint: "",
+            pos: (0.1, 50.0),
+            att: (0.5, 200.0),
+            log: true,
+        },
+    ];
 }
 
 /// The PD baseline of spec §4: `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity

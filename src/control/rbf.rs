@@ -30,7 +30,7 @@ pub struct RbfBasis {
 }
 
 /// Most centres per input (the config allows up to this many).
-pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
+pub const MAX_CENTRES: usize = 15;
 
 /// Length of the per-input Gaussian buffers: MAX_CENTRES rounded up to pairs.
 const G_LEN: usize = MAX_CENTRES.next_multiple_of(2);

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// Physical parameters (Table 1). SI units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Params {
     /// Mass, kg (0.65).
     pub m: f64,
@@ -48,7 +48,7 @@ pub const STATE_LEN: usize = 12;
 /// their rates. Euler-angle rates are used as printed (no body-rate conversion).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct State {
     pub phi: f64,

@@ -39,7 +39,7 @@ impl Range {
 /// Actuator limits, applied to the plant input of every controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Limits {
     /// Thrust U1, N (Eq. 45: 0 ≤ U1 ≤ 107).
     pub u1: Range,

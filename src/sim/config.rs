@@ -10,6 +10,7 @@ use crate::control::cascade::CascadeOptions;
 use crate::control::dsc::{DscGains, FilterStart};
 use crate::control::lqr::LqrWeights;
 use crate::control::pd::PdGains;
+use crate::control::Tunable;
 use crate::disturbance::Disturbance;
 use crate::error::ConfigError;
 use crate::model::{Limits, Params, State};
@@ -26,7 +27,7 @@ pub const MAX_STEPS: u64 = 3_000_000;
 /// Most trace rows in one run.
 pub const MAX_TRACE_ROWS: u64 = 60_000;
 /// Most RBF centres per input (N = n² neurons per loop).
-pub const MAX_RBF_CENTRES: usize = 15;
+pub const MAX_RBF_CENTRES: usize = crate::control::rbf::MAX_CENTRES;
 
 /// Which law runs on the six subsystems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -44,10 +45,60 @@ pub enum ControllerKind {
     Backstepping,
 }
 
+impl ControllerKind {
+    /// Every kind, in the order front ends list their settings.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Proposed,
+        ControllerKind::Pd,
+        ControllerKind::Lqr,
+        ControllerKind::Backstepping,
+    ];
+
+    /// The id in configs (`controller.kind`) and the key of its settings.
+    pub const fn id(self) -> &'static str {
+        match self {
+            ControllerKind::Proposed => "proposed",
+            ControllerKind::Pd => "pd",
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::Backstepping => "backstepping",
+        }
+    }
+
+    /// A title for its settings panel.
+    pub const fn title(self) -> &'static str {
+        match self {
+            ControllerKind::Proposed => "Proposed controller (DSC + RBF + anti-saturation)",
+            ControllerKind::Pd => "PD",
+            ControllerKind::Lqr => "LQR",
+            ControllerKind::Backstepping => "Backstepping",
+        }
+    }
+
+    /// Dotted path of its per-axis gains in the config.
+    pub const fn gains_path(self) -> &'static str {
+        match self {
+            ControllerKind::Proposed => "controller.proposed.gains",
+            ControllerKind::Pd => "controller.pd.gains",
+            ControllerKind::Lqr => "controller.lqr.weights",
+            ControllerKind::Backstepping => "controller.backstepping.gains",
+        }
+    }
+
+    /// The gains a front end offers as sliders.
+    pub const fn tuning(self) -> &'static [Tunable] {
+        match self {
+            ControllerKind::Proposed => DscGains::TUNING,
+            ControllerKind::Pd => PdGains::TUNING,
+            ControllerKind::Lqr => LqrWeights::TUNING,
+            ControllerKind::Backstepping => BacksteppingGains::TUNING,
+        }
+    }
+}
+
 /// Settings of the proposed controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ProposedConfig {
     /// Use the RBF disturbance estimate (off = "proposed without RBF").
     pub rbf: bool,
@@ -92,7 +143,7 @@ impl Default for ProposedConfig {
 /// Settings of the PD baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PdConfig {
     /// (kp, kd) per loop.
     pub gains: PerAxis<PdGains>,
@@ -109,7 +160,7 @@ impl Default for PdConfig {
 /// Settings of the LQR baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LqrConfig {
     /// Q = diag(q_pos, q_vel), R per loop.
     pub weights: PerAxis<LqrWeights>,
@@ -126,7 +177,7 @@ impl Default for LqrConfig {
 /// Settings of the backstepping baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct BacksteppingConfig {
     /// (k1, k2) per loop.
     pub gains: PerAxis<BacksteppingGains>,
@@ -145,7 +196,7 @@ impl Default for BacksteppingConfig {
 /// keeps each one's settings.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
     /// Which controller runs.
     pub kind: ControllerKind,
@@ -162,7 +213,7 @@ pub struct ControllerConfig {
 /// When a run counts as diverged and stops.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct DivergenceLimits {
     /// |φ| or |θ| beyond this (degrees) stops the run (Eq. 5's Euler angles are singular at 90°).
     pub max_tilt_deg: f64,
@@ -182,7 +233,7 @@ impl Default for DivergenceLimits {
 /// A whole simulation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct SimConfig {
     /// Simulated time T, s (30).
     pub duration: f64,
@@ -291,7 +342,8 @@ impl SimConfig {
 
     /// Sets one field by its dotted path (`controller.proposed.gains.z.k1`),
     /// as the CLI's `--set PATH=VALUE` does. `value` is read as JSON, or as a
-    /// string when it is not valid JSON.
+    /// string when it is not valid JSON; an object value merges into the
+    /// field's current value key by key, as a `--config` file does.
     pub fn with_set(&self, path: &str, value: &str) -> Result<SimConfig, ConfigError> {
         let mut v = self.to_value();
         let parsed: Value =
@@ -338,7 +390,8 @@ impl SimConfig {
                 message: "no such field".into(),
             });
         };
-        *slot = parsed;
+        // An object merges into the field, as `--config` does; anything else replaces it.
+        merge(slot, parsed);
         Self::from_full_value(v)
     }
 }

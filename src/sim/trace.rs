@@ -190,6 +190,7 @@ pub const COLUMNS: usize = {
 
 /// One trace column: its name, unit (`1` for dimensionless) and meaning.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct ColumnInfo {
     /// Name, as in the CSV header and the JSON keys.
     pub name: String,

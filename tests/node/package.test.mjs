@@ -108,3 +108,35 @@ test('catalogue, notes, reference tables and version are exposed', () => {
   assert.match(rl.version(), /^\d+\.\d+\.\d+/);
   assert.throws(() => rl.defaultConfig('Z', 'pd'), /unknown scenario 'Z'/);
 });
+
+test('a diverged run speaks through its result only: nothing on the console', () => {
+  const said = [];
+  const saved = { warn: console.warn, error: console.error, log: console.log };
+  for (const k of Object.keys(saved)) console[k] = (...a) => said.push(a.join(' '));
+  let run;
+  try {
+    run = rl.simulate({ controller: { kind: 'pd', pd: { gains: { phi: { kd: 0 }, theta: { kd: 0 } } } } });
+  } finally {
+    Object.assign(console, saved);
+  }
+  assert.deepEqual(said, []);
+  assert.ok(run.diverged && run.diverged.t > 0 && /passed the divergence bound|non-finite/.test(run.diverged.reason), JSON.stringify(run.diverged));
+  run.free();
+});
+
+test('catalogue, columns and controllerConfig come from the core', () => {
+  const cat = rl.catalogue();
+  assert.deepEqual(cat.controllers.map((c) => [c.id, c.kind]), [['pd', 'pd'], ['lqr', 'lqr'], ['backstepping', 'backstepping'], ['proposed-no-rbf', 'proposed'], ['proposed', 'proposed']]);
+  assert.deepEqual(cat.axes.map((a) => a.id), ['x', 'y', 'z', 'phi', 'theta', 'psi']);
+  assert.equal(cat.caps.max_rbf_centres, 15);
+  const run = rl.simulate({ duration: 0.1 });
+  assert.deepEqual(cat.columns.map((c) => c.name), run.columnNames);
+  assert.deepEqual(rl.columns(), cat.columns);
+  assert.equal(cat.columns.find((c) => c.name === 'u1').unit, 'N');
+  run.free();
+  const nr = rl.controllerConfig(rl.defaultConfig('C', 'pd'), 'proposed-no-rbf');
+  assert.equal(nr.controller.kind, 'proposed');
+  assert.equal(nr.controller.proposed.rbf, false);
+  assert.equal(nr.reference.z.offset, 9, 'the rest of the config is kept');
+  assert.throws(() => rl.controllerConfig({}, 'mpc'), /unknown controller 'mpc'/);
+});
