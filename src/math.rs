@@ -87,6 +87,11 @@ pub fn exp2(x: f64) -> f64 {
     libm::exp2(x)
 }
 
+/// x^y (set-up only: the LQR solver's determinant scaling).
+pub fn pow(x: f64, y: f64) -> f64 {
+    libm::pow(x, y)
+}
+
 /// √x (IEEE 754 exactly rounded, identical on every target). This is the core
 /// operation, one instruction on x86-64 and on wasm32 (`f64.sqrt`); libm's
 /// `sqrt` is a software routine on stable wasm32, several times slower, with

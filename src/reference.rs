@@ -147,7 +147,7 @@ impl ReferenceEval {
         let waves = |j: usize| signals[j].amp != 0.0;
         Self {
             signals,
-            phase: signals.map(|g| math::rotation(g.phase)),
+            phase: signals.map(|sig| math::rotation(sig.phase)),
             share: core::array::from_fn(|i| {
                 (0..i).find(|&j| waves(i) && waves(j) && signals[j].omega == signals[i].omega)
             }),
@@ -160,25 +160,25 @@ impl ReferenceEval {
         let mut wave = [(0.0, 0.0); 4];
         let mut out = [Sample::default(); 4];
         for i in 0..4 {
-            let g = &self.signals[i];
-            let base = g.offset + g.rate * t;
-            if g.amp == 0.0 {
+            let sig = &self.signals[i];
+            let base = sig.offset + sig.rate * t;
+            if sig.amp == 0.0 {
                 out[i] = Sample {
                     r: base,
-                    dr: g.rate,
+                    dr: sig.rate,
                     ddr: 0.0,
                 };
                 continue;
             }
             wave[i] = match self.share[i] {
                 Some(j) => wave[j],
-                None => math::sin_cos(g.omega * t),
+                None => math::sin_cos(sig.omega * t),
             };
             let (s, c) = math::rotate(wave[i], self.phase[i]);
             out[i] = Sample {
-                r: base + g.amp * s,
-                dr: g.rate + g.amp * g.omega * c,
-                ddr: -g.amp * g.omega * g.omega * s,
+                r: base + sig.amp * s,
+                dr: sig.rate + sig.amp * sig.omega * c,
+                ddr: -sig.amp * sig.omega * sig.omega * s,
             };
         }
         let [x, y, z, psi] = out;

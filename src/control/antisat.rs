@@ -13,14 +13,14 @@ pub enum LambdaJump {
 }
 
 /// Eq. 27: `λ' = −kλ − g/λ + Δu` for |λ| ≥ ε, else 0, with
-/// `g = |z2·b·Δu| + Δu²/2` and `Δu = ū − u`.
+/// `g = |z2·b·Δu| + Δu²/2` and `Δu = ū − u`. g ≥ 0, so −g/λ always shrinks |λ|.
 #[inline(always)]
 pub fn lambda_dot(lam: f64, z2: f64, b: f64, du: f64, k: f64, eps: f64) -> f64 {
     if lam.abs() < eps {
         return 0.0;
     }
-    let g = (z2 * b * du).abs() + 0.5 * du * du;
-    -k * lam - g / lam + du
+    let shrink = (z2 * b * du).abs() + 0.5 * du * du; // the paper's g
+    -k * lam - shrink / lam + du
 }
 
 /// One forward-Euler step of Eq. 27 with a zero-crossing guard: a step that

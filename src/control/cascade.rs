@@ -252,7 +252,9 @@ impl<L: AxisLaw> Cascade<L> {
             .step(&inp(Axis::Psi, &r.psi, f_psi, b_psi), &lim.u4, dt);
         // 1. altitude
         let b_z = ctheta * cphi * p.inv_m();
-        let oz = laws.z.step(&inp(Axis::Z, &r.z, -p.g(), b_z), &lim.u1, dt);
+        let oz = laws
+            .z
+            .step(&inp(Axis::Z, &r.z, -p.gravity(), b_z), &lim.u1, dt);
         // 2. horizontal position, with the thrust actually applied
         let b_xy = math::max(oz.u, 1e-6) * p.inv_m();
         let ox = laws.x.step(&inp(Axis::X, &r.x, 0.0, b_xy), &lim.uxy, dt);

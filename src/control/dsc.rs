@@ -174,23 +174,23 @@ impl AxisLaw for DscAxis {
     /// (25) is the slope of that Euler step.
     #[inline]
     fn step(&mut self, i: &AxisInput, limit: &Range, dt: f64) -> AxisOutput {
-        let g = &self.gains;
+        let gains = &self.gains;
         let z1 = i.x1 - i.xd;
-        let xbar2 = -g.k1 * z1 + i.xd_dot;
+        let xbar2 = -gains.k1 * z1 + i.xd_dot;
         let a = *self.a.get_or_insert(match self.opts.filter_start {
             FilterStart::Xbar2 => xbar2,
             FilterStart::Zero => 0.0,
         });
-        let a_dot = (xbar2 - a) / g.tau;
+        let a_dot = (xbar2 - a) / gains.tau;
         let z2 = i.x2 - a;
         let dhat = if self.opts.rbf {
             let e = [z1, i.x2 - i.xd_dot];
             self.basis
-                .estimate_and_adapt(e, &mut self.theta, z2, g.gamma, g.eta, dt)
+                .estimate_and_adapt(e, &mut self.theta, z2, gains.gamma, gains.eta, dt)
         } else {
             0.0
         };
-        let u0 = (-i.f + a_dot - dhat - g.k2 * z2 - z1) / i.b;
+        let u0 = (-i.f + a_dot - dhat - gains.k2 * z2 - z1) / i.b;
         let (u_cmd, lam) = if self.opts.anti_saturation {
             let lam = lambda_trigger(
                 self.lam,
@@ -208,7 +208,7 @@ impl AxisLaw for DscAxis {
         let a_next = a + dt * a_dot;
         self.a = Some(a_next);
         if self.opts.anti_saturation {
-            self.lam = lambda_step(lam, z2, i.b, u - u_cmd, g.k, self.opts.epsilon, dt);
+            self.lam = lambda_step(lam, z2, i.b, u - u_cmd, gains.k, self.opts.epsilon, dt);
         }
         AxisOutput {
             u_cmd,

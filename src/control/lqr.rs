@@ -3,6 +3,7 @@
 
 use super::pd::PdGains;
 use super::Tunable;
+use crate::math;
 use nalgebra::{Matrix2, Matrix4, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -77,10 +78,10 @@ pub fn care(
     if r.is_nan() || r <= 0.0 {
         return Err(RiccatiError("R must be positive"));
     }
-    let g = b * b.transpose() / r;
+    let b_rinv_bt = b * b.transpose() / r;
     let mut h = Matrix4::zeros();
     h.fixed_view_mut::<2, 2>(0, 0).copy_from(a);
-    h.fixed_view_mut::<2, 2>(0, 2).copy_from(&(-g));
+    h.fixed_view_mut::<2, 2>(0, 2).copy_from(&(-b_rinv_bt));
     h.fixed_view_mut::<2, 2>(2, 0).copy_from(&(-q));
     h.fixed_view_mut::<2, 2>(2, 2).copy_from(&(-a.transpose()));
     let mut z = h;
@@ -91,7 +92,7 @@ pub fn care(
         ))?;
         let det = z.determinant().abs();
         let c = if det > 0.0 && det.is_finite() {
-            libm::pow(det, -0.25)
+            math::pow(det, -0.25)
         } else {
             1.0
         };
@@ -160,8 +161,8 @@ mod tests {
                 r,
             })
             .unwrap();
-            let kp = libm::sqrt(q1 / r);
-            let kd = libm::sqrt((q2 + 2.0 * libm::sqrt(q1 * r)) / r);
+            let kp = math::sqrt(q1 / r);
+            let kd = math::sqrt((q2 + 2.0 * math::sqrt(q1 * r)) / r);
             assert!((k.kp - kp).abs() <= 1e-10 * kp, "kp {} vs {}", k.kp, kp);
             assert!((k.kd - kd).abs() <= 1e-10 * kd, "kd {} vs {}", k.kd, kd);
         }

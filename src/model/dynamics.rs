@@ -282,7 +282,7 @@ impl Plant {
 
     /// Gravity g.
     #[inline(always)]
-    pub fn g(&self) -> f64 {
+    pub fn gravity(&self) -> f64 {
         self.g
     }
 

@@ -223,25 +223,25 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
         )?;
     }
     within("controller.proposed.rbf_width", pr.rbf_width, 1e-3, 1e3)?;
-    per_axis("controller.proposed.gains", &pr.gains, |p, g| {
-        positive(&format!("{p}.k1"), g.k1, 1e4)?;
-        positive(&format!("{p}.k2"), g.k2, 1e4)?;
-        positive(&format!("{p}.tau"), g.tau, 10.0)?;
-        if g.tau < dt {
+    per_axis("controller.proposed.gains", &pr.gains, |p, gains| {
+        positive(&format!("{p}.k1"), gains.k1, 1e4)?;
+        positive(&format!("{p}.k2"), gains.k2, 1e4)?;
+        positive(&format!("{p}.tau"), gains.tau, 10.0)?;
+        if gains.tau < dt {
             return Err(ConfigError::invalid(
                 format!("{p}.tau"),
-                fmt(g.tau),
+                fmt(gains.tau),
                 format!(
                     "must be at least dt = {} (the Euler step of Eq. 16 overshoots otherwise)",
                     fmt(dt)
                 ),
             ));
         }
-        within(&format!("{p}.k"), g.k, 0.0, 1e4)?;
-        if g.k * dt > 1.0 {
+        within(&format!("{p}.k"), gains.k, 0.0, 1e4)?;
+        if gains.k * dt > 1.0 {
             return Err(ConfigError::invalid(
                 format!("{p}.k"),
-                fmt(g.k),
+                fmt(gains.k),
                 format!(
                     "must satisfy k·dt ≤ 1, i.e. k ≤ {} at dt = {}",
                     fmt(1.0 / dt),
@@ -249,24 +249,24 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
                 ),
             ));
         }
-        within(&format!("{p}.eta"), g.eta, 0.0, 1e3)?;
-        within(&format!("{p}.gamma"), g.gamma, 0.0, 1e4)?;
-        if g.gamma * g.eta * dt >= 1.0 {
+        within(&format!("{p}.eta"), gains.eta, 0.0, 1e3)?;
+        within(&format!("{p}.gamma"), gains.gamma, 0.0, 1e4)?;
+        if gains.gamma * gains.eta * dt >= 1.0 {
             return Err(ConfigError::invalid(
                 format!("{p}.gamma"),
-                fmt(g.gamma),
+                fmt(gains.gamma),
                 format!(
                     "must satisfy gamma·eta·dt < 1 (eta = {}, dt = {})",
-                    fmt(g.eta),
+                    fmt(gains.eta),
                     fmt(dt)
                 ),
             ));
         }
         Ok(())
     })?;
-    per_axis("controller.pd.gains", &c.pd.gains, |p, g| {
-        within(&format!("{p}.kp"), g.kp, 0.0, 1e5)?;
-        within(&format!("{p}.kd"), g.kd, 0.0, 1e4)
+    per_axis("controller.pd.gains", &c.pd.gains, |p, gains| {
+        within(&format!("{p}.kp"), gains.kp, 0.0, 1e5)?;
+        within(&format!("{p}.kd"), gains.kd, 0.0, 1e4)
     })?;
     per_axis("controller.lqr.weights", &c.lqr.weights, |p, w| {
         positive(&format!("{p}.q_pos"), w.q_pos, 1e8)?;
@@ -279,9 +279,9 @@ fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
     per_axis(
         "controller.backstepping.gains",
         &c.backstepping.gains,
-        |p, g| {
-            positive(&format!("{p}.k1"), g.k1, 1e4)?;
-            positive(&format!("{p}.k2"), g.k2, 1e4)
+        |p, gains| {
+            positive(&format!("{p}.k1"), gains.k1, 1e4)?;
+            positive(&format!("{p}.k2"), gains.k2, 1e4)
         },
     )
 }
