@@ -259,8 +259,7 @@ impl Input {
             Input::U2 => "roll torque",
             Input::U3 => "pitch torque",
             Input::U4 => "yaw torque",
-            Input::Ux => "virtual input Ux of Eq. 6",
-            Input::Uy => "virtual input Uy of Eq. 6",
+            Input::Ux | Input::Uy => "virtual input of Eq. 6",
         }
     }
 

@@ -361,3 +361,32 @@ fn reproduce_prints_tables_and_claims() {
     let claims = v["claims"].as_array().unwrap();
     assert!(!claims.is_empty() && claims.iter().all(|c| c["holds"] == true));
 }
+
+/// `columns` lists the trace's columns in order, with units; the README's
+/// table is its `--markdown` output, word for word.
+#[test]
+fn columns_list_matches_trace_and_readme() {
+    let listed = json(&["columns", "--json"]);
+    let names: Vec<&str> = listed
+        .as_array()
+        .expect("a list")
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    let run = simulate(&scenarios::config("B", "pd").unwrap()).unwrap();
+    assert_eq!(names, run.trace.names());
+    assert!(listed
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| !c["unit"].as_str().unwrap().is_empty()
+            && !c["meaning"].as_str().unwrap().is_empty()));
+    let table = ok(&["columns", "--markdown"]);
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    assert!(
+        readme.contains(&table),
+        "README's column table differs from `rotorlab columns --markdown`"
+    );
+    assert!(ok(&["columns"]).lines().count() == names.len());
+}

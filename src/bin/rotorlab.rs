@@ -44,8 +44,18 @@ mod cli {
         Run(RunArgs),
         /// Print the full effective config (every default filled in) for editing and --config.
         Config(Select),
-        /// List the catalogue of scenarios and controllers.
+        /// List the catalogue of scenarios and controllers (--json: the whole catalogue:
+        /// presets, tunable gains, axes, inputs, trace columns and caps).
         Scenarios {
+            /// Print JSON.
+            #[arg(long)]
+            json: bool,
+        },
+        /// List the trace columns: name, unit and meaning.
+        Columns {
+            /// Print a Markdown table (as in the README).
+            #[arg(long, conflicts_with = "json")]
+            markdown: bool,
             /// Print JSON.
             #[arg(long)]
             json: bool,
@@ -112,6 +122,7 @@ mod cli {
                 emit(None, &pretty(&c.to_value()))
             }),
             Cmd::Scenarios { json } => cmd_scenarios(json),
+            Cmd::Columns { markdown, json } => cmd_columns(markdown, json),
         };
         match r {
             Ok(()) => ExitCode::SUCCESS,
@@ -367,10 +378,29 @@ mod cli {
         )
     }
 
+    fn cmd_columns(markdown: bool, json: bool) -> Result<(), Fail> {
+        let cols = rotorlab::sim::trace::columns();
+        if json {
+            return emit(None, &pretty(&cols));
+        }
+        let mut o = String::new();
+        if markdown {
+            o += "| column | unit | meaning |\n|---|---|---|\n";
+            for c in &cols {
+                o += &format!("| `{}` | {} | {} |\n", c.name, c.unit, c.meaning);
+            }
+        } else {
+            let w = cols.iter().map(|c| c.name.len()).max().unwrap_or(0);
+            for c in &cols {
+                o += &format!("{:<w$}  {:<7} {}\n", c.name, c.unit, c.meaning);
+            }
+        }
+        emit(None, &o)
+    }
+
     fn cmd_scenarios(json: bool) -> Result<(), Fail> {
         if json {
-            let v = serde_json::json!({ "scenarios": SCENARIOS, "controllers": CONTROLLERS });
-            return emit(None, &pretty(&v));
+            return emit(None, &pretty(&scenarios::catalogue()));
         }
         let mut o = String::from("Scenarios (--scenario):\n");
         for s in &SCENARIOS {

@@ -117,7 +117,7 @@ pub const COLUMN_GROUPS: &[ColumnGroup] = &[
     ColumnGroup {
         names: Names::Axes("{}_ref"),
         unit: Unit::ByAxis("m", "rad"),
-        meaning: "desired {}: the reference, or for φ and θ the Eq. 7 command of the same step",
+        meaning: "desired {}: xd, yd, zd, ψd from the reference; φd, θd from Eq. 7 at the same step",
         fill: |s, o| axes(o, s.desired),
     },
     ColumnGroup {
