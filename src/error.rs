@@ -54,3 +54,71 @@ impl ConfigError {
         }
     }
 }
+
+/// The rules that validation is written with: each failure names the dotted
+/// path, the value as the user wrote it and what is allowed.
+pub mod rules {
+    use super::ConfigError;
+    use crate::axes::PerAxis;
+
+    /// What a rule returns.
+    pub type R = Result<(), ConfigError>;
+
+    /// A value as users wrote it: plain decimals, scientific notation when tiny or huge.
+    pub fn fmt(v: f64) -> String {
+        if v.is_nan() {
+            "NaN".into()
+        } else if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+            format!("{v:e}")
+        } else {
+            format!("{v}")
+        }
+    }
+
+    /// v is finite.
+    pub fn finite(path: &str, v: f64) -> R {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(ConfigError::invalid(
+                path,
+                fmt(v),
+                "must be a finite number",
+            ))
+        }
+    }
+
+    /// lo ≤ v ≤ hi (inclusive on both ends).
+    pub fn within(path: &str, v: f64, lo: f64, hi: f64) -> R {
+        finite(path, v)?;
+        if v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(ConfigError::invalid(
+                path,
+                fmt(v),
+                format!("must be between {} and {}", fmt(lo), fmt(hi)),
+            ))
+        }
+    }
+
+    /// 0 < v ≤ hi.
+    pub fn positive(path: &str, v: f64, hi: f64) -> R {
+        finite(path, v)?;
+        if v > 0.0 && v <= hi {
+            Ok(())
+        } else {
+            Err(ConfigError::invalid(
+                path,
+                fmt(v),
+                format!("must be greater than 0 and at most {}", fmt(hi)),
+            ))
+        }
+    }
+
+    /// `f` on each axis's value, with the axis appended to the path.
+    pub fn per_axis<T>(path: &str, p: &PerAxis<T>, mut f: impl FnMut(&str, &T) -> R) -> R {
+        p.iter()
+            .try_for_each(|(axis, v)| f(&format!("{path}.{axis}"), v))
+    }
+}

@@ -11,7 +11,7 @@ use std::path::Path;
 /// Layer of each top-level module, lowest first.
 const LAYERS: &[(&str, u8)] = &[
     ("math", 0),
-    ("error", 0),
+    ("error", 1),
     ("axes", 0),
     ("model", 1),
     ("reference", 1),

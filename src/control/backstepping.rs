@@ -1,6 +1,9 @@
 //! The backstepping baseline: Table 2's k1, k2 without the filter, RBF or λ.
 
-use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
+use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
+use crate::axes::PerAxis;
+use crate::error::rules::{per_axis, positive, R};
+use crate::error::ConfigError;
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
@@ -75,5 +78,37 @@ impl AxisLaw for BacksteppingAxis {
         let z2 = i.x2 - xbar2;
         let u_cmd = (-i.f + xbar2_dot - k2 * z2 - z1) / i.b;
         AxisOutput::unfiltered(u_cmd, limit)
+    }
+}
+
+/// Settings of the backstepping baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct BacksteppingConfig {
+    /// (k1, k2) per loop.
+    pub gains: PerAxis<BacksteppingGains>,
+}
+
+impl Default for BacksteppingConfig {
+    fn default() -> Self {
+        Self {
+            gains: PerAxis::split(BacksteppingGains::POSITION, BacksteppingGains::ATTITUDE),
+        }
+    }
+}
+
+impl Controller for BacksteppingConfig {
+    type Law = BacksteppingAxis;
+
+    fn laws(&self) -> Result<PerAxis<BacksteppingAxis>, ConfigError> {
+        Ok(self.gains.map(|g| BacksteppingAxis::new(*g)))
+    }
+
+    fn validate(&self, path: &str, _dt: f64) -> R {
+        per_axis(&format!("{path}.gains"), &self.gains, |p, gains| {
+            positive(&format!("{p}.k1"), gains.k1, 1e4)?;
+            positive(&format!("{p}.k2"), gains.k2, 1e4)
+        })
     }
 }

@@ -3,8 +3,11 @@
 //! auxiliary system (Eqs. 11–28).
 
 use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
-use super::rbf::{RbfBasis, RbfWeights};
-use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
+use super::rbf::{RbfBasis, RbfWeights, MAX_CENTRES};
+use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
+use crate::axes::PerAxis;
+use crate::error::rules::{fmt, per_axis, positive, within, R};
+use crate::error::ConfigError;
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
@@ -221,5 +224,127 @@ impl AxisLaw for DscAxis {
 
     fn weight_norm(&self) -> f64 {
         self.theta.norm()
+    }
+
+    fn estimates_disturbance(&self) -> bool {
+        self.opts.rbf
+    }
+}
+
+/// Settings of the proposed controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct ProposedConfig {
+    /// Use the RBF disturbance estimate (off = "proposed without RBF").
+    pub rbf: bool,
+    /// Use the anti-saturation auxiliary system.
+    pub anti_saturation: bool,
+    /// Filter start a(0) of Eq. 16.
+    pub filter_start: FilterStart,
+    /// λ jump when saturation starts (Eq. 27 remark).
+    pub lambda_jump: LambdaJump,
+    /// Dead zone ε of Eq. 27.
+    pub epsilon: f64,
+    /// RBF centre coordinates, the same on both inputs (tensor grid, N = n²).
+    pub rbf_centres: Vec<f64>,
+    /// RBF width w of Eq. 22.
+    pub rbf_width: f64,
+    /// Table 2 gains and Γ per loop.
+    pub gains: PerAxis<DscGains>,
+}
+
+impl Default for ProposedConfig {
+    fn default() -> Self {
+        Self {
+            rbf: true,
+            anti_saturation: true,
+            filter_start: FilterStart::Xbar2,
+            lambda_jump: LambdaJump::DuOverB,
+            epsilon: 1e-6,
+            rbf_centres: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+            rbf_width: 2.0,
+            gains: PerAxis {
+                x: DscGains::TABLE2_XY,
+                y: DscGains::TABLE2_XY,
+                z: DscGains::TABLE2_Z,
+                phi: DscGains::TABLE2_ATT,
+                theta: DscGains::TABLE2_ATT,
+                psi: DscGains::TABLE2_ATT,
+            },
+        }
+    }
+}
+
+impl Controller for ProposedConfig {
+    type Law = DscAxis;
+
+    fn laws(&self) -> Result<PerAxis<DscAxis>, ConfigError> {
+        let opts = DscOptions {
+            rbf: self.rbf,
+            anti_saturation: self.anti_saturation,
+            filter_start: self.filter_start,
+            lambda_jump: self.lambda_jump,
+            epsilon: self.epsilon,
+        };
+        let basis = RbfBasis::new(&self.rbf_centres, self.rbf_width);
+        Ok(self.gains.map(|g| DscAxis::new(*g, opts, basis.clone())))
+    }
+
+    fn validate(&self, path: &str, dt: f64) -> R {
+        positive(&format!("{path}.epsilon"), self.epsilon, 1.0)?;
+        let n = self.rbf_centres.len();
+        if n == 0 || n > MAX_CENTRES {
+            return Err(ConfigError::invalid(
+                format!("{path}.rbf_centres"),
+                format!("a list of {n}"),
+                format!("must hold 1 to {MAX_CENTRES} centres (N = n² neurons per loop)"),
+            ));
+        }
+        for (i, v) in self.rbf_centres.iter().enumerate() {
+            within(&format!("{path}.rbf_centres.{i}"), *v, -1e3, 1e3)?;
+        }
+        within(&format!("{path}.rbf_width"), self.rbf_width, 1e-3, 1e3)?;
+        per_axis(&format!("{path}.gains"), &self.gains, |p, gains| {
+            positive(&format!("{p}.k1"), gains.k1, 1e4)?;
+            positive(&format!("{p}.k2"), gains.k2, 1e4)?;
+            positive(&format!("{p}.tau"), gains.tau, 10.0)?;
+            if gains.tau < dt {
+                return Err(ConfigError::invalid(
+                    format!("{p}.tau"),
+                    fmt(gains.tau),
+                    format!(
+                        "must be at least dt = {} (the Euler step of Eq. 16 overshoots otherwise)",
+                        fmt(dt)
+                    ),
+                ));
+            }
+            within(&format!("{p}.k"), gains.k, 0.0, 1e4)?;
+            if gains.k * dt > 1.0 {
+                return Err(ConfigError::invalid(
+                    format!("{p}.k"),
+                    fmt(gains.k),
+                    format!(
+                        "must satisfy k·dt ≤ 1, i.e. k ≤ {} at dt = {}",
+                        fmt(1.0 / dt),
+                        fmt(dt)
+                    ),
+                ));
+            }
+            within(&format!("{p}.eta"), gains.eta, 0.0, 1e3)?;
+            within(&format!("{p}.gamma"), gains.gamma, 0.0, 1e4)?;
+            if gains.gamma * gains.eta * dt >= 1.0 {
+                return Err(ConfigError::invalid(
+                    format!("{p}.gamma"),
+                    fmt(gains.gamma),
+                    format!(
+                        "must satisfy gamma·eta·dt < 1 (eta = {}, dt = {})",
+                        fmt(gains.eta),
+                        fmt(dt)
+                    ),
+                ));
+            }
+            Ok(())
+        })
     }
 }

@@ -1,8 +1,11 @@
 //! LQR gains for each subsystem's double integrator, from the continuous
 //! algebraic Riccati equation solved in code.
 
-use super::pd::PdGains;
-use super::Tunable;
+use super::pd::{pd_laws, PdAxis, PdGains};
+use super::{Controller, Tunable};
+use crate::axes::PerAxis;
+use crate::error::rules::{per_axis, positive, within, R};
+use crate::error::ConfigError;
 use crate::math;
 use nalgebra::{Matrix2, Matrix4, Vector2};
 use serde::{Deserialize, Serialize};
@@ -140,6 +143,50 @@ pub fn double_integrator_gains(w: &LqrWeights) -> Result<PdGains, RiccatiError> 
     let p = care(&a, &b, &q, w.r)?;
     let k = b.transpose() * p / w.r;
     Ok(PdGains { kp: k[0], kd: k[1] })
+}
+
+/// Settings of the LQR baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct LqrConfig {
+    /// Q = diag(q_pos, q_vel), R per loop.
+    pub weights: PerAxis<LqrWeights>,
+}
+
+impl Default for LqrConfig {
+    fn default() -> Self {
+        Self {
+            weights: PerAxis::split(LqrWeights::POSITION, LqrWeights::ATTITUDE),
+        }
+    }
+}
+
+impl Controller for LqrConfig {
+    /// PD with the Riccati gains.
+    type Law = PdAxis;
+
+    fn laws(&self) -> Result<PerAxis<PdAxis>, ConfigError> {
+        let mut gains = PerAxis::all(PdGains::default());
+        for (axis, w) in self.weights.iter() {
+            gains[axis] = double_integrator_gains(w).map_err(|e| {
+                let path = format!("controller.lqr.weights.{axis}");
+                ConfigError::invalid(path, "(weights)", e.to_string())
+            })?;
+        }
+        Ok(pd_laws(&gains))
+    }
+
+    fn validate(&self, path: &str, _dt: f64) -> R {
+        per_axis(&format!("{path}.weights"), &self.weights, |p, w| {
+            positive(&format!("{p}.q_pos"), w.q_pos, 1e8)?;
+            within(&format!("{p}.q_vel"), w.q_vel, 0.0, 1e8)?;
+            positive(&format!("{p}.r"), w.r, 1e8)?;
+            double_integrator_gains(w)
+                .map(|_| ())
+                .map_err(|e| ConfigError::invalid(p, format!("{w:?}"), e.to_string()))
+        })
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,9 @@
 //! The PD baseline (also the law LQR uses with its Riccati gains).
 
-use super::{AxisInput, AxisLaw, AxisOutput, Tunable};
+use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
+use crate::axes::{Axis, PerAxis};
+use crate::error::rules::{per_axis, within, R};
+use crate::error::ConfigError;
 use crate::model::Range;
 use serde::{Deserialize, Serialize};
 
@@ -73,4 +76,41 @@ impl AxisLaw for PdAxis {
         let u_cmd = v / i.b;
         AxisOutput::unfiltered(u_cmd, limit)
     }
+}
+
+/// Settings of the PD baseline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct PdConfig {
+    /// (kp, kd) per loop.
+    pub gains: PerAxis<PdGains>,
+}
+
+impl Default for PdConfig {
+    fn default() -> Self {
+        Self {
+            gains: PerAxis::split(PdGains::POSITION, PdGains::ATTITUDE),
+        }
+    }
+}
+
+impl Controller for PdConfig {
+    type Law = PdAxis;
+
+    fn laws(&self) -> Result<PerAxis<PdAxis>, ConfigError> {
+        Ok(pd_laws(&self.gains))
+    }
+
+    fn validate(&self, path: &str, _dt: f64) -> R {
+        per_axis(&format!("{path}.gains"), &self.gains, |p, gains| {
+            within(&format!("{p}.kp"), gains.kp, 0.0, 1e5)?;
+            within(&format!("{p}.kd"), gains.kd, 0.0, 1e4)
+        })
+    }
+}
+
+/// PD laws per loop; only the z loop feeds gravity forward (PD and LQR alike).
+pub fn pd_laws(g: &PerAxis<PdGains>) -> PerAxis<PdAxis> {
+    PerAxis::from_fn(|a| PdAxis::new(g[a], a == Axis::Z))
 }

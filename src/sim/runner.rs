@@ -1,16 +1,11 @@
 //! The step loop: sample, control, record, integrate, check.
 
-use super::config::{ControllerKind, SimConfig};
+use super::config::SimConfig;
 use super::trace::{record, Fnv64, StepView, Trace, COLUMNS};
 use super::validate::validate;
 use crate::axes::{Axis, Input, PerAxis};
-use crate::control::backstepping::BacksteppingAxis;
 use crate::control::cascade::Cascade;
-use crate::control::dsc::{DscAxis, DscOptions};
-use crate::control::lqr;
-use crate::control::pd::{PdAxis, PdGains};
-use crate::control::rbf::RbfBasis;
-use crate::control::AxisLaw;
+use crate::control::{AxisLaw, WithLaws};
 use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
 use crate::math;
@@ -62,43 +57,17 @@ impl RunResult {
 /// Validates `cfg` and runs it.
 pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
     validate(cfg)?;
-    let c = &cfg.controller;
-    Ok(match c.kind {
-        ControllerKind::Proposed => {
-            let p = &c.proposed;
-            let opts = DscOptions {
-                rbf: p.rbf,
-                anti_saturation: p.anti_saturation,
-                filter_start: p.filter_start,
-                lambda_jump: p.lambda_jump,
-                epsilon: p.epsilon,
-            };
-            let basis = RbfBasis::new(&p.rbf_centres, p.rbf_width);
-            let laws = p.gains.map(|g| DscAxis::new(*g, opts, basis.clone()));
-            run(cfg, laws, p.rbf)
-        }
-        ControllerKind::Pd => run(cfg, pd_laws(&c.pd.gains), false),
-        ControllerKind::Lqr => {
-            let mut gains = PerAxis::all(PdGains::default());
-            for (axis, w) in c.lqr.weights.iter() {
-                let g = lqr::double_integrator_gains(w).map_err(|e| {
-                    let path = format!("controller.lqr.weights.{}", axis.id());
-                    ConfigError::invalid(path, "(weights)", e.to_string())
-                })?;
-                gains[axis] = g;
-            }
-            run(cfg, pd_laws(&gains), false)
-        }
-        ControllerKind::Backstepping => {
-            let laws = c.backstepping.gains.map(|g| BacksteppingAxis::new(*g));
-            run(cfg, laws, false)
-        }
-    })
+    cfg.controller.with_laws(Runner(cfg))
 }
 
-/// PD laws per loop; only the z loop feeds gravity forward.
-fn pd_laws(g: &PerAxis<PdGains>) -> PerAxis<PdAxis> {
-    PerAxis::from_fn(|a| PdAxis::new(g[a], a == Axis::Z))
+/// The step loop, for the laws of whichever controller runs.
+struct Runner<'a>(&'a SimConfig);
+
+impl WithLaws for Runner<'_> {
+    type Output = RunResult;
+    fn with<L: AxisLaw>(self, laws: PerAxis<L>) -> RunResult {
+        run(self.0, laws)
+    }
 }
 
 /// Divergence check on the state after a step: a few comparisons when all is
@@ -159,7 +128,8 @@ fn divergence_reason(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
     None
 }
 
-fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>, with_rbf: bool) -> RunResult {
+fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
+    let with_rbf = laws.x.estimates_disturbance();
     let mut cascade = Cascade::new(laws, &cfg.cascade, &cfg.limits);
     let n = cfg.steps();
     let dt = cfg.dt;

@@ -2,64 +2,10 @@
 //! Each failure names the field's dotted path, the value and what is allowed.
 
 use super::config::*;
-use crate::axes::PerAxis;
-use crate::control::lqr;
+use crate::error::rules::{fmt, per_axis, positive, within, R};
 use crate::error::ConfigError;
 use crate::model::Range;
 use crate::reference::Signal;
-
-type R = Result<(), ConfigError>;
-
-/// A value as users wrote it: plain decimals, scientific notation when tiny or huge.
-fn fmt(v: f64) -> String {
-    if v.is_nan() {
-        "NaN".into()
-    } else if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
-fn finite(path: &str, v: f64) -> R {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            path,
-            fmt(v),
-            "must be a finite number",
-        ))
-    }
-}
-
-/// lo ≤ v ≤ hi (inclusive on both ends).
-fn within(path: &str, v: f64, lo: f64, hi: f64) -> R {
-    finite(path, v)?;
-    if v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            path,
-            fmt(v),
-            format!("must be between {} and {}", fmt(lo), fmt(hi)),
-        ))
-    }
-}
-
-/// 0 < v ≤ hi.
-fn positive(path: &str, v: f64, hi: f64) -> R {
-    finite(path, v)?;
-    if v > 0.0 && v <= hi {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            path,
-            fmt(v),
-            format!("must be greater than 0 and at most {}", fmt(hi)),
-        ))
-    }
-}
 
 fn range(path: &str, r: &Range) -> R {
     within(&format!("{path}.min"), r.min, -1e6, 1e6)?;
@@ -81,11 +27,6 @@ fn signal(path: &str, s: &Signal) -> R {
     within(&format!("{path}.amp"), s.amp, -1e4, 1e4)?;
     within(&format!("{path}.omega"), s.omega, -1e3, 1e3)?;
     within(&format!("{path}.phase"), s.phase, -1e4, 1e4)
-}
-
-fn per_axis<T>(path: &str, p: &PerAxis<T>, mut f: impl FnMut(&str, &T) -> R) -> R {
-    p.iter()
-        .try_for_each(|(axis, v)| f(&format!("{path}.{axis}"), v))
 }
 
 /// Checks every field of `c`.
@@ -200,88 +141,5 @@ pub fn validate(c: &SimConfig) -> R {
         ));
     }
 
-    validate_controllers(&c.controller, c.dt)
-}
-
-fn validate_controllers(c: &ControllerConfig, dt: f64) -> R {
-    let pr = &c.proposed;
-    positive("controller.proposed.epsilon", pr.epsilon, 1.0)?;
-    let n = pr.rbf_centres.len();
-    if n == 0 || n > MAX_RBF_CENTRES {
-        return Err(ConfigError::invalid(
-            "controller.proposed.rbf_centres",
-            format!("a list of {n}"),
-            format!("must hold 1 to {MAX_RBF_CENTRES} centres (N = n² neurons per loop)"),
-        ));
-    }
-    for (i, v) in pr.rbf_centres.iter().enumerate() {
-        within(
-            &format!("controller.proposed.rbf_centres.{i}"),
-            *v,
-            -1e3,
-            1e3,
-        )?;
-    }
-    within("controller.proposed.rbf_width", pr.rbf_width, 1e-3, 1e3)?;
-    per_axis("controller.proposed.gains", &pr.gains, |p, gains| {
-        positive(&format!("{p}.k1"), gains.k1, 1e4)?;
-        positive(&format!("{p}.k2"), gains.k2, 1e4)?;
-        positive(&format!("{p}.tau"), gains.tau, 10.0)?;
-        if gains.tau < dt {
-            return Err(ConfigError::invalid(
-                format!("{p}.tau"),
-                fmt(gains.tau),
-                format!(
-                    "must be at least dt = {} (the Euler step of Eq. 16 overshoots otherwise)",
-                    fmt(dt)
-                ),
-            ));
-        }
-        within(&format!("{p}.k"), gains.k, 0.0, 1e4)?;
-        if gains.k * dt > 1.0 {
-            return Err(ConfigError::invalid(
-                format!("{p}.k"),
-                fmt(gains.k),
-                format!(
-                    "must satisfy k·dt ≤ 1, i.e. k ≤ {} at dt = {}",
-                    fmt(1.0 / dt),
-                    fmt(dt)
-                ),
-            ));
-        }
-        within(&format!("{p}.eta"), gains.eta, 0.0, 1e3)?;
-        within(&format!("{p}.gamma"), gains.gamma, 0.0, 1e4)?;
-        if gains.gamma * gains.eta * dt >= 1.0 {
-            return Err(ConfigError::invalid(
-                format!("{p}.gamma"),
-                fmt(gains.gamma),
-                format!(
-                    "must satisfy gamma·eta·dt < 1 (eta = {}, dt = {})",
-                    fmt(gains.eta),
-                    fmt(dt)
-                ),
-            ));
-        }
-        Ok(())
-    })?;
-    per_axis("controller.pd.gains", &c.pd.gains, |p, gains| {
-        within(&format!("{p}.kp"), gains.kp, 0.0, 1e5)?;
-        within(&format!("{p}.kd"), gains.kd, 0.0, 1e4)
-    })?;
-    per_axis("controller.lqr.weights", &c.lqr.weights, |p, w| {
-        positive(&format!("{p}.q_pos"), w.q_pos, 1e8)?;
-        within(&format!("{p}.q_vel"), w.q_vel, 0.0, 1e8)?;
-        positive(&format!("{p}.r"), w.r, 1e8)?;
-        lqr::double_integrator_gains(w)
-            .map(|_| ())
-            .map_err(|e| ConfigError::invalid(p, format!("{w:?}"), e.to_string()))
-    })?;
-    per_axis(
-        "controller.backstepping.gains",
-        &c.backstepping.gains,
-        |p, gains| {
-            positive(&format!("{p}.k1"), gains.k1, 1e4)?;
-            positive(&format!("{p}.k2"), gains.k2, 1e4)
-        },
-    )
+    c.controller.validate(c.dt)
 }
