@@ -30,26 +30,12 @@ impl Axis {
 
     /// The id used in config paths, trace columns and JSON: `x` … `psi`.
     pub const fn id(self) -> &'static str {
-        match self {
-            Axis::X => "x",
-            Axis::Y => "y",
-            Axis::Z => "z",
-            Axis::Phi => "phi",
-            Axis::Theta => "theta",
-            Axis::Psi => "psi",
-        }
+        ["x", "y", "z", "phi", "theta", "psi"][self.index()]
     }
 
     /// The symbol for people: x, y, z, φ, θ, ψ.
     pub const fn symbol(self) -> &'static str {
-        match self {
-            Axis::X => "x",
-            Axis::Y => "y",
-            Axis::Z => "z",
-            Axis::Phi => "φ",
-            Axis::Theta => "θ",
-            Axis::Psi => "ψ",
-        }
+        ["x", "y", "z", "φ", "θ", "ψ"][self.index()]
     }
 
     /// True for x, y, z (position loops); false for φ, θ, ψ (attitude loops).
@@ -224,26 +210,12 @@ impl Input {
 
     /// The id used in config paths, trace columns and JSON: `u1` … `uy`.
     pub const fn id(self) -> &'static str {
-        match self {
-            Input::U1 => "u1",
-            Input::U2 => "u2",
-            Input::U3 => "u3",
-            Input::U4 => "u4",
-            Input::Ux => "ux",
-            Input::Uy => "uy",
-        }
+        ["u1", "u2", "u3", "u4", "ux", "uy"][self.index()]
     }
 
     /// The symbol for people: U1 … Uy.
     pub const fn symbol(self) -> &'static str {
-        match self {
-            Input::U1 => "U1",
-            Input::U2 => "U2",
-            Input::U3 => "U3",
-            Input::U4 => "U4",
-            Input::Ux => "Ux",
-            Input::Uy => "Uy",
-        }
+        ["U1", "U2", "U3", "U4", "Ux", "Uy"][self.index()]
     }
 
     /// What it is, in words.

@@ -1,5 +1,6 @@
 //! The backstepping baseline: Table 2's k1, k2 without the filter, RBF or λ.
 
+use super::dsc::DscGains;
 use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
 use crate::axes::PerAxis;
 use crate::error::rules::{per_axis, positive, R};
@@ -29,25 +30,9 @@ impl BacksteppingGains {
     pub const POSITION: Self = Self { k1: 1.2, k2: 4.0 };
     /// Table 2, φ, θ, ψ.
     pub const ATTITUDE: Self = Self { k1: 10.0, k2: 10.0 };
-    /// The gains a front end offers as sliders.
-    pub const TUNING: &'static [Tunable] = &[
-        Tunable {
-            key: "k1",
-            label: "k1",
-            hint: "",
-            pos: (0.1, 20.0),
-            att: (0.5, 100.0),
-            log: true,
-        },
-        Tunable {
-            key: "k2",
-            label: "k2",
-            hint: "",
-            pos: (0.1, 40.0),
-            att: (0.5, 100.0),
-            log: true,
-        },
-    ];
+    /// The gains a front end offers as sliders: Table 2's k1 and k2, as in
+    /// the proposed controller.
+    pub const TUNING: &'static [Tunable] = DscGains::TUNING.split_at(2).0;
 }
 
 /// The backstepping baseline of spec §4 (Table 2's k1, k2; no filter, RBF or λ).

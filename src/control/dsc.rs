@@ -66,30 +66,27 @@ impl DscGains {
     };
     /// The gains a front end offers as sliders.
     pub const TUNING: &'static [Tunable] = &[
-        Tunable {
-            key: "k1",
-            label: "k1",
-            hint: "surface gain k1 (Eq. 15)",
-            pos: (0.1, 20.0),
-            att: (0.5, 100.0),
-            log: true,
-        },
-        Tunable {
-            key: "k2",
-            label: "k2",
-            hint: "surface gain k2 (Eq. 25)",
-            pos: (0.1, 40.0),
-            att: (0.5, 100.0),
-            log: true,
-        },
-        Tunable {
-            key: "gamma",
-            label: "Γ = γ·I",
-            hint: "RBF adaptation gain (Eq. 24)",
-            pos: (0.001, 100.0),
-            att: (0.001, 100.0),
-            log: true,
-        },
+        Tunable::log(
+            "k1",
+            "k1",
+            "surface gain k1 (Eq. 15)",
+            (0.1, 20.0),
+            (0.5, 100.0),
+        ),
+        Tunable::log(
+            "k2",
+            "k2",
+            "surface gain k2 (Eq. 25)",
+            (0.1, 40.0),
+            (0.5, 100.0),
+        ),
+        Tunable::log(
+            "gamma",
+            "Γ = γ·I",
+            "RBF adaptation gain (Eq. 24)",
+            (0.001, 100.0),
+            (0.001, 100.0),
+        ),
     ];
 }
 

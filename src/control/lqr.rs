@@ -44,22 +44,14 @@ impl LqrWeights {
     };
     /// The weights a front end offers as sliders.
     pub const TUNING: &'static [Tunable] = &[
-        Tunable {
-            key: "q_pos",
-            label: "q_pos",
-            hint: "Q = diag(q_pos, q_vel)",
-            pos: (0.01, 1000.0),
-            att: (1.0, 1e6),
-            log: true,
-        },
-        Tunable {
-            key: "r",
-            label: "R",
-            hint: "",
-            pos: (0.01, 100.0),
-            att: (0.01, 100.0),
-            log: true,
-        },
+        Tunable::log(
+            "q_pos",
+            "q_pos",
+            "Q = diag(q_pos, q_vel)",
+            (0.01, 1000.0),
+            (1.0, 1e6),
+        ),
+        Tunable::log("r", "R", "", (0.01, 100.0), (0.01, 100.0)),
     ];
 }
 

@@ -57,6 +57,26 @@ pub struct Tunable {
     pub log: bool,
 }
 
+impl Tunable {
+    /// A gain on a log-scale slider.
+    pub const fn log(
+        key: &'static str,
+        label: &'static str,
+        hint: &'static str,
+        pos: (f64, f64),
+        att: (f64, f64),
+    ) -> Self {
+        Self {
+            key,
+            label,
+            hint,
+            pos,
+            att,
+            log: true,
+        }
+    }
+}
+
 /// What a subsystem law sees at step k.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AxisInput {

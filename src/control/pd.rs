@@ -31,22 +31,8 @@ impl PdGains {
     pub const ATTITUDE: Self = Self { kp: 25.0, kd: 10.0 };
     /// The gains a front end offers as sliders.
     pub const TUNING: &'static [Tunable] = &[
-        Tunable {
-            key: "kp",
-            label: "kp",
-            hint: "",
-            pos: (0.1, 50.0),
-            att: (1.0, 500.0),
-            log: true,
-        },
-        Tunable {
-            key: "kd",
-            label: "kd",
-            hint: "",
-            pos: (0.1, 50.0),
-            att: (0.5, 200.0),
-            log: true,
-        },
+        Tunable::log("kp", "kp", "", (0.1, 50.0), (1.0, 500.0)),
+        Tunable::log("kd", "kd", "", (0.1, 50.0), (0.5, 200.0)),
     ];
 }
 
