@@ -78,7 +78,9 @@ pub fn attitude_commands(ux: f64, uy: f64, spsi: f64, cpsi: f64, max_tilt: f64) 
     let s_phi = (ux * spsi - uy * cpsi).clamp(-1.0, 1.0);
     let raw = math::asin(s_phi);
     let phi_d = tilt.sat(raw);
-    // cos(asin s) = √(1 − s²): computed beside the asin instead of after it.
+    // cos(asin s) = √(1 − s²): one sqrt instead of a cos while the clamp is
+    // inactive. The two differ in the last bit, and every stored digest was
+    // computed this way, so the branch stays (taking cos always moves them).
     let c_phi = if phi_d == raw {
         math::sqrt(1.0 - s_phi * s_phi)
     } else {
