@@ -1,105 +1,7 @@
-// The time-plot figures: one uPlot per chart, several charts per figure, every
-// cursor synchronised. Series come straight from the worker's Float64Arrays.
+// The time figures (defined in figures.js): one uPlot per chart, several charts per
+// figure, every cursor synchronised. Series come straight from the worker's Float64Arrays.
 import uPlot from '../vendor/uPlot.esm.js';
-
-// Colour-blind-safe, dark enough for white backgrounds and projectors.
-export const CTL_COLOURS = {
-  proposed: '#0050a0',
-  'proposed-no-rbf': '#a0307f',
-  backstepping: '#007a55',
-  lqr: '#b35c00',
-  pd: '#c4261d',
-};
-const AXIS_COLOURS = { x: '#c4261d', y: '#007a55', z: '#0050a0', phi: '#b35c00', theta: '#7a3fa0', psi: '#1f7f8f' };
-const REF = '#111111';
-const DASH = [7, 5];
-const DOT = [2, 4];
-export const DOF_LABEL = { x: 'x', y: 'y', z: 'z', phi: 'φ', theta: 'θ', psi: 'ψ' };
-const isProposed = (run) => run.ctl === 'proposed' || run.ctl === 'proposed-no-rbf';
-const rbfRun = (runs) => runs.find((r) => r.ctl === 'proposed' && r.config.controller.proposed.rbf);
-
-// A series: { label, stroke, width, dash, col (column name) | data (array), run }
-const ctlSeries = (runs, col, extra = {}) =>
-  runs.map((r) => ({ label: r.label, stroke: CTL_COLOURS[r.ctl], width: 2, run: r, col, ...extra }));
-const refSeries = (runs, col, label = 'reference') => ({ label, stroke: REF, width: 1.5, dash: DASH, run: runs[0], col });
-const constSeries = (runs, value, label) => ({
-  label, stroke: '#555', width: 1.5, dash: DOT, data: new Float64Array(runs[0].rows).fill(value),
-});
-
-/** Figure definitions: id → { title, charts: [{ id, y, series(runs) }], placeholder(runs) }. */
-export const FIGURES = {
-  position: {
-    title: 'Position against the reference (Figs. 3, 5)',
-    charts: ['x', 'y', 'z'].map((d) => ({
-      id: `pos-${d}`, y: `${d} (m)`,
-      series: (runs) => [refSeries(runs, `${d}_ref`, 'reference xd, yd, zd'), ...ctlSeries(runs, d)],
-    })),
-  },
-  attitude: {
-    title: 'Attitude against the commands φd, θd, ψd (Figs. 4, 6)',
-    note: 'φd and θd come from each controller’s outer loop (Eq. 7), so each run has its own (dashed).',
-    charts: ['phi', 'theta', 'psi'].map((d) => ({
-      id: `att-${d}`, y: `${DOF_LABEL[d]} (rad)`,
-      series: (runs) => (d === 'psi'
-        ? [refSeries(runs, 'psi_ref', 'reference ψd'), ...ctlSeries(runs, d)]
-        : [...ctlSeries(runs, `${d}_ref`, { dash: DASH, width: 1.5, label: (r) => `${r.label}: its φd, θd` }), ...ctlSeries(runs, d)]),
-    })),
-  },
-  thrust: {
-    title: 'Thrust U1, commanded (dashed) and applied, and λz (Figs. 9, 10)',
-    charts: [
-      {
-        id: 'u1', y: 'U1 (N)',
-        series: (runs) => [
-          constSeries(runs, runs[0].config.limits.u1.max, `limit ${runs[0].config.limits.u1.max} N`),
-          ...ctlSeries(runs, 'u1_cmd', { dash: DASH, width: 1.5, label: (r) => `${r.label} commanded` }),
-          ...ctlSeries(runs, 'u1', { label: (r) => `${r.label} applied` }),
-        ],
-      },
-      {
-        id: 'lam-z', y: 'λz',
-        series: (runs) => ctlSeries(runs.filter(isProposed), 'lam_z', { label: (r) => `λz ${r.label}` }),
-        empty: 'λ exists only in the proposed controller: select “Proposed”.',
-      },
-    ],
-  },
-  torques: {
-    title: 'Torques U2, U3, U4, commanded (dashed) and applied',
-    charts: [['u2', 'U2 (N·m)'], ['u3', 'U3 (N·m)'], ['u4', 'U4 (N·m)']].map(([c, y]) => ({
-      id: c, y,
-      series: (runs) => [
-        ...ctlSeries(runs, `${c}_cmd`, { dash: DASH, width: 1.5, label: (r) => `${r.label} commanded` }),
-        ...ctlSeries(runs, c, { label: (r) => `${r.label} applied` }),
-      ],
-    })),
-  },
-  rbf: {
-    title: 'RBF estimate Δ̂ (solid) against the true disturbance Δ (dashed) (Fig. 8)',
-    charts: [['rbf-pos', ['x', 'y', 'z'], 'Δ (m/s²)'], ['rbf-att', ['phi', 'theta', 'psi'], 'Δ (rad/s²)']].map(([id, dofs, y]) => ({
-      id, y,
-      series: (runs) => {
-        const r = rbfRun(runs);
-        if (!r) return [];
-        return dofs.flatMap((d) => [
-          { label: `Δ̂ ${DOF_LABEL[d]}`, stroke: AXIS_COLOURS[d], width: 2, run: r, col: `dhat_${d}` },
-          { label: `Δ ${DOF_LABEL[d]}`, stroke: AXIS_COLOURS[d], width: 1.5, dash: DASH, run: r, col: `delta_${d}` },
-        ]);
-      },
-      empty: 'The estimate exists only in “Proposed” with the RBF on.',
-    })),
-  },
-  theta: {
-    title: 'Norm of the RBF weights ‖θ̂‖ per loop (Fig. 7)',
-    charts: [{
-      id: 'theta-norm', y: '‖θ̂‖',
-      series: (runs) => {
-        const r = rbfRun(runs);
-        return r ? Object.keys(AXIS_COLOURS).map((d) => ({ label: `‖θ̂‖ ${DOF_LABEL[d]}`, stroke: AXIS_COLOURS[d], width: 2, run: r, col: `theta_norm_${d}` })) : [];
-      },
-      empty: 'The RBF weights exist only in “Proposed” with the RBF on.',
-    }],
-  },
-};
+import { DOT } from './figures.js';
 
 const FONT = '14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 const LABEL_FONT = 'bold 14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -132,7 +34,7 @@ const io = typeof IntersectionObserver === 'undefined' ? null : new Intersection
   }
 }, { rootMargin: '40px' });
 
-/** Gives `fig` (with .el, .update(runs) → points, .onDrawn) setRuns/flush. */
+/** Gives `fig` (with .el and .update(runs) → points per chart) setRuns/flush; returns it. */
 export function makeLazy(fig) {
   fig.visible = null; // unknown until the observer reports: draw
   fig.pending = null;
@@ -144,13 +46,12 @@ export function makeLazy(fig) {
     if (!fig.pending) return null;
     const runs = fig.pending;
     fig.pending = null;
-    const points = fig.update(runs);
-    fig.onDrawn?.(points);
-    return points;
+    return fig.update(runs);
   };
   lazyFigures.set(fig.el, fig);
   io?.observe(fig.el);
   if (!io) fig.visible = true;
+  return fig;
 }
 
 const num = (v) => (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toPrecision(4));
@@ -171,11 +72,11 @@ function showReadout(el, u) {
   el.hidden = false;
 }
 
-/** One figure: a section with a title, a legend and its charts. */
+/** One time figure (an entry of figures.js): a section with a title, a legend and its charts. */
 export class Figure {
-  constructor(id, def, parent, { height = 170, onCursor, onDrawn } = {}) {
+  constructor(def, parent, { height = 170, onCursor } = {}) {
+    const id = def.id;
     this.id = id;
-    this.onDrawn = onDrawn;
     this.def = def;
     this.height = height;
     this.onCursor = onCursor;
@@ -313,6 +214,7 @@ export class Figure {
       }
       s.points = t.length;
     });
+    for (const s of this.slots) s.box.dataset.points = s.points; // what the page shows, for tests and embedders
     this.renderLegend([...legend.values()]);
     return Object.fromEntries(this.slots.map((s) => [s.def.id, s.points]));
   }

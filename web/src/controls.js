@@ -3,10 +3,6 @@
 // message from rotorlab (which starts with the dotted path) lands beside it.
 import { getPath, linspace } from './state.js';
 
-export const POS = ['x', 'y', 'z'];
-export const ATT = ['phi', 'theta', 'psi'];
-const GREEK = { x: 'x', y: 'y', z: 'z', phi: 'φ', theta: 'θ', psi: 'ψ' };
-
 const el = (tag, props = {}, ...kids) => {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(props)) {
@@ -54,7 +50,10 @@ const errorLine = (id, ...fields) => {
 const decimals = (step) => (String(step).split('.')[1] ?? '').length;
 const fmtNum = (v) => (Number.isFinite(v) ? String(v) : '');
 
-/** The set of live controls; `app` = { config(), apply(write, control) → error | null }. */
+/**
+ * The set of live controls; `app` = { config(), apply(write, control) → error | null,
+ * axes, caps } (axes and caps: the core's catalogue).
+ */
 export class Controls {
   constructor(app) {
     this.app = app;
@@ -206,6 +205,7 @@ export class Controls {
    * Two or more centres need min < max: equal centres are never written.
    */
   centres(prefix, presetCentres = () => [-1, 1]) {
+    const max = this.app.caps.max_rbf_centres;
     const path = 'controller.proposed.rbf_centres';
     const spanOf = (a) => ({ lo: Math.min(...a), hi: Math.max(...a) });
     let span = null; // the last accepted min / max
@@ -232,7 +232,7 @@ export class Controls {
         },
         check: (v) => {
           const s = { ...cur(this.app.config()), [key]: v };
-          if (!(s.n >= 1 && s.n <= 15)) return `${label}: must be 1 to 15 (N = n² neurons per loop)`;
+          if (!(s.n >= 1 && s.n <= max)) return `${label}: must be 1 to ${max} (N = n² neurons per loop)`;
           if (s.n < 2) return null;
           if (!(s.lo < s.hi)) return `${label}: centre min must be below centre max when there are ${s.n} centres`;
           if (new Set(linspace(s.lo, s.hi, s.n)).size < s.n) return `${label}: centre min and max are too close for ${s.n} distinct centres`;
@@ -247,37 +247,40 @@ export class Controls {
     return [
       mk('lo', 'centre min', { min: -10, max: 0, step: 0.1 }),
       mk('hi', 'centre max', { min: 0, max: 10, step: 0.1 }),
-      mk('n', 'centres per input', { min: 1, max: 15, step: 1, int: true, hint: 'n centres on each input: n² neurons per loop' }),
+      mk('n', 'centres per input', { min: 1, max, step: 1, int: true, hint: 'n centres on each input: n² neurons per loop' }),
     ];
   }
 
   /**
-   * Gains of one controller, per loop group (x, y, z together; φ, θ, ψ together)
-   * or per axis. params: [{ key, label, pos: [min, max], att: [min, max], log }].
+   * Gains of one controller, per loop group (x, y, z together; φ, θ, ψ together) or per
+   * axis. params: a kind's `tuning` from the catalogue, [{ key, label, hint, pos: [min, max], att, log }].
    */
   gains({ id, base, params, title }) {
+    const pos = this.app.axes.filter((a) => a.position);
+    const att = this.app.axes.filter((a) => !a.position);
+    const sym = (list) => list.map((a) => a.symbol).join(', ');
     const box = el('div', { class: 'gains' });
     const linkId = `${id}-link`;
     const link = el('input', { type: 'checkbox', id: linkId, checked: true });
     const linkRow = el('div', { class: 'ctl-row check' }, link,
-      el('label', { for: linkId, text: 'same gains for x, y, z and for φ, θ, ψ' }));
+      el('label', { for: linkId, text: `same gains for ${sym(pos)} and for ${sym(att)}` }));
     const rows = el('div');
     box.append(linkRow, rows);
     let made = [];
-    const uniform = (cfg) => params.every((p) => [POS, ATT].every((g) => g.every((a) => getPath(cfg, `${base}.${a}.${p.key}`) === getPath(cfg, `${base}.${g[0]}.${p.key}`))));
+    const uniform = (cfg) => params.every((p) => [pos, att].every((g) => g.every((a) => getPath(cfg, `${base}.${a.id}.${p.key}`) === getPath(cfg, `${base}.${g[0].id}.${p.key}`))));
     const render = (linked) => {
       for (const c of made) this.remove(c);
       made = [];
       const groups = linked
-        ? [['pos', 'Position loops (x, y, z)', POS], ['att', 'Attitude loops (φ, θ, ψ)', ATT]]
-        : [...POS.map((a) => [a, `${GREEK[a]} loop`, [a]]), ...ATT.map((a) => [a, `${GREEK[a]} loop`, [a]])];
+        ? [['pos', `Position loops (${sym(pos)})`, pos], ['att', `Attitude loops (${sym(att)})`, att]]
+        : [...pos, ...att].map((a) => [a.id, `${a.symbol} loop`, [a]]);
       rows.replaceChildren(...groups.map(([g, legend, axes]) => {
         const fs = el('fieldset', { class: 'loop' }, el('legend', { text: `${title}: ${legend}` }));
-        const range = POS.includes(axes[0]) ? 'pos' : 'att';
+        const range = axes[0].position ? 'pos' : 'att';
         for (const p of params) {
           const c = this.number({
             id: `${id}-${g}-${p.key}`, label: p.label, hint: p.hint, log: p.log, step: p.step,
-            min: p[range][0], max: p[range][1], paths: axes.map((a) => `${base}.${a}.${p.key}`),
+            min: p[range][0], max: p[range][1], paths: axes.map((a) => `${base}.${a.id}.${p.key}`),
           });
           made.push(c);
           fs.append(c.row);

@@ -1,9 +1,8 @@
 // rotorlab playground: state, controls, scheduling of simulations, drawing.
 import init, * as rl from '../pkg/rotorlab.js';
-import {
-  FIGURES as FIGURE_IDS, clone, diff, encodeQuery, parseQuery, recordEveryFor, runConfig, runKey,
-} from './state.js';
-import { CTL_COLOURS, FIGURES, Figure, downloadBlob, makeLazy } from './charts.js';
+import { clone, diff, encodeQuery, parseQuery, recordEveryFor, runConfig, runKey } from './state.js';
+import { CTL_COLOURS, figureRegistry } from './figures.js';
+import { Figure, downloadBlob, makeLazy } from './charts.js';
 import { PathView } from './path3d.js';
 import { Controls, el } from './controls.js';
 import { METRICS, renderMetrics, renderNotes } from './metrics.js';
@@ -13,7 +12,7 @@ import { SimPool } from './sim.js';
 let markReady;
 const hooks = {
   isReady: false, ready: new Promise((ok) => { markReady = ok; }),
-  draws: 0, gen: 0, points: {}, metrics: {}, iae: {}, messages: [], lastRunMs: {}, latency: null,
+  draws: 0, gen: 0, metrics: {}, iae: {}, messages: [], lastRunMs: {}, latency: null,
 };
 window.__rotorlab = hooks;
 
@@ -22,7 +21,7 @@ const pool = new SimPool(boot.workers, boot.makeWorker);
 hooks.pool = pool; // tests: pool.faults, pool.restarts
 const $ = (id) => document.getElementById(id);
 
-let catalog, labels, controls, state;
+let catalog, labels, controls, state, FIGURES, FIG;
 const presetCache = new Map();
 const presetDefaults = (p) => {
   if (!presetCache.has(p)) {
@@ -93,10 +92,10 @@ async function dispatch() {
   let results;
   try {
     results = await Promise.all(req.ctl.map((ctl) => {
-      const key = runKey(req.config, ctl);
+      const config = runConfig(req.config, ctl, rl.controllerConfig);
+      const key = runKey(config);
       const hit = cache.get(ctl);
       if (hit && hit.key === key) return hit.result;
-      const config = runConfig(req.config, ctl);
       return pool.run(ctl, config).then(
         (r) => {
           const result = { ...r, ctl, label: labels[ctl], config };
@@ -141,15 +140,16 @@ const views = () => [...figures, pathView, metricsView].filter(Boolean);
 function makeMetricsView(panel) {
   metricsRoot = $('metrics');
   metricsView = {
-    el: panel, onDrawn,
+    el: panel,
     update(runs) {
-      renderMetrics(metricsRoot, { runs, table: rl.referenceTable(state.preset), metric: state.metric, preset: state.preset });
+      renderMetrics(metricsRoot, { runs, table: rl.referenceTable(state.preset), metric: state.metric, preset: state.preset, axes: catalog.axes });
       return { metrics: runs.length };
     },
   };
   makeLazy(metricsView);
 }
-const onDrawn = (points) => Object.assign(hooks.points, points);
+const shownPoints = () => Object.fromEntries([...document.querySelectorAll('[data-chart][data-points]')].map((e) => [e.dataset.chart, Number(e.dataset.points)]));
+Object.defineProperty(hooks, 'points', { get: shownPoints });
 let idleTimer = null;
 // Figures off screen wait until nothing has changed for a moment, then draw when idle.
 function idleFlush() {
@@ -179,7 +179,7 @@ hooks.xRange = (id) => {
 /** Test hook: draws every figure now; returns the points per chart. */
 hooks.drawAll = () => {
   for (const v of views()) v.flush();
-  return { ...hooks.points };
+  return shownPoints();
 };
 
 async function draw(runs, req) {
@@ -306,43 +306,23 @@ function buildSidebar(root) {
     }).row,
   ));
 
-  const g = (lo, hi) => [lo, hi];
-  root.append(section('Proposed controller (DSC + RBF + anti-saturation)', state.ctl.some((x) => x.startsWith('proposed')),
-    c.check({ id: 'rbf', label: 'RBF disturbance estimator', path: 'controller.proposed.rbf', hint: '“Proposed, no RBF” always runs without it' }).row,
-    c.check({ id: 'antisat', label: 'anti-saturation (λ, Eq. 27)', path: 'controller.proposed.anti_saturation' }).row,
-    c.select({ id: 'filter-start', label: 'filter start a(0)', path: 'controller.proposed.filter_start', options: [['xbar2', 'x̄2(0) (as printed)'], ['zero', '0 (Fig. 9)']] }).row,
-    c.number({ id: 'rbf-width', label: 'RBF width', path: 'controller.proposed.rbf_width', min: 0.1, max: 20, log: true }).row,
-    ...c.centres('rbf', () => presetDefaults(state.preset).controller.proposed.rbf_centres).map((x) => x.row),
-    c.gains({
-      id: 'proposed', base: 'controller.proposed.gains', title: 'Proposed',
-      params: [
-        { key: 'k1', label: 'k1', pos: g(0.1, 20), att: g(0.5, 100), log: true, hint: 'surface gain k1 (Eq. 15)' },
-        { key: 'k2', label: 'k2', pos: g(0.1, 40), att: g(0.5, 100), log: true, hint: 'surface gain k2 (Eq. 25)' },
-        { key: 'gamma', label: 'Γ = γ·I', pos: g(0.001, 100), att: g(0.001, 100), log: true, hint: 'RBF adaptation gain (Eq. 24)' },
-      ],
-    }).row,
-  ));
-  root.append(section('PD', state.ctl.includes('pd'), c.gains({
-    id: 'pd', base: 'controller.pd.gains', title: 'PD',
-    params: [
-      { key: 'kp', label: 'kp', pos: g(0.1, 50), att: g(1, 500), log: true },
-      { key: 'kd', label: 'kd', pos: g(0.1, 50), att: g(0.5, 200), log: true },
+  // The settings of controller.proposed besides its gains.
+  const extra = {
+    proposed: () => [
+      c.check({ id: 'rbf', label: 'RBF disturbance estimator', path: 'controller.proposed.rbf', hint: '“Proposed, no RBF” always runs without it' }),
+      c.check({ id: 'antisat', label: 'anti-saturation (λ, Eq. 27)', path: 'controller.proposed.anti_saturation' }),
+      c.select({ id: 'filter-start', label: 'filter start a(0)', path: 'controller.proposed.filter_start', options: [['xbar2', 'x̄2(0) (as printed)'], ['zero', '0 (Fig. 9)']] }),
+      c.number({ id: 'rbf-width', label: 'RBF width', path: 'controller.proposed.rbf_width', min: 0.1, max: 20, log: true }),
+      ...c.centres('rbf', () => presetDefaults(state.preset).controller.proposed.rbf_centres),
     ],
-  }).row));
-  root.append(section('LQR', state.ctl.includes('lqr'), c.gains({
-    id: 'lqr', base: 'controller.lqr.weights', title: 'LQR',
-    params: [
-      { key: 'q_pos', label: 'q_pos', pos: g(0.01, 1000), att: g(1, 1e6), log: true, hint: 'Q = diag(q_pos, q_vel)' },
-      { key: 'r', label: 'R', pos: g(0.01, 100), att: g(0.01, 100), log: true },
-    ],
-  }).row));
-  root.append(section('Backstepping', state.ctl.includes('backstepping'), c.gains({
-    id: 'bs', base: 'controller.backstepping.gains', title: 'Backstepping',
-    params: [
-      { key: 'k1', label: 'k1', pos: g(0.1, 20), att: g(0.5, 100), log: true },
-      { key: 'k2', label: 'k2', pos: g(0.1, 40), att: g(0.5, 100), log: true },
-    ],
-  }).row));
+  };
+  for (const kind of catalog.kinds) {
+    const presets = catalog.controllers.filter((x) => x.kind === kind.id);
+    const open = presets.some((x) => state.ctl.includes(x.id));
+    const name = presets.map((x) => x.label).sort((x, y) => x.length - y.length)[0] ?? kind.title; // "Proposed"
+    const gains = c.gains({ id: kind.id, base: kind.gains_path, title: name, params: kind.tuning });
+    root.append(section(kind.title, open, ...(extra[kind.id]?.() ?? []).map((x) => x.row), gains.row));
+  }
   root.append(buildShare());
 }
 
@@ -387,7 +367,7 @@ function buildShare() {
       status.textContent = 'Press Ctrl+C to copy the selected link.';
     }
   });
-  const figSel = el('select', { id: 'embed-fig' }, ...FIGURE_IDS.map((f) => el('option', { value: f, text: f })));
+  const figSel = el('select', { id: 'embed-fig' }, ...FIGURES.map(({ id: f }) => el('option', { value: f, text: f })));
   figSel.addEventListener('change', refreshShare);
   const snippet = el('textarea', { id: 'embed-snippet', readOnly: true, rows: 4, class: 'wide' });
   return section('Export and share', true,
@@ -457,32 +437,34 @@ async function start() {
   await init({ module_or_path: module });
   mark('init');
   pool.init(module).then(() => mark('workers'), (e) => fatal(e));
-  catalog = rl.scenarios();
+  catalog = rl.catalogue();
+  FIGURES = figureRegistry(catalog);
+  FIG = Object.fromEntries(FIGURES.map((f) => [f.id, f]));
   labels = Object.fromEntries(catalog.controllers.map((c) => [c.id, c.label]));
   const parsed = parseQuery(location.search, {
     presets: catalog.scenarios.map((s) => s.id), controllers: catalog.controllers.map((c) => c.id),
-    defaults: presetDefaults, validate,
+    figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate,
   });
   state = { ...parsed, metric: 'iae' };
   schedule(); // the workers start on it while the page is built
-  controls = new Controls({ config: () => state.config, apply });
+  controls = new Controls({ config: () => state.config, apply, axes: catalog.axes, caps: catalog.caps });
   $('version').textContent = `rotorlab ${rl.version()}`;
   const figRoot = $('figures');
   const onCursor = (idx) => pathView?.setMarker(idx);
   if (state.embed) {
     document.body.classList.add('embed');
     buildEmbedBar($('embed-bar'));
-    if (state.fig === 'path') pathView = new PathView(figRoot, { onDrawn });
+    if (state.fig === 'path') pathView = new PathView(FIG.path, figRoot);
     else if (state.fig === 'metrics') makeMetricsView($('metrics-panel'));
-    else figures = [new Figure(state.fig, FIGURES[state.fig], figRoot, { height: 150, onCursor, onDrawn })];
+    else figures = [new Figure(FIG[state.fig], figRoot, { height: 150, onCursor })];
     for (const id of ['sidebar', 'metrics-panel', 'notes-panel', 'site-head']) {
       if (!(id === 'metrics-panel' && state.fig === 'metrics')) $(id).hidden = true;
     }
     window.addEventListener('resize', fitEmbed);
   } else {
     buildSidebar($('sidebar'));
-    for (const id of ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta']) figures.push(new Figure(id, FIGURES[id], figRoot, { onCursor, onDrawn }));
-    pathView = new PathView(figRoot, { onDrawn });
+    for (const f of FIGURES.filter((x) => x.view === 'time')) figures.push(new Figure(f, figRoot, { onCursor }));
+    pathView = new PathView(FIG.path, figRoot);
     makeMetricsView($('metrics-panel'));
     renderNotes($('notes'), rl.paperNotes());
     $('embed-bar').hidden = true;

@@ -1,8 +1,7 @@
 // The metrics tables (beside the paper's Table 3/4) and the "what the paper leaves open" panel.
 import { el } from './controls.js';
-import { CTL_COLOURS, DOF_LABEL } from './charts.js';
+import { CTL_COLOURS } from './figures.js';
 
-const DOFS = ['x', 'y', 'z', 'phi', 'theta', 'psi'];
 export const METRICS = [['iae', 'IAE'], ['ise', 'ISE'], ['itae', 'ITAE'], ['rms', 'RMS error']];
 const sig = (v, n = 4) => (v == null || !Number.isFinite(v) ? '—' : Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : String(Number(v.toPrecision(n))));
 
@@ -14,9 +13,9 @@ function swatch(ctl) {
 
 /**
  * runs: [{ ctl, label, metrics, diverged }]; table: rl.referenceTable(preset) or null;
- * metric: 'iae' | 'ise' | 'itae' | 'rms'.
+ * metric: 'iae' | 'ise' | 'itae' | 'rms'; axes: the catalogue's (one row each).
  */
-export function renderMetrics(root, { runs, table, metric, preset }) {
+export function renderMetrics(root, { runs, table, metric, preset, axes }) {
   const paperFor = (ctl, dof) => {
     if (!table || metric !== 'iae') return undefined;
     const col = table.controllers.indexOf(ctl);
@@ -41,8 +40,8 @@ export function renderMetrics(root, { runs, table, metric, preset }) {
   const thead = el('thead', {}, h1);
   if (withPaper) thead.append(h2);
   const tbody = el('tbody');
-  for (const d of DOFS) {
-    const tr = el('tr', {}, el('th', { scope: 'row', text: DOF_LABEL[d] }));
+  for (const { id: d, symbol } of axes) {
+    const tr = el('tr', {}, el('th', { scope: 'row', text: symbol }));
     for (const r of runs) {
       const v = r.metrics[metric][d];
       const td = el('td', { class: 'num', text: sig(v) });
@@ -99,7 +98,7 @@ export function renderMetrics(root, { runs, table, metric, preset }) {
   if (rbf) {
     extra.push(el('p', {
       class: 'fig-note',
-      text: `RMS of the RBF estimate error Δ̂ − Δ (${rbf.label}): ` + DOFS.map((d) => `${DOF_LABEL[d]} ${sig(rbf.metrics.rbf_error_rms[d], 3)}`).join(', '),
+      text: `RMS of the RBF estimate error Δ̂ − Δ (${rbf.label}): ` + axes.map((a) => `${a.symbol} ${sig(rbf.metrics.rbf_error_rms[a.id], 3)}`).join(', '),
     }));
   }
   root.replaceChildren(el('div', { class: 'table-wrap' }, t), el('div', { class: 'table-wrap' }, u), ...extra);

@@ -1,12 +1,13 @@
 // The 3-D path against the reference: an orthographic projection on a 2-D canvas,
 // rotated by dragging or with the arrow keys. Each axis is scaled to the box.
-import { CTL_COLOURS, downloadBlob, makeLazy } from './charts.js';
+import { downloadBlob, makeLazy } from './charts.js';
+import { CTL_COLOURS } from './figures.js';
 
 const DEG = Math.PI / 180;
 
 export class PathView {
-  constructor(parent, { onDrawn } = {}) {
-    this.onDrawn = onDrawn;
+  /** def: the figures.js entry ('path'). */
+  constructor(def, parent) {
     this.el = document.createElement('section');
     this.el.className = 'figure';
     this.el.id = 'fig-path';
@@ -15,7 +16,7 @@ export class PathView {
     head.className = 'fig-head';
     const h = document.createElement('h2');
     h.id = 'fig-path-title';
-    h.textContent = '3-D path against the reference';
+    h.textContent = def.title;
     const png = document.createElement('button');
     png.type = 'button';
     png.className = 'small';
@@ -28,6 +29,7 @@ export class PathView {
     this.canvas = document.createElement('canvas');
     this.canvas.className = 'path3d';
     this.canvas.tabIndex = 0;
+    this.canvas.dataset.chart = 'path';
     this.canvas.setAttribute('role', 'img');
     this.canvas.setAttribute('aria-label', '3-D path of each controller and the reference. Drag, or focus and use the arrow keys, to rotate; 0 resets the view.');
     const hint = document.createElement('p');
@@ -103,7 +105,8 @@ export class PathView {
       return li;
     }));
     this.draw();
-    return { path: this.series.length ? this.series[0].x.length : 0 };
+    this.canvas.dataset.points = this.series.length ? this.series[0].x.length : 0;
+    return { path: Number(this.canvas.dataset.points) };
   }
 
   setMarker(idx) {

@@ -1,8 +1,7 @@
 // URL state: what differs from the preset, as `?preset=B&ctl=proposed,pd&set=path:value;path:value`.
 // Pure functions (no DOM, no Wasm) so Node can test them; the caller passes the
-// preset defaults and a validator (rotorlab's effectiveConfig).
+// catalogue's ids, the preset defaults and a validator (rotorlab's effectiveConfig).
 
-export const FIGURES = ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics'];
 export const DEFAULT_PRESET = 'B';
 export const DEFAULT_CTL = ['pd', 'proposed']; // in the catalogue's order, like every ctl list
 const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig']);
@@ -101,11 +100,11 @@ function parseValue(path, raw, def) {
 /**
  * Reads a query string. Never throws: every problem becomes a message naming the
  * parameter, and the bad part falls back to the default.
- *   presets: ['A','B','C']; controllers: ['pd',...];
+ *   presets: ['A','B','C']; controllers: ['pd',...]; figures: ['position',...];
  *   defaults(preset) → full config; validate(config) throws Error(message) when invalid.
  * Returns { preset, ctl, config, embed, fig, messages }.
  */
-export function parseQuery(search, { presets, controllers, defaults, validate }) {
+export function parseQuery(search, { presets, controllers, figures, defaults, validate }) {
   const messages = [];
   let params;
   try {
@@ -205,31 +204,28 @@ export function parseQuery(search, { presets, controllers, defaults, validate })
   let fig = null;
   const f = last('fig');
   if (f !== null) {
-    if (FIGURES.includes(f)) fig = f;
-    else messages.push(`fig: ${quote(f)} is not a figure (${FIGURES.join(', ')}); showing position.`);
+    if (figures.includes(f)) fig = f;
+    else messages.push(`fig: ${quote(f)} is not a figure (${figures.join(', ')}); showing ${figures[0]}.`);
   }
-  if (embed && !fig) fig = 'position';
+  if (embed && !fig) fig = figures[0];
   return { preset, ctl, config, embed, fig, messages };
 }
 
-/** The config one controller id runs: kind set, and RBF off for "proposed-no-rbf". */
-export function runConfig(config, ctl) {
-  const c = clone(config);
-  if (ctl === 'proposed-no-rbf') {
-    c.controller.kind = 'proposed';
-    c.controller.proposed.rbf = false;
-  } else {
-    c.controller.kind = ctl;
-  }
+/**
+ * The config controller preset `ctl` runs: `preset(config, ctl)` (rotorlab's
+ * controllerConfig), except that the page's RBF switch, when off, turns the
+ * estimator off in every proposed run.
+ */
+export function runConfig(config, ctl, preset) {
+  const c = preset(config, ctl);
+  c.controller.proposed.rbf &&= config.controller.proposed.rbf;
   return c;
 }
 
-/** A key that changes only when something this controller's run uses changes. */
-export function runKey(config, ctl) {
-  const c = runConfig(config, ctl);
-  const k = c.controller.kind;
-  c.controller = { kind: k, [k]: c.controller[k] };
-  return JSON.stringify(c);
+/** A key that changes only when something a run of `config` uses changes (not other kinds' settings). */
+export function runKey(config) {
+  const k = config.controller.kind;
+  return JSON.stringify({ ...config, controller: { kind: k, [k]: config.controller[k] } });
 }
 
 /** n evenly spaced centres from lo to hi (rounded to 12 significant digits). */

@@ -1,16 +1,20 @@
-// URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node).
+// URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node);
+// the figure registry against the core's columns.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
 import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runConfig, runKey, setPath } from '../src/state.js';
+import { figureRegistry } from '../src/figures.js';
 
 rl.initSync({ module: readFileSync(fileURLToPath(new URL('../pkg/rotorlab_bg.wasm', import.meta.url))) });
-const cat = rl.scenarios();
+const cat = rl.catalogue();
+const FIGURES = figureRegistry(cat);
 const opts = {
   presets: cat.scenarios.map((s) => s.id),
   controllers: cat.controllers.map((c) => c.id),
+  figures: FIGURES.map((f) => f.id),
   defaults: (p) => rl.defaultConfig(p, 'proposed'),
   validate: (c) => rl.effectiveConfig(c, undefined),
 };
@@ -98,14 +102,46 @@ test('every message quotes user text in bounded length', () => {
 
 test('runConfig and runKey', () => {
   const base = rl.defaultConfig('B', 'proposed');
-  const nr = runConfig(base, 'proposed-no-rbf');
+  const run = (config, ctl) => runConfig(config, ctl, rl.controllerConfig);
+  const nr = run(base, 'proposed-no-rbf');
   assert.equal(nr.controller.kind, 'proposed');
   assert.equal(nr.controller.proposed.rbf, false);
-  assert.equal(runConfig(base, 'pd').controller.kind, 'pd');
+  assert.equal(run(base, 'pd').controller.kind, 'pd');
+  assert.deepEqual(run(base, 'proposed'), base);
+  // The page's RBF switch off: every proposed run goes without it; the others do not care.
+  const off = setPath(base, 'controller.proposed.rbf', false);
+  assert.equal(run(off, 'proposed').controller.proposed.rbf, false);
+  assert.equal(run(off, 'proposed-no-rbf').controller.proposed.rbf, false);
+  assert.equal(runKey(run(off, 'pd')), runKey(run(base, 'pd')));
   const changed = setPath(base, 'controller.proposed.gains.x.k1', 3);
-  assert.equal(runKey(base, 'pd'), runKey(changed, 'pd'));
-  assert.notEqual(runKey(base, 'proposed'), runKey(changed, 'proposed'));
-  assert.notEqual(runKey(base, 'pd'), runKey(setPath(base, 'dt', 0.002), 'pd'));
+  assert.equal(runKey(run(base, 'pd')), runKey(run(changed, 'pd')));
+  assert.notEqual(runKey(run(base, 'proposed')), runKey(run(changed, 'proposed')));
+  assert.notEqual(runKey(run(base, 'pd')), runKey(run(setPath(base, 'dt', 0.002), 'pd')));
+});
+
+test('figures: the embed ids; each reads only the columns it declares, and they exist', () => {
+  assert.deepEqual(FIGURES.map((f) => f.id), ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics']);
+  const known = new Set(rl.columns().map((c) => c.name));
+  const base = rl.defaultConfig('B', 'proposed');
+  const runs = cat.controllers.map((c) => ({ ctl: c.id, label: c.label, rows: 2, config: runConfig(base, c.id, rl.controllerConfig) }));
+  for (const f of FIGURES) {
+    for (const col of f.columns) assert.ok(known.has(col), `${f.id}: unknown column ${col}`);
+    for (const chart of f.charts ?? []) {
+      const read = new Set(chart.series(runs).map((s) => s.col).filter(Boolean));
+      assert.deepEqual([...read].filter((c) => !chart.columns.includes(c)), [], `${chart.id} reads undeclared columns`);
+      assert.deepEqual(chart.columns.filter((c) => !read.has(c)), [], `${chart.id} declares columns it does not read`);
+      assert.match(chart.y, /\S/);
+    }
+  }
+  const pos = FIGURES[0].charts.map((c) => c.y);
+  assert.deepEqual(pos, ['x (m)', 'y (m)', 'z (m)']);
+  assert.deepEqual(FIGURES[1].charts.map((c) => c.y), ['φ (rad)', 'θ (rad)', 'ψ (rad)']);
+  assert.deepEqual(FIGURES[4].charts.map((c) => c.y), ['Δ (m/s²)', 'Δ (rad/s²)']);
+  // λ and the estimate are decided from each run's config, not its id.
+  const lam = FIGURES[2].charts[1].series(runs).map((s) => s.run.ctl);
+  assert.deepEqual(lam, ['proposed-no-rbf', 'proposed']);
+  const off = runs.map((r) => ({ ...r, config: setPath(r.config, 'controller.proposed.rbf', false) }));
+  assert.deepEqual(FIGURES[5].charts[0].series(off), []);
 });
 
 test('helpers', () => {

@@ -1,0 +1,97 @@
+// Every figure of the page, one entry each: adding a figure is adding an entry.
+//   { id, title, view, columns, note?, charts? }
+// view: 'time' (uPlot charts, charts.js), 'path' (path3d.js) or 'metrics' (metrics.js);
+// columns: the trace columns it reads (a test checks them against the core's and
+// against what its series read); charts (time views): [{ id, y, series(runs) → lines, empty }].
+// Symbols and units come from the core's catalogue; the colours are the page's.
+
+// Colour-blind-safe, dark enough for white backgrounds and projectors.
+export const CTL_COLOURS = {
+  proposed: '#0050a0',
+  'proposed-no-rbf': '#a0307f',
+  backstepping: '#007a55',
+  lqr: '#b35c00',
+  pd: '#c4261d',
+};
+const AXIS_COLOURS = { x: '#c4261d', y: '#007a55', z: '#0050a0', phi: '#b35c00', theta: '#7a3fa0', psi: '#1f7f8f' };
+const REF = '#111111';
+export const DASH = [7, 5];
+export const DOT = [2, 4];
+// What a run has is read from its config, never from its id.
+const proposed = (run) => run.config.controller.kind === 'proposed';
+const rbfRun = (runs) => runs.find((r) => proposed(r) && r.config.controller.proposed.rbf);
+
+// A line: { label, stroke, width, dash, col (column name) | data (array), run }
+const ctlSeries = (runs, col, extra = {}) =>
+  runs.map((r) => ({ label: r.label, stroke: CTL_COLOURS[r.ctl], width: 2, run: r, col, ...extra }));
+const refSeries = (runs, col, label) => ({ label, stroke: REF, width: 1.5, dash: DASH, run: runs[0], col });
+const constSeries = (runs, value, label) => ({
+  label, stroke: '#555', width: 1.5, dash: DOT, data: new Float64Array(runs[0].rows).fill(value),
+});
+const cmdApplied = (runs, c) => [
+  ...ctlSeries(runs, `${c}_cmd`, { dash: DASH, width: 1.5, label: (r) => `${r.label} commanded` }),
+  ...ctlSeries(runs, c, { label: (r) => `${r.label} applied` }),
+];
+const time = (id, title, charts, note) => ({ id, title, note, view: 'time', charts, columns: [...new Set(charts.flatMap((c) => c.columns))] });
+
+/** The figures for a catalogue (rotorlab's `catalogue()`: axes, inputs, columns). */
+export function figureRegistry({ axes, inputs, columns }) {
+  const unit = (col) => columns.find((c) => c.name === col)?.unit;
+  const input = Object.fromEntries(inputs.map((i) => [i.id, i]));
+  const pos = axes.filter((a) => a.position);
+  const att = axes.filter((a) => !a.position);
+  const u1 = input.u1;
+  const estimate = (id, group, empty) => ({
+    id, y: `Δ (${unit(`delta_${group[0].id}`)})`, empty, columns: group.flatMap((a) => [`dhat_${a.id}`, `delta_${a.id}`]),
+    series: (runs) => {
+      const r = rbfRun(runs);
+      return !r ? [] : group.flatMap((a) => [
+        { label: `Δ̂ ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `dhat_${a.id}` },
+        { label: `Δ ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `delta_${a.id}` },
+      ]);
+    },
+  });
+  return [
+    time('position', 'Position against the reference (Figs. 3, 5)', pos.map((a) => ({
+      id: `pos-${a.id}`, y: `${a.symbol} (${a.unit})`, columns: [`${a.id}_ref`, a.id],
+      series: (runs) => [refSeries(runs, `${a.id}_ref`, `reference ${pos.map((p) => `${p.symbol}d`).join(', ')}`), ...ctlSeries(runs, a.id)],
+    }))),
+    // φd and θd are each outer loop's output (Eq. 7); ψd is the reference.
+    time('attitude', 'Attitude against the commands φd, θd, ψd (Figs. 4, 6)', att.map((a) => ({
+      id: `att-${a.id}`, y: `${a.symbol} (${a.unit})`, columns: [`${a.id}_ref`, a.id],
+      series: (runs) => (a.id === 'psi'
+        ? [refSeries(runs, 'psi_ref', `reference ${a.symbol}d`), ...ctlSeries(runs, a.id)]
+        : [...ctlSeries(runs, `${a.id}_ref`, { dash: DASH, width: 1.5, label: (r) => `${r.label}: its φd, θd` }), ...ctlSeries(runs, a.id)]),
+    })), 'φd and θd come from each controller’s outer loop (Eq. 7), so each run has its own (dashed).'),
+    time('thrust', 'Thrust U1, commanded (dashed) and applied, and λz (Figs. 9, 10)', [
+      {
+        id: 'u1', y: `${u1.symbol} (${u1.unit})`, columns: ['u1_cmd', 'u1'],
+        series: (runs) => {
+          const max = runs[0].config.limits.u1.max;
+          return [constSeries(runs, max, `limit ${max} ${u1.unit}`), ...cmdApplied(runs, 'u1')];
+        },
+      },
+      {
+        id: 'lam-z', y: 'λz', columns: ['lam_z'], empty: 'λ exists only in the proposed controller: select “Proposed”.',
+        series: (runs) => ctlSeries(runs.filter(proposed), 'lam_z', { label: (r) => `λz ${r.label}` }),
+      },
+    ]),
+    time('torques', 'Torques U2, U3, U4, commanded (dashed) and applied', att.map((a) => input[a.input]).map((i) => ({
+      id: i.id, y: `${i.symbol} (${i.unit})`, columns: [`${i.id}_cmd`, i.id], series: (runs) => cmdApplied(runs, i.id),
+    }))),
+    time('rbf', 'RBF estimate Δ̂ (solid) against the true disturbance Δ (dashed) (Fig. 8)', [
+      estimate('rbf-pos', pos, 'The estimate exists only in “Proposed” with the RBF on.'),
+      estimate('rbf-att', att, 'The estimate exists only in “Proposed” with the RBF on.'),
+    ]),
+    time('theta', 'Norm of the RBF weights ‖θ̂‖ per loop (Fig. 7)', [{
+      id: 'theta-norm', y: '‖θ̂‖', columns: axes.map((a) => `theta_norm_${a.id}`),
+      empty: 'The RBF weights exist only in “Proposed” with the RBF on.',
+      series: (runs) => {
+        const r = rbfRun(runs);
+        return r ? axes.map((a) => ({ label: `‖θ̂‖ ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `theta_norm_${a.id}` })) : [];
+      },
+    }]),
+    { id: 'path', title: '3-D path against the reference', view: 'path', columns: [...pos.map((a) => a.id), ...pos.map((a) => `${a.id}_ref`)] },
+    { id: 'metrics', title: 'Metrics', view: 'metrics', columns: [] },
+  ];
+}
