@@ -2,11 +2,13 @@
 // Browser benchmark of the playground (a script, not a test):
 //   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID]
 // Builds web/dist, serves it on 127.0.0.1, and prints
-//   - navigation → first complete plot (performance.now() at the first draw, whose origin is navigation start)
+//   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - slider change → redrawn plots (input event → every chart's setData committed, and → the next frame), median and p95
+// It reads the page through its events; the run times come from the pool wrapper of tests/inject.mjs.
 import { chromium } from 'playwright-core';
 import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
+import { instrument } from '../tests/inject.mjs';
 
 const arg = (name, def) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : def; };
 const CHANGES = Number(arg('--changes', 50));
@@ -29,13 +31,14 @@ try {
   for (let i = 0; i < LOADS; i++) {
     const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
     page = await ctx.newPage();
+    await instrument(page, { wrap: ['/src/sim.js'] });
     await page.goto(server.url + QUERY);
-    await page.waitForFunction(() => window.__rotorlab?.isReady, null, { timeout: 20000 });
-    firsts.push(await page.evaluate(() => window.__rotorlab.firstPlotMs));
+    await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
+    firsts.push(await page.evaluate(() => window.__test.firstPlotMs));
     if (i < LOADS - 1) await ctx.close();
   }
   console.log(`navigation → first complete plot: median ${f(q(firsts, 0.5))}, worst ${f(Math.max(...firsts))} over ${LOADS} fresh loads (first ${f(firsts[0])})`);
-  const runMs = await page.evaluate(() => window.__rotorlab.lastRunMs);
+  const runMs = await page.evaluate(() => window.__test.runMs);
   console.log(`  first simulation in the worker: ${Object.entries(runMs).map(([k, v]) => `${k} ${f(v)}`).join(', ')}`);
 
   for (const slider of SLIDERS) {
@@ -49,7 +52,7 @@ try {
         const v = Math.min(hi, Math.max(lo, base + (hi - lo) * 0.2 * Math.sin(i + 1)));
         await new Promise((done) => {
           const t0 = performance.now();
-          const gen = window.__rotorlab.gen + 1;
+          const gen = window.__test.drawn.at(-1).gen + 1; // the next request's
           const on = (e) => {
             if (e.detail.gen < gen) return;
             removeEventListener('rotorlab:drawn', on);
@@ -67,7 +70,7 @@ try {
       return out;
     }, { id: slider, n: CHANGES, warm: WARMUP });
     if (!res) { console.log(`${slider}: no such slider`); continue; }
-    console.log(`slider ${slider} → redrawn plots (${CHANGES} changes, ${await page.evaluate(() => Object.keys(window.__rotorlab.iae).join('+'))}):`);
+    console.log(`slider ${slider} → redrawn plots (${CHANGES} changes, ${await page.evaluate(() => Object.keys(window.__test.iae()).join('+'))}):`);
     console.log(`  input → plots drawn: median ${f(q(res.drawn, 0.5))}, p95 ${f(q(res.drawn, 0.95))}`);
     console.log(`  input → next frame:  median ${f(q(res.frame, 0.5))}, p95 ${f(q(res.frame, 0.95))}`);
   }

@@ -1,5 +1,6 @@
 // Starts the slow parts (worker threads, Wasm compile) before the main module
-// graph has loaded; main.js picks them up. No imports, so it runs at once.
+// graph has loaded; main.js imports `boot` (the same module instance, already
+// run). No imports, so it runs at once.
 const wasm = new URL('../pkg/rotorlab_bg.wasm', import.meta.url);
 const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
 const makeWorker = () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
@@ -17,8 +18,7 @@ const compile = () => WebAssembly.compileStreaming(fetch(wasm)).catch(async () =
   if (!r.ok) throw new Error(`could not load ${wasm.pathname} (HTTP ${r.status})`);
   return WebAssembly.compile(await r.arrayBuffer());
 });
-window.__rotorlabBoot = {
-  wasm,
+export const boot = {
   module: simd
     ? compile()
     : Promise.reject(new Error('this browser does not run WebAssembly SIMD, which rotorlab needs: use Chrome or Edge 91, Firefox 89, Safari 16.4 or later')),

@@ -1,15 +1,14 @@
 // A small pool of module workers (created by boot.js) running simulations, one job per idle worker.
 // A worker that fails (error / messageerror event, or a Wasm trap, which leaves its
-// instance unusable) or does not answer within `timeoutMs` is terminated and replaced;
-// its job is rejected with a message. The longest run a config may ask for
-// (3 million steps) takes a few seconds, so the default leaves a wide margin.
+// instance unusable) or does not answer within `timeoutMs` is terminated and replaced
+// by `makeWorker()`; its job is rejected with a message. The longest run a config may
+// ask for (3 million steps) takes a few seconds, so the default leaves a wide margin.
 export class SimPool {
-  constructor(workers, makeWorker = null, { timeoutMs = 60000 } = {}) {
+  constructor({ workers, makeWorker = null, timeoutMs = 60000 }) {
     this.makeWorker = makeWorker;
-    this.timeoutMs = timeoutMs; // tests shorten it
+    this.timeoutMs = timeoutMs;
     this.module = null;
     this.restarts = 0;
-    this.faults = []; // test hook: the next jobs carry these faults ('trap' | 'crash')
     this.queue = [];
     this.nextId = 1;
     this.workers = workers.map((w) => this.attach(w));
@@ -81,10 +80,9 @@ export class SimPool {
       if (s.dead || s.busy || !this.queue.length) continue;
       const job = this.queue.shift();
       s.busy = job;
-      const fault = this.faults.shift();
       const secs = this.timeoutMs / 1000;
       s.timer = setTimeout(() => this.lost(s, `the simulation worker did not answer within ${secs} s`), this.timeoutMs);
-      s.w.postMessage(fault ? { ...job.msg, fault } : job.msg);
+      s.w.postMessage(job.msg);
     }
   }
 

@@ -5,7 +5,6 @@
 //   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
-//   msg.fault ('trap' | 'crash' | 'hang') is a test hook that makes this job fail that way.
 import init, * as rl from '../pkg/rotorlab.js';
 
 let ready = null;
@@ -21,12 +20,6 @@ self.onmessage = async ({ data: msg }) => {
   await ready;
   let run;
   try {
-    if (msg.fault === 'trap') throw new WebAssembly.RuntimeError('unreachable (test fault)');
-    if (msg.fault === 'hang') return; // never answers: the pool's watchdog replaces this worker
-    if (msg.fault === 'crash') {
-      setTimeout(() => { throw new Error('test fault'); });
-      return;
-    }
     const t0 = performance.now();
     run = rl.simulate(msg.config);
     if (msg.type === 'export') {

@@ -1,14 +1,17 @@
 // End-to-end tests of the playground in Chromium (Playwright), against web/dist.
 //   node --test web/tests/          (from the repository root; builds web/dist first)
+// The page is read through its DOM and its events; what else a test needs is
+// injected by inject.mjs (nothing of it ships: the last test checks that).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
+import { instrument } from './inject.mjs';
 
 const web = join(dirname(fileURLToPath(import.meta.url)), '..');
 const repo = join(web, '..');
@@ -31,25 +34,29 @@ after(async () => {
   await server?.close();
 });
 
-/** A fresh page on `query`, waiting for the first complete plot. */
-async function open(query = '', { width = 1366, height = 768, wait = true } = {}) {
+/** A fresh page on `query`, waiting for the first complete plot (`wrap`, `timeoutMs`: see inject.mjs). */
+async function open(query = '', { width = 1366, height = 768, wait = true, wrap = true, timeoutMs } = {}) {
   const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true });
   const page = await context.newPage();
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
   context.on('request', (r) => requests.push(r.url()));
+  await instrument(page, { wrap, timeoutMs });
   await page.goto(server.url + query);
-  if (wait) await page.waitForFunction(() => window.__rotorlab?.isReady || window.__rotorlab?.fatal, null, { timeout: 15000 });
-  assert.equal(await page.evaluate(() => window.__rotorlab.fatal ?? null), null);
+  if (wait) await page.waitForFunction(() => window.__test.drawn.length || window.__test.failed, null, { timeout: 15000 });
+  assert.equal(await page.evaluate(() => window.__test.failed), null);
   return { page, problems, close: () => context.close() };
 }
 
-const hooks = (page) => page.evaluate(() => ({
-  draws: window.__rotorlab.draws, gen: window.__rotorlab.gen, iae: window.__rotorlab.iae, messages: window.__rotorlab.messages,
+// What the page has shown: draws so far (rotorlab:drawn events), the last one's IAE per run, the messages.
+const seen = (page) => page.evaluate(() => ({
+  draws: window.__test.drawn.length, gen: window.__test.drawn.at(-1)?.gen, iae: window.__test.iae(), messages: window.__test.messages(),
 }));
 // Waits until a draw newer than `draws` has happened.
-const nextDraw = (page, draws) => page.waitForFunction((d) => window.__rotorlab.draws > d, draws, { timeout: 10000 });
+const nextDraw = (page, draws) => page.waitForFunction((d) => window.__test.drawn.length > d, draws, { timeout: 10000 });
+const chartData = (page, id) => page.evaluate((c) => window.__test.chartData(c), id);
+const xRange = (page, id) => page.evaluate((c) => window.__test.xRange(c), id);
 
 // The IAE digits exactly as the native CLI prints them.
 function cliIae(scenario, controller) {
@@ -60,10 +67,21 @@ function cliIae(scenario, controller) {
 }
 
 test('main view loads cleanly, every figure has data, every control is labelled', async () => {
-  const { page, problems, close } = await open();
-  const points = await page.evaluate(() => window.__rotorlab.drawAll());
+  const { page, problems, close } = await open('', { wrap: false }); // the shipped modules only
   const charts = ['pos-x', 'pos-y', 'pos-z', 'att-phi', 'att-theta', 'att-psi', 'u1', 'lam-z', 'u2', 'u3', 'u4', 'rbf-pos', 'rbf-att', 'theta-norm', 'path'];
+  // Figures off screen draw when the page is idle.
+  await page.waitForFunction((cs) => cs.every((c) => window.__test.points()[c] === 3000), charts, { timeout: 15000 }).catch(() => {});
+  const points = await page.evaluate(() => window.__test.points());
   for (const c of charts) assert.equal(points[c], 3000, `${c}: ${points[c]} points`);
+  const first = await page.evaluate(() => window.__test.drawn[0]);
+  assert.ok(first.gen >= 1 && first.latency > 0, JSON.stringify(first));
+  assert.deepEqual(first.runs.map((r) => r.ctl), ['pd', 'proposed']);
+  for (const r of first.runs) {
+    assert.match(r.digest, /^[0-9a-f]{16,}$/);
+    assert.equal(r.diverged, null);
+    assert.equal(typeof r.metrics.iae.x, 'number');
+  }
+  assert.equal(first.points['pos-x'], 3000, 'the visible charts are drawn before the event');
   assert.equal(await page.locator('.figure canvas').count() >= charts.length, true);
   assert.equal(await page.locator('#notes li').count(), (await page.evaluate(() => document.querySelectorAll('#notes li').length)));
   assert.ok(await page.locator('#notes li').count() >= 5);
@@ -102,27 +120,27 @@ test('metrics table for preset B shows the native CLI IAE digits, beside the pap
 
 test('moving gain sliders (pointer value and keyboard) changes the plots, the IAE and the URL', async () => {
   const { page, problems, close } = await open();
-  const before = await hooks(page);
-  const data0 = await page.evaluate(() => window.__rotorlab.chartData('pos-x'));
+  const before = await seen(page);
+  const data0 = await chartData(page, 'pos-x');
   await page.locator('#proposed-pos-k1-slider').fill('0.6'); // log10 scale: k1 = 3.98
   await nextDraw(page, before.draws);
-  const after1 = await hooks(page);
+  const after1 = await seen(page);
   assert.equal(await page.locator('#proposed-pos-k1').inputValue(), '3.98');
   assert.notEqual(after1.iae.proposed.x, before.iae.proposed.x);
   assert.equal(after1.iae.pd.x, before.iae.pd.x, 'PD does not use the proposed gains');
-  assert.notDeepEqual(await page.evaluate(() => window.__rotorlab.chartData('pos-x')), data0);
+  assert.notDeepEqual(await chartData(page, 'pos-x'), data0);
   // Keyboard: focus the PD slider and step it.
   await page.locator('#pd-pos-kp-slider').focus();
   await page.keyboard.press('ArrowRight');
   await nextDraw(page, after1.draws);
-  const after2 = await hooks(page);
+  const after2 = await seen(page);
   assert.notEqual(after2.iae.pd.x, after1.iae.pd.x);
   // The URL holds only what differs from the preset, and reopens the same view.
   await page.waitForFunction(() => location.search.includes('pd.gains.x.kp'));
   const url = new URL(page.url());
   assert.match(url.search, /set=controller\.proposed\.gains\.x\.k1:3\.98;/);
   const again = await open(url.search);
-  assert.deepEqual((await hooks(again.page)).iae, after2.iae);
+  assert.deepEqual((await seen(again.page)).iae, after2.iae);
   await again.close();
   assert.deepEqual(problems, []);
   await close();
@@ -130,8 +148,8 @@ test('moving gain sliders (pointer value and keyboard) changes the plots, the IA
 
 test('a bad value typed in a field shows a message beside it and keeps the last plots', async () => {
   const { page, close } = await open();
-  const before = await hooks(page);
-  const data0 = await page.evaluate(() => window.__rotorlab.chartData('pos-x'));
+  const before = await seen(page);
+  const data0 = await chartData(page, 'pos-x');
   await page.locator('#dt').fill('0.5');
   await page.locator('#dt').press('Enter');
   await assert.doesNotReject(page.locator('#dt-err').waitFor({ state: 'visible' }));
@@ -144,10 +162,10 @@ test('a bad value typed in a field shows a message beside it and keeps the last 
   await page.locator('#proposed-att-k2').press('Tab');
   assert.match(await page.locator('#proposed-att-k2-err').innerText(), /^controller\.proposed\.gains\.phi\.k2 = -3: must be greater than 0/);
   await page.waitForTimeout(300);
-  const after = await hooks(page);
+  const after = await seen(page);
   assert.equal(after.draws, before.draws, 'no redraw');
   assert.deepEqual(after.iae, before.iae);
-  assert.deepEqual(await page.evaluate(() => window.__rotorlab.chartData('pos-x')), data0);
+  assert.deepEqual(await chartData(page, 'pos-x'), data0);
   // Fixing the value clears the message and re-runs.
   await page.locator('#dt').fill('0.002');
   await page.locator('#dt').press('Enter');
@@ -165,14 +183,14 @@ test('RBF centres survive a count of 1; hints are described; plots zoom from the
   assert.deepEqual(hint.split(' '), ['rbf-centres-n-hint', 'rbf-centres-n-err']);
   assert.match(await page.locator('#rbf-centres-n-hint').textContent(), /n² neurons per loop/);
   assert.equal(await page.locator('#rbf-centres-n-slider').getAttribute('aria-describedby'), hint);
-  let h = await hooks(page);
+  let h = await seen(page);
   await n.fill('1');
   await n.press('Enter');
   await nextDraw(page, h.draws);
   await page.waitForFunction(() => location.search.includes('rbf_centres:0'));
   assert.equal(await page.locator('#rbf-centres-lo').inputValue(), '-2');
   assert.equal(await page.locator('#rbf-centres-hi').inputValue(), '2');
-  h = await hooks(page);
+  h = await seen(page);
   await n.fill('5');
   await n.press('Enter');
   await nextDraw(page, h.draws);
@@ -183,21 +201,21 @@ test('RBF centres survive a count of 1; hints are described; plots zoom from the
   await lo.press('Enter');
   assert.match(await page.locator('#rbf-centres-lo-err').innerText(), /centre min must be below centre max/);
   assert.equal(await lo.getAttribute('aria-invalid'), 'true');
-  h = await hooks(page);
+  h = await seen(page);
   await lo.fill('-3');
   await lo.press('Enter');
   await nextDraw(page, h.draws);
   assert.equal(await lo.getAttribute('aria-invalid'), null);
   assert.equal(await page.locator('#rbf-centres-lo-err').isVisible(), false);
   // Keyboard zoom: every chart follows; Full restores the whole run.
-  const full = await page.evaluate(() => window.__rotorlab.xRange('pos-x'));
+  const full = await xRange(page, 'pos-x');
   await page.locator('#fig-position .zoom-in').focus();
   await page.keyboard.press('Enter');
-  const zoomed = await page.evaluate(() => [window.__rotorlab.xRange('pos-x'), window.__rotorlab.xRange('att-phi')]);
+  const zoomed = [await xRange(page, 'pos-x'), await xRange(page, 'att-phi')];
   assert.ok(Math.abs((zoomed[0][1] - zoomed[0][0]) - (full[1] - full[0]) / 2) < 1e-9, JSON.stringify({ full, zoomed }));
   assert.deepEqual(zoomed[1], zoomed[0]);
   await page.locator('#fig-attitude .zoom-reset').press('Enter');
-  assert.deepEqual(await page.evaluate(() => window.__rotorlab.xRange('pos-x')), full);
+  assert.deepEqual(await xRange(page, 'pos-x'), full);
   assert.deepEqual(problems, []);
   await close();
 });
@@ -224,45 +242,44 @@ test('hovering a chart reads out t and every series there, on every synced chart
 });
 
 test('a worker that fails, traps or hangs is replaced, with a message; the next change runs', async () => {
-  const { page, problems, close } = await open('?ctl=pd');
+  const { page, problems, close } = await open('?ctl=pd', { timeoutMs: 1500 });
   const slider = page.locator('#pd-pos-kp-slider');
-  const before = await hooks(page);
-  await page.evaluate(() => { window.__rotorlab.pool.timeoutMs = 1500; });
+  const before = await seen(page);
   const faults = [
     ['crash', /PD: simulation worker failed: .*test fault; the worker was restarted/],
     ['trap', /PD: the simulation crashed \(RuntimeError: unreachable \(test fault\)\); the worker was restarted/],
     ['hang', /PD: the simulation worker did not answer within 1\.5 s; the worker was restarted/],
   ];
   for (const [i, [fault, want]] of faults.entries()) {
-    await page.evaluate((f) => window.__rotorlab.pool.faults.push(f), fault);
+    await page.evaluate((f) => window.__test.faults.push(f), fault);
     await slider.focus();
     await page.keyboard.press('ArrowRight');
-    await page.waitForFunction((n) => window.__rotorlab.messages.some((m) => m.includes('restarted')) && window.__rotorlab.pool.restarts === n, i + 1);
+    await page.waitForFunction((n) => window.__test.messages().some((m) => m.includes('restarted')) && window.__test.pool.restarts === n, i + 1);
     assert.match(await page.locator('#messages').innerText(), want);
     assert.match(await page.locator('#messages').innerText(), /last run that worked/);
   }
-  assert.equal((await hooks(page)).draws, before.draws, 'the failed runs drew nothing');
+  assert.equal((await seen(page)).draws, before.draws, 'the failed runs drew nothing');
   await page.keyboard.press('ArrowRight');
   await nextDraw(page, before.draws);
-  const after = await hooks(page);
+  const after = await seen(page);
   assert.deepEqual(after.messages, []);
   assert.notEqual(after.iae.pd.x, before.iae.pd.x);
-  assert.equal(await page.evaluate(() => window.__rotorlab.pool.workers.filter((w) => !w.dead).length),
-    await page.evaluate(() => window.__rotorlab.pool.workers.length));
+  assert.equal(await page.evaluate(() => window.__test.pool.workers.filter((w) => !w.dead).length),
+    await page.evaluate(() => window.__test.pool.workers.length));
   assert.deepEqual(problems, []);
   await close();
 });
 
 test('a diverging run shows a message above the plots and keeps the last plots', async () => {
   const { page, close } = await open('?ctl=pd');
-  const before = await hooks(page);
+  const before = await seen(page);
   await page.locator('#pd-att-kd').fill('0');
   await page.locator('#pd-att-kd').press('Enter');
-  await page.waitForFunction(() => window.__rotorlab.messages.some((m) => m.includes('diverged')));
+  await page.waitForFunction(() => window.__test.messages().some((m) => m.includes('diverged')));
   const msg = await page.locator('#messages').innerText();
   assert.match(msg, /PD diverged at t = [\d.]+ s/);
   assert.match(msg, /last run that worked/);
-  const after = await hooks(page);
+  const after = await seen(page);
   assert.equal(after.draws, before.draws);
   assert.deepEqual(after.iae, before.iae);
   await close();
@@ -272,7 +289,7 @@ test('a garbled or hostile URL shows a message naming the parameter and uses the
   const want = cliIae('B', 'proposed');
   for (const q of ['?preset=Z&set=%%%', '?set=dt:<script>window.__pwned=1</script>', '?ctl=<img src=x onerror=alert(1)>&fig=%3Cb%3E&embed=2']) {
     const { page, problems, close } = await open(q);
-    const h = await hooks(page);
+    const h = await seen(page);
     assert.ok(h.messages.length > 0, q);
     const shown = await page.locator('#messages').innerText();
     if (q.includes('preset=Z')) { assert.match(shown, /preset: "Z" is not a preset/); assert.match(shown, /set: "%%%" is not path:value/); }
@@ -293,20 +310,20 @@ test('embed mode renders one figure and a few controls', async () => {
   assert.equal(await page.locator('#sidebar').isVisible(), false);
   assert.equal(await page.locator('#site-head').isVisible(), false);
   assert.equal(await page.locator('.figure').count(), 1);
-  const points = await page.evaluate(() => window.__rotorlab.points);
+  const points = await page.evaluate(() => window.__test.points());
   for (const c of ['pos-x', 'pos-y', 'pos-z']) assert.equal(points[c], 3000);
   const box = await page.locator('#fig-position').boundingBox();
   assert.ok(box.y + box.height <= 562, `figure fits the iframe: ${JSON.stringify(box)}`);
   await page.screenshot({ path: join(artifacts, 'embed.png') });
-  const before = await hooks(page);
+  const before = await seen(page);
   await page.locator('#embed-ctl-pd').check();
   await nextDraw(page, before.draws);
-  assert.deepEqual(Object.keys((await hooks(page)).iae).sort(), ['backstepping', 'pd', 'proposed']);
+  assert.deepEqual(Object.keys((await seen(page)).iae).sort(), ['backstepping', 'pd', 'proposed']);
   assert.ok((await page.locator('#open-full').getAttribute('href')) !== null);
   assert.deepEqual(problems, []);
   await close();
   const p2 = await open('?embed=1&fig=path', { width: 640, height: 420 });
-  assert.equal((await p2.page.evaluate(() => window.__rotorlab.points)).path, 3000);
+  assert.equal((await p2.page.evaluate(() => window.__test.points())).path, 3000);
   await p2.page.screenshot({ path: join(artifacts, 'embed-path.png') });
   await p2.close();
 });
@@ -338,10 +355,24 @@ test('a browser without WebAssembly SIMD gets a message naming the browsers that
   const context = await browser.newContext();
   const page = await context.newPage();
   await page.addInitScript(() => { WebAssembly.validate = () => false; });
+  await instrument(page, { wrap: false });
   await page.goto(server.url);
-  await page.waitForFunction(() => window.__rotorlab?.fatal, null, { timeout: 15000 });
+  await page.waitForFunction(() => window.__test.failed, null, { timeout: 15000 });
+  assert.match(await page.evaluate(() => window.__test.failed), /^this browser does not run WebAssembly SIMD/);
   assert.match(await page.locator('#messages').innerText(), /could not start: this browser does not run WebAssembly SIMD.*Safari 16\.4/);
   await context.close();
+});
+
+test('the shipped files hold no test hooks', () => {
+  const dist = join(web, 'dist');
+  const files = ['index.html', ...readdirSync(join(dist, 'src')).map((f) => join('src', f))];
+  assert.ok(files.length >= 10, files.join());
+  for (const f of files) {
+    const text = readFileSync(join(dist, f), 'utf8');
+    for (const hook of [/__rotorlab/, /__test/, /window\.__/, /(?<!de)fault/i]) {
+      assert.doesNotMatch(text, hook, `${f} matches ${hook}`);
+    }
+  }
 });
 
 test('no request leaves 127.0.0.1', () => {

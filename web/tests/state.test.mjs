@@ -1,5 +1,5 @@
 // URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node);
-// the figure registry against the core's columns.
+// the figure registry against the core's columns; the store and the scheduler.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -7,6 +7,8 @@ import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
 import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runConfig, runKey, setPath } from '../src/state.js';
 import { figureRegistry } from '../src/figures.js';
+import { createStore } from '../src/store.js';
+import { Scheduler } from '../src/scheduler.js';
 
 rl.initSync({ module: readFileSync(fileURLToPath(new URL('../pkg/rotorlab_bg.wasm', import.meta.url))) });
 const cat = rl.catalogue();
@@ -142,6 +144,46 @@ test('figures: the embed ids; each reads only the columns it declares, and they 
   assert.deepEqual(lam, ['proposed-no-rbf', 'proposed']);
   const off = runs.map((r) => ({ ...r, config: setPath(r.config, 'controller.proposed.rbf', false) }));
   assert.deepEqual(FIGURES[5].charts[0].series(off), []);
+});
+
+test('store: one way to change the state; listeners see the action and the state before', () => {
+  const store = createStore((s, a) => (a.type === 'add' ? { n: s.n + a.by } : {}), { n: 1, other: 'x' });
+  const seen = [];
+  const stop = store.subscribe((s, prev, a) => seen.push([prev.n, s.n, a.type]));
+  store.dispatch({ type: 'add', by: 2 });
+  assert.deepEqual(store.get(), { n: 3, other: 'x' });
+  assert.ok(Object.isFrozen(store.get()));
+  stop();
+  store.dispatch({ type: 'add', by: 1 });
+  assert.deepEqual(seen, [[1, 3, 'add']]);
+});
+
+test('scheduler: one batch in flight, only the newest request kept, unchanged runs from the cache', async () => {
+  const calls = [];
+  const outcomes = [];
+  const s = new Scheduler({
+    run: (ctl, config) => new Promise((done) => calls.push({ ctl, config, done })),
+    configFor: (config, ctl) => runConfig(config, ctl, rl.controllerConfig),
+    label: (ctl) => ctl.toUpperCase(),
+    onOutcome: (o) => outcomes.push(o),
+  });
+  const base = rl.defaultConfig('B', 'proposed');
+  const answer = (c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: null, digest: c.ctl, columns: {} });
+  s.request(base, ['pd', 'proposed']);
+  s.request(setPath(base, 'dt', 0.002), ['pd', 'proposed']);
+  s.request(setPath(base, 'controller.proposed.gains.x.k1', 3), ['pd', 'proposed']); // replaces the second
+  assert.equal(calls.length, 2, 'one batch in flight');
+  assert.ok(s.busy);
+  calls.splice(0).forEach(answer);
+  await new Promise((ok) => setTimeout(ok, 0));
+  assert.deepEqual(outcomes.map((o) => [o.gen, o.runs.map((r) => r.ctl)]), [[1, ['pd', 'proposed']]]);
+  assert.deepEqual(calls.map((c) => c.ctl), ['proposed'], 'PD comes from its cache: the k1 change does not touch it');
+  calls.splice(0).forEach((c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: { t: 1.23456, step: 5, reason: 'too far' }, digest: '', columns: {} }));
+  await new Promise((ok) => setTimeout(ok, 0));
+  assert.equal(outcomes[1].gen, 3);
+  assert.equal(outcomes[1].runs, null, 'a diverged run after a good one keeps the last plots');
+  assert.deepEqual(outcomes[1].messages, ['PROPOSED diverged at t = 1.235 s (step 5): too far.', 'The plots and tables still show the last run that worked.']);
+  assert.ok(!s.busy);
 });
 
 test('helpers', () => {

@@ -1,0 +1,189 @@
+// The sidebar (scenario, simulation, one section per controller kind of the core's
+// catalogue, export and share) and the embed bar. They read and change the page
+// state through the store only. page = { cat, store, controls, pool, figureIds,
+// presetDefaults(preset), query(extra) → query string, version }.
+import { CTL_COLOURS } from './figures.js';
+import { downloadBlob } from './charts.js';
+import { el } from './controls.js';
+
+const DT_VALUES = [0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01];
+const $ = (id) => document.getElementById(id);
+const section = (title, open, ...kids) => el('details', { open, class: 'panel' }, el('summary', { text: title }), ...kids);
+
+function presetSelect({ cat, store }, id) {
+  const sel = el('select', { id },
+    ...cat.scenarios.map((s) => el('option', { value: s.id, text: `${s.id}: ${s.title} (${s.paper})` })));
+  sel.value = store.get().preset;
+  sel.addEventListener('change', () => store.dispatch({ type: 'preset', preset: sel.value }));
+  return el('div', { class: 'ctl-row stack' }, el('label', { for: id, text: 'Preset (scenario)', class: 'ctl-label' }), sel);
+}
+
+function controllerBoxes({ cat, store }, prefix) {
+  const fs = el('fieldset', { class: 'controllers' }, el('legend', { text: 'Controllers (overlaid)' }));
+  const err = el('p', { class: 'err', hidden: true, role: 'alert', id: `${prefix}-ctl-err` });
+  for (const c of cat.controllers) {
+    const id = `${prefix}-ctl-${c.id}`;
+    const box = el('input', { type: 'checkbox', id, checked: store.get().ctl.includes(c.id) });
+    box.dataset.ctl = c.id;
+    const sw = el('span', { class: 'swatch' });
+    sw.style.borderTopColor = CTL_COLOURS[c.id];
+    box.addEventListener('change', () => {
+      const { ctl } = store.get();
+      const next = box.checked ? [...ctl, c.id] : ctl.filter((x) => x !== c.id);
+      err.hidden = next.length > 0;
+      if (!next.length) {
+        box.checked = true;
+        err.textContent = 'Keep at least one controller.';
+      } else store.dispatch({ type: 'controllers', ctl: next });
+    });
+    fs.append(el('div', { class: 'ctl-row check' }, box, el('label', { for: id }, sw, document.createTextNode(c.label))));
+  }
+  fs.append(err);
+  return fs;
+}
+
+/** The page's controls follow the state: every control on a preset, the boxes on a controller change, the share panel always. */
+export function follow(page) {
+  const sync = (s) => {
+    page.controls.sync(s.config);
+    for (const sel of document.querySelectorAll('#preset, #embed-preset')) sel.value = s.preset;
+    const d = $('preset-desc');
+    if (d) d.textContent = page.cat.scenarios.find((x) => x.id === s.preset).description;
+  };
+  sync(page.store.get());
+  refreshShare(page);
+  page.store.subscribe((s, prev, action) => {
+    if (action.type === 'preset') sync(s);
+    if (s.ctl !== prev.ctl) for (const box of document.querySelectorAll('input[data-ctl]')) box.checked = s.ctl.includes(box.dataset.ctl);
+    if (s.shown !== prev.shown) refreshExport(s.shown.runs);
+    if (s.config !== prev.config || s.ctl !== prev.ctl) refreshShare(page);
+  });
+}
+
+export function buildSidebar(root, page) {
+  const { cat, store, controls: c } = page;
+  const reset = el('button', { type: 'button', text: 'Reset to the preset' });
+  reset.addEventListener('click', () => store.dispatch({ type: 'preset', preset: store.get().preset }));
+  root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), controllerBoxes(page, 'main'), reset));
+
+  root.append(section('Simulation', true,
+    c.number({ id: 'duration', label: 'duration T', path: 'duration', min: 1, max: 120, step: 1, unit: 's' }).row,
+    c.number({ id: 'dt', label: 'step dt', path: 'dt', values: DT_VALUES, min: 1e-4, max: 1e-2, unit: 's', hint: 'integration and control step; the trace is kept at about 100 Hz' }).row,
+    c.number({ id: 'u1max', label: 'U1 limit', path: 'limits.u1.max', min: 10, max: 200, step: 1, unit: 'N', hint: 'Eq. 45: 0 ≤ U1 ≤ 107 N' }).row,
+    c.check({ id: 'dist', label: 'disturbance Δ (Eq. 50)', path: 'disturbance.enabled' }).row,
+    c.number({ id: 'dist-scale', label: 'Δ scale', path: 'disturbance.scale', min: 0, max: 3, step: 0.05, unit: '×' }).row,
+    c.select({
+      id: 'attref', label: 'φd, θd derivative', path: 'cascade.attitude_ref_derivative',
+      options: [['backward', 'backward difference'], ['zero', 'zero'], ['dirty', 'dirty derivative']],
+      hint: 'φd and θd (Eq. 7) have no analytic derivative',
+    }).row,
+  ));
+
+  // The settings of controller.proposed besides its gains.
+  const extra = {
+    proposed: () => [
+      c.check({ id: 'rbf', label: 'RBF disturbance estimator', path: 'controller.proposed.rbf', hint: '“Proposed, no RBF” always runs without it' }),
+      c.check({ id: 'antisat', label: 'anti-saturation (λ, Eq. 27)', path: 'controller.proposed.anti_saturation' }),
+      c.select({ id: 'filter-start', label: 'filter start a(0)', path: 'controller.proposed.filter_start', options: [['xbar2', 'x̄2(0) (as printed)'], ['zero', '0 (Fig. 9)']] }),
+      c.number({ id: 'rbf-width', label: 'RBF width', path: 'controller.proposed.rbf_width', min: 0.1, max: 20, log: true }),
+      ...c.centres('rbf', () => page.presetDefaults(store.get().preset).controller.proposed.rbf_centres),
+    ],
+  };
+  for (const kind of cat.kinds) {
+    const presets = cat.controllers.filter((x) => x.kind === kind.id);
+    const open = presets.some((x) => store.get().ctl.includes(x.id));
+    const name = presets.map((x) => x.label).sort((x, y) => x.length - y.length)[0] ?? kind.title; // "Proposed"
+    const gains = c.gains({ id: kind.id, base: kind.gains_path, title: name, params: kind.tuning });
+    root.append(section(kind.title, open, ...(extra[kind.id]?.() ?? []).map((x) => x.row), gains.row));
+  }
+  root.append(buildShare(page));
+}
+
+// ---------------------------------------------------------------- export & share
+function buildShare(page) {
+  const { store, pool, figureIds, version } = page;
+  const sel = el('select', { id: 'export-run' });
+  const csv = el('button', { type: 'button', id: 'export-csv', text: 'CSV' });
+  const json = el('button', { type: 'button', id: 'export-json', text: 'JSON' });
+  const status = el('p', { id: 'export-status', class: 'desc', role: 'status' });
+  const runOf = () => {
+    const runs = store.get().shown?.runs ?? [];
+    return runs.find((r) => r.ctl === sel.value) ?? runs[0];
+  };
+  const save = (r, ext, blob) => {
+    const name = `rotorlab-${store.get().preset}-${r.ctl}.${ext}`;
+    downloadBlob(blob, name);
+    status.textContent = `Saved ${name}`;
+  };
+  csv.addEventListener('click', async () => {
+    const r = runOf();
+    if (!r) return;
+    status.textContent = 'Preparing CSV…';
+    try {
+      save(r, 'csv', new Blob([await pool.csv(r.config)], { type: 'text/csv' }));
+    } catch (e) {
+      status.textContent = `CSV failed: ${e.message}`;
+    }
+  });
+  json.addEventListener('click', () => {
+    const r = runOf();
+    if (!r) return;
+    const doc = {
+      rotorlab: version, preset: store.get().preset, controller: r.ctl, digest: r.digest, config: r.config,
+      metrics: r.metrics, diverged: r.diverged, columns: Object.fromEntries(Object.entries(r.columns).map(([k, v]) => [k, Array.from(v)])),
+    };
+    save(r, 'json', new Blob([JSON.stringify(doc)], { type: 'application/json' }));
+  });
+  const link = el('input', { type: 'text', id: 'share-url', readOnly: true, class: 'wide' });
+  const copy = el('button', { type: 'button', id: 'copy-link', text: 'Copy link' });
+  copy.addEventListener('click', async () => {
+    link.select();
+    try {
+      await navigator.clipboard.writeText(link.value);
+      status.textContent = 'Link copied.';
+    } catch {
+      status.textContent = 'Press Ctrl+C to copy the selected link.';
+    }
+  });
+  const figSel = el('select', { id: 'embed-fig' }, ...figureIds.map((f) => el('option', { value: f, text: f })));
+  figSel.addEventListener('change', () => refreshShare(page));
+  const snippet = el('textarea', { id: 'embed-snippet', readOnly: true, rows: 4, class: 'wide' });
+  return section('Export and share', true,
+    el('div', { class: 'ctl-row select' }, el('label', { for: 'export-run', text: 'Trace of', class: 'ctl-label' }), sel),
+    el('div', { class: 'buttons' }, csv, json),
+    el('div', { class: 'ctl-row stack' }, el('label', { for: 'share-url', text: 'Link to this view' }), link),
+    el('div', { class: 'buttons' }, copy),
+    el('div', { class: 'ctl-row select' }, el('label', { for: 'embed-fig', text: 'Embed figure', class: 'ctl-label' }), figSel),
+    el('div', { class: 'ctl-row stack' }, el('label', { for: 'embed-snippet', text: 'iframe snippet' }), snippet),
+    status);
+}
+
+function refreshExport(runs) {
+  const sel = $('export-run');
+  if (!sel || [...sel.options].map((o) => o.value).join() === runs.map((r) => r.ctl).join()) return;
+  const keep = sel.value;
+  sel.replaceChildren(...runs.map((r) => el('option', { value: r.ctl, text: r.label })));
+  if (runs.some((r) => r.ctl === keep)) sel.value = keep;
+}
+
+function refreshShare({ query }) {
+  const link = $('share-url');
+  if (!link) return;
+  const s = window.location;
+  link.value = s.origin + s.pathname + query() + s.hash;
+  const fig = $('embed-fig').value;
+  const src = (s.origin + s.pathname + query({ embed: true, fig })).replace(/&/g, '&amp;').replace(/"/g, '&quot;');
+  $('embed-snippet').value = `<iframe src="${src}" title="rotorlab playground: ${fig}" width="760" height="560" style="border:0;max-width:100%" loading="lazy"></iframe>`;
+}
+
+// ---------------------------------------------------------------- embed
+export function buildEmbedBar(root, page) {
+  const c = page.controls;
+  const open = el('a', { href: '#', target: '_blank', rel: 'noopener', text: 'Open in the playground ↗', id: 'open-full' });
+  open.addEventListener('click', () => { open.href = location.pathname + page.query(); });
+  root.append(presetSelect(page, 'embed-preset'), controllerBoxes(page, 'embed'),
+    c.check({ id: 'dist', label: 'disturbance', path: 'disturbance.enabled' }).row,
+    c.check({ id: 'rbf', label: 'RBF', path: 'controller.proposed.rbf' }).row,
+    c.check({ id: 'antisat', label: 'anti-saturation', path: 'controller.proposed.anti_saturation' }).row,
+    open);
+}

@@ -1,0 +1,84 @@
+// What the e2e tests and the page benchmark add to the page. None of it ships: the
+// page only dispatches its documented events and shows its state in the DOM.
+//   - an init script: window.__test records every `rotorlab:drawn` and `rotorlab:failed`
+//     event and reads the messages, the charts' points (data-points) and, with the
+//     wrappers, the charts' data;
+//   - wrappers served in place of shipped modules (page.route), each importing the real
+//     module from `<path>?real`:
+//       vendor/uPlot.esm.js  records every chart, so tests can read its data and time window;
+//       src/sim.js           the pool with a shorter watchdog (`timeoutMs`), faults for the
+//                            next runs (__test.faults: 'crash' | 'trap' | 'hang'), the run times;
+//       src/worker.js        obeys a job's fault: crashes, hangs, or traps inside
+//       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
+
+function setup({ timeoutMs }) {
+  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, timeoutMs, pool: null };
+  window.__test = t;
+  addEventListener('rotorlab:drawn', (e) => {
+    t.drawn.push(e.detail);
+    t.firstPlotMs ??= performance.now();
+  });
+  addEventListener('rotorlab:failed', (e) => { t.failed = e.detail.message; });
+  const plot = (id) => [...t.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);
+  /** The middle sample of every series of chart `id` (null if not drawn). */
+  t.chartData = (id) => plot(id)?.data.slice(1).map((a) => a[Math.floor(a.length / 2)]) ?? null;
+  /** The time window [min, max] of chart `id` (null if not drawn). */
+  t.xRange = (id) => { const u = plot(id); return u ? [u.scales.x.min, u.scales.x.max] : null; };
+  t.messages = () => [...document.querySelectorAll('#messages p')].map((p) => p.textContent);
+  t.iae = () => Object.fromEntries((t.drawn.at(-1)?.runs ?? []).map((r) => [r.ctl, r.metrics.iae]));
+  t.points = () => Object.fromEntries([...document.querySelectorAll('[data-chart][data-points]')].map((e) => [e.dataset.chart, Number(e.dataset.points)]));
+}
+
+export const WRAPPERS = {
+  '/vendor/uPlot.esm.js': `import uPlot from './uPlot.esm.js?real';
+export default function Plot(opts, data, target) {
+  const u = new uPlot(opts, data, target);
+  window.__test.plots.add(u);
+  return u;
+}
+Object.assign(Plot, uPlot);`,
+  '/src/sim.js': `import { SimPool as Pool } from './sim.js?real';
+export class SimPool extends Pool {
+  constructor(opts) {
+    const t = window.__test;
+    const wrap = (w) => {
+      const post = w.postMessage.bind(w);
+      w.postMessage = (m, ...rest) => post(m.type === 'run' && t.faults.length ? { ...m, fault: t.faults.shift() } : m, ...rest);
+      return w;
+    };
+    super({ ...opts, workers: opts.workers.map(wrap), makeWorker: () => wrap(opts.makeWorker()), timeoutMs: t.timeoutMs ?? opts.timeoutMs });
+    t.pool = this;
+  }
+  run(ctl, config) {
+    return super.run(ctl, config).then((r) => { window.__test.runMs[ctl] = r.ms; return r; });
+  }
+}`,
+  '/src/worker.js': `import './worker.js?real';
+const real = self.onmessage;
+self.onmessage = (e) => {
+  const { fault } = e.data;
+  if (fault === 'hang') return; // never answers: the pool's watchdog replaces this worker
+  if (fault === 'crash') return setTimeout(() => { throw new Error('test fault'); });
+  self.__trap = fault === 'trap';
+  return real(e);
+};`,
+  '/pkg/rotorlab.js': `export * from './rotorlab.js?real';
+export { default } from './rotorlab.js?real';
+import { simulate as real } from './rotorlab.js?real';
+export function simulate(config) {
+  if (self.__trap) throw new WebAssembly.RuntimeError('unreachable (test fault)');
+  return real(config);
+}`,
+};
+
+/**
+ * Instruments `page` before it loads: the init script always; `wrap` true (every
+ * wrapper), false, or a list of WRAPPERS keys; `timeoutMs` for the pool's watchdog.
+ */
+export async function instrument(page, { wrap = true, timeoutMs = null } = {}) {
+  await page.addInitScript(setup, { timeoutMs });
+  const keys = wrap === true ? Object.keys(WRAPPERS) : wrap || [];
+  for (const key of keys) {
+    await page.route((url) => url.pathname.endsWith(key) && !url.search, (route) => route.fulfill({ contentType: 'text/javascript', body: WRAPPERS[key] }));
+  }
+}
