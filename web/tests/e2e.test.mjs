@@ -146,6 +146,22 @@ test('moving gain sliders (pointer value and keyboard) changes the plots, the IA
   await close();
 });
 
+test('the RBF switch off runs the proposed controller without the estimator, as the CLI\'s proposed-no-rbf', async () => {
+  const { page, problems, close } = await open('?ctl=proposed');
+  const before = await seen(page);
+  await page.waitForFunction(() => window.__test.points()['rbf-pos'] === 3000); // off screen: drawn when idle
+  await page.locator('#rbf').uncheck();
+  await nextDraw(page, before.draws);
+  const after = await seen(page);
+  const want = cliIae('B', 'proposed-no-rbf');
+  for (const [dof, digits] of Object.entries(want)) assert.equal(String(after.iae.proposed[dof]), digits, dof);
+  await page.waitForFunction(() => window.__test.points()['rbf-pos'] === 0);
+  assert.match(await page.locator('[data-chart="rbf-pos"] .placeholder').innerText(), /only in “Proposed” with the RBF on/);
+  await page.waitForFunction(() => location.search.includes('controller.proposed.rbf:false'));
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('a bad value typed in a field shows a message beside it and keeps the last plots', async () => {
   const { page, close } = await open();
   const before = await seen(page);
