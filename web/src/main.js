@@ -111,7 +111,6 @@ async function start() {
   const cat = rl.catalogue();
   const FIGURES = figureRegistry(cat);
   const ids = cat.controllers.map((c) => c.id);
-  const labels = Object.fromEntries(cat.controllers.map((c) => [c.id, c.label]));
   const { messages, ...parsed } = parseQuery(location.search, {
     presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate,
   });
@@ -120,7 +119,7 @@ async function start() {
   const scheduler = new Scheduler({
     run: (ctl, config) => pool.run(ctl, config),
     configFor: (config, ctl) => runConfig(config, ctl, rl.controllerConfig),
-    label: (ctl) => labels[ctl],
+    controllers: cat.controllers,
     onOutcome: (outcome) => store.dispatch({ type: 'ran', ...outcome }),
   });
   const s0 = store.get();

@@ -6,11 +6,13 @@ import { clone, runKey } from './state.js';
 export class Scheduler {
   /**
    * run(ctl, config) → Promise of the worker's result; configFor(config, ctl) → the
-   * config that controller runs; label(ctl) → its name; onOutcome({ gen, t0, messages,
-   * runs }) after each batch, where runs is what to draw (null: keep what is shown).
+   * config that controller runs; controllers: the catalogue's ({ id, label, kind });
+   * onOutcome({ gen, t0, messages, runs }) after each batch, where runs is what to
+   * draw (null: keep what is shown).
    */
-  constructor({ run, configFor, label, onOutcome }) {
-    Object.assign(this, { run, configFor, label, onOutcome });
+  constructor({ run, configFor, controllers, onOutcome }) {
+    Object.assign(this, { run, configFor, onOutcome });
+    this.presets = new Map(controllers.map((c) => [c.id, c]));
     this.gen = 0;
     this.inflight = false;
     this.pending = null;
@@ -36,7 +38,7 @@ export class Scheduler {
     try {
       results = await Promise.all(req.ctl.map((ctl) => this.one(ctl, req.config)));
     } catch (e) { // never leave the page waiting: report and let the next change run
-      results = req.ctl.map((ctl) => ({ ctl, label: this.label(ctl), error: String(e?.message ?? e) }));
+      results = req.ctl.map((ctl) => ({ ctl, label: this.presets.get(ctl).label, error: String(e?.message ?? e) }));
     }
     this.inflight = false;
     if (this.pending) this.next(); // start the newest request before drawing this one
@@ -44,11 +46,11 @@ export class Scheduler {
   }
 
   one(ctl, base) {
-    const label = this.label(ctl);
-    const config = this.configFor(base, ctl);
-    const key = runKey(config);
+    const { label, kind } = this.presets.get(ctl);
+    const key = runKey(base, ctl, kind);
     const hit = this.cache.get(ctl);
     if (hit && hit.key === key) return hit.result;
+    const config = this.configFor(base, ctl);
     return this.run(ctl, config).then(
       (r) => {
         const result = { ...r, ctl, label, config };

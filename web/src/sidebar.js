@@ -52,11 +52,15 @@ export function follow(page) {
   };
   sync(page.store.get());
   refreshShare(page);
+  let shareTimer = null; // the share panel follows the address, a moment after the last change
   page.store.subscribe((s, prev, action) => {
     if (action.type === 'preset') sync(s);
     if (s.ctl !== prev.ctl) for (const box of document.querySelectorAll('input[data-ctl]')) box.checked = s.ctl.includes(box.dataset.ctl);
     if (s.shown !== prev.shown) refreshExport(s.shown.runs);
-    if (s.config !== prev.config || s.ctl !== prev.ctl) refreshShare(page);
+    if (s.config !== prev.config || s.ctl !== prev.ctl) {
+      clearTimeout(shareTimer);
+      shareTimer = setTimeout(() => refreshShare(page), 250);
+    }
   });
 }
 

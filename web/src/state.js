@@ -222,10 +222,13 @@ export function runConfig(config, ctl, preset) {
   return c;
 }
 
-/** A key that changes only when something a run of `config` uses changes (not other kinds' settings). */
-export function runKey(config) {
-  const k = config.controller.kind;
-  return JSON.stringify({ ...config, controller: { kind: k, [k]: config.controller[k] } });
+/**
+ * A key that changes only when something the run of preset `ctl` (of `kind`) on
+ * `config` uses changes: a preset sets constants, so `ctl`, the common settings
+ * and its kind's section decide the run (not the other kinds' settings).
+ */
+export function runKey(config, ctl, kind) {
+  return JSON.stringify([ctl, { ...config, controller: { kind, [kind]: config.controller[kind] } }]);
 }
 
 /** n evenly spaced centres from lo to hi (rounded to 12 significant digits). */

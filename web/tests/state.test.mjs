@@ -114,11 +114,13 @@ test('runConfig and runKey', () => {
   const off = setPath(base, 'controller.proposed.rbf', false);
   assert.equal(run(off, 'proposed').controller.proposed.rbf, false);
   assert.equal(run(off, 'proposed-no-rbf').controller.proposed.rbf, false);
-  assert.equal(runKey(run(off, 'pd')), runKey(run(base, 'pd')));
+  assert.equal(runKey(off, 'pd', 'pd'), runKey(base, 'pd', 'pd'));
   const changed = setPath(base, 'controller.proposed.gains.x.k1', 3);
-  assert.equal(runKey(run(base, 'pd')), runKey(run(changed, 'pd')));
-  assert.notEqual(runKey(run(base, 'proposed')), runKey(run(changed, 'proposed')));
-  assert.notEqual(runKey(run(base, 'pd')), runKey(run(setPath(base, 'dt', 0.002), 'pd')));
+  assert.equal(runKey(base, 'pd', 'pd'), runKey(changed, 'pd', 'pd'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(changed, 'proposed', 'proposed'));
+  assert.notEqual(runKey(base, 'pd', 'pd'), runKey(setPath(base, 'dt', 0.002), 'pd', 'pd'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(base, 'proposed-no-rbf', 'proposed'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(off, 'proposed', 'proposed'));
 });
 
 test('figures: the embed ids; each reads only the columns it declares, and they exist', () => {
@@ -161,10 +163,11 @@ test('store: one way to change the state; listeners see the action and the state
 test('scheduler: one batch in flight, only the newest request kept, unchanged runs from the cache', async () => {
   const calls = [];
   const outcomes = [];
+  const configured = [];
   const s = new Scheduler({
     run: (ctl, config) => new Promise((done) => calls.push({ ctl, config, done })),
-    configFor: (config, ctl) => runConfig(config, ctl, rl.controllerConfig),
-    label: (ctl) => ctl.toUpperCase(),
+    configFor: (config, ctl) => configured.push(ctl) && runConfig(config, ctl, rl.controllerConfig),
+    controllers: cat.controllers,
     onOutcome: (o) => outcomes.push(o),
   });
   const base = rl.defaultConfig('B', 'proposed');
@@ -178,11 +181,12 @@ test('scheduler: one batch in flight, only the newest request kept, unchanged ru
   await new Promise((ok) => setTimeout(ok, 0));
   assert.deepEqual(outcomes.map((o) => [o.gen, o.runs.map((r) => r.ctl)]), [[1, ['pd', 'proposed']]]);
   assert.deepEqual(calls.map((c) => c.ctl), ['proposed'], 'PD comes from its cache: the k1 change does not touch it');
+  assert.deepEqual(configured, ['pd', 'proposed', 'proposed'], 'a cached run costs no controllerConfig call');
   calls.splice(0).forEach((c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: { t: 1.23456, step: 5, reason: 'too far' }, digest: '', columns: {} }));
   await new Promise((ok) => setTimeout(ok, 0));
   assert.equal(outcomes[1].gen, 3);
   assert.equal(outcomes[1].runs, null, 'a diverged run after a good one keeps the last plots');
-  assert.deepEqual(outcomes[1].messages, ['PROPOSED diverged at t = 1.235 s (step 5): too far.', 'The plots and tables still show the last run that worked.']);
+  assert.deepEqual(outcomes[1].messages, ['Proposed diverged at t = 1.235 s (step 5): too far.', 'The plots and tables still show the last run that worked.']);
   assert.ok(!s.busy);
 });
 
