@@ -4,7 +4,7 @@
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - slider change → redrawn plots (input event → every chart's setData committed, and → the next frame), median and p95
-// It reads the page through its events; the run times come from the pool wrapper of tests/inject.mjs.
+// It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
 import { chromium } from 'playwright-core';
 import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
@@ -31,7 +31,7 @@ try {
   for (let i = 0; i < LOADS; i++) {
     const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
     page = await ctx.newPage();
-    await instrument(page, { wrap: ['/src/sim.js'] });
+    await instrument(page, { wrap: false });
     await page.goto(server.url + QUERY);
     await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
     firsts.push(await page.evaluate(() => window.__test.firstPlotMs));

@@ -84,14 +84,14 @@ function idleFlusher(views, busy) {
   };
 }
 
-/** Draws `runs` (visible figures now, the rest when idle or shown), then tells the page's embedder. */
+/** Draws `runs` (visible figures now, the rest when idle or shown), then tells the embedder (a copy of the results). */
 async function draw(views, { gen, t0, runs }, embed) {
   const points = {};
   for (const v of views) Object.assign(points, v.setRuns(runs));
   await null; // uPlot commits its redraw in a microtask queued before this one
   const latency = performance.now() - t0;
   if (embed) fitEmbed(views[0]);
-  const detail = { gen, latency, points, runs: runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest })) };
+  const detail = { gen, latency, points, runs: structuredClone(runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest }))) };
   window.dispatchEvent(new CustomEvent('rotorlab:drawn', { detail }));
 }
 

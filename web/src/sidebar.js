@@ -31,10 +31,9 @@ function controllerBoxes({ cat, store }, prefix) {
       const { ctl } = store.get();
       const next = box.checked ? [...ctl, c.id] : ctl.filter((x) => x !== c.id);
       err.hidden = next.length > 0;
-      if (!next.length) {
-        box.checked = true;
-        err.textContent = 'Keep at least one controller.';
-      } else store.dispatch({ type: 'controllers', ctl: next });
+      err.textContent = next.length ? '' : 'Keep at least one controller.';
+      if (next.length) store.dispatch({ type: 'controllers', ctl: next });
+      else box.checked = true;
     });
     fs.append(el('div', { class: 'ctl-row check' }, box, el('label', { for: id }, sw, document.createTextNode(c.label))));
   }
@@ -42,7 +41,7 @@ function controllerBoxes({ cat, store }, prefix) {
   return fs;
 }
 
-/** The page's controls follow the state: every control on a preset, the boxes on a controller change, the share panel always. */
+/** The controls follow the state: all on a preset, the boxes on a controller change, the export list on a draw, the share panel after a change. */
 export function follow(page) {
   const sync = (s) => {
     page.controls.sync(s.config);

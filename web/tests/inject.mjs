@@ -1,13 +1,13 @@
 // What the e2e tests and the page benchmark add to the page. None of it ships: the
 // page only dispatches its documented events and shows its state in the DOM.
 //   - an init script: window.__test records every `rotorlab:drawn` and `rotorlab:failed`
-//     event and reads the messages, the charts' points (data-points) and, with the
-//     wrappers, the charts' data;
+//     event and each worker's simulation time, and reads the messages, the charts'
+//     points (data-points) and, with the wrappers, the charts' data;
 //   - wrappers served in place of shipped modules (page.route), each importing the real
 //     module from `<path>?real`:
 //       vendor/uPlot.esm.js  records every chart, so tests can read its data and time window;
-//       src/sim.js           the pool with a shorter watchdog (`timeoutMs`), faults for the
-//                            next runs (__test.faults: 'crash' | 'trap' | 'hang'), the run times;
+//       src/sim.js           the pool with a shorter watchdog (`timeoutMs`) and faults for the
+//                            next runs (__test.faults: 'crash' | 'trap' | 'hang');
 //       src/worker.js        obeys a job's fault: crashes, hangs, or traps inside
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
@@ -19,6 +19,13 @@ function setup({ timeoutMs }) {
     t.firstPlotMs ??= performance.now();
   });
   addEventListener('rotorlab:failed', (e) => { t.failed = e.detail.message; });
+  const Worker = window.Worker;
+  window.Worker = class extends Worker {
+    constructor(...args) {
+      super(...args);
+      this.addEventListener('message', ({ data }) => { if (data.type === 'result') t.runMs[data.ctl] = data.ms; });
+    }
+  };
   const plot = (id) => [...t.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);
   /** The middle sample of every series of chart `id` (null if not drawn). */
   t.chartData = (id) => plot(id)?.data.slice(1).map((a) => a[Math.floor(a.length / 2)]) ?? null;
@@ -49,9 +56,6 @@ export class SimPool extends Pool {
     super({ ...opts, workers: opts.workers.map(wrap), makeWorker: () => wrap(opts.makeWorker()), timeoutMs: t.timeoutMs ?? opts.timeoutMs });
     t.pool = this;
   }
-  run(ctl, config) {
-    return super.run(ctl, config).then((r) => { window.__test.runMs[ctl] = r.ms; return r; });
-  }
 }`,
   '/src/worker.js': `import './worker.js?real';
 const real = self.onmessage;
@@ -72,13 +76,12 @@ export function simulate(config) {
 };
 
 /**
- * Instruments `page` before it loads: the init script always; `wrap` true (every
- * wrapper), false, or a list of WRAPPERS keys; `timeoutMs` for the pool's watchdog.
+ * Instruments `page` before it loads: the init script always, the wrappers when
+ * `wrap`; `timeoutMs` for the pool's watchdog.
  */
 export async function instrument(page, { wrap = true, timeoutMs = null } = {}) {
   await page.addInitScript(setup, { timeoutMs });
-  const keys = wrap === true ? Object.keys(WRAPPERS) : wrap || [];
-  for (const key of keys) {
+  for (const key of wrap ? Object.keys(WRAPPERS) : []) {
     await page.route((url) => url.pathname.endsWith(key) && !url.search, (route) => route.fulfill({ contentType: 'text/javascript', body: WRAPPERS[key] }));
   }
 }
