@@ -1,9 +1,10 @@
 #!/usr/bin/env node
 // Assembles the static playground in web/dist/ from index.html, style.css, src/,
 // the wasm-pack output in pkg/ and uPlot from node_modules. No bundler: files are
-// copied as they are, and every URL inside them is relative.
+// copied as they are, and every URL inside them is relative; index.html only gains
+// a modulepreload link per page module, so they load at once, not level by level.
 //   node web/build.mjs [--out DIR]
-import { cp, mkdir, readdir, rm, stat } from 'node:fs/promises';
+import { cp, mkdir, readFile, readdir, rm, stat, writeFile } from 'node:fs/promises';
 import { existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -41,9 +42,13 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   ];
   for (const [from, to] of copies) await cp(join(here, from), join(out, to));
   await mkdir(join(out, 'src'), { recursive: true });
-  for (const f of await readdir(join(here, 'src'))) {
-    if (f.endsWith('.js')) await cp(join(here, 'src', f), join(out, 'src', f));
-  }
+  const modules = (await readdir(join(here, 'src'))).filter((f) => f.endsWith('.js')).sort();
+  for (const f of modules) await cp(join(here, 'src', f), join(out, 'src', f));
+  const main = '<link rel="modulepreload" href="src/main.js">';
+  const preload = modules.filter((f) => !['main.js', 'boot.js', 'worker.js'].includes(f)).map((f) => `<link rel="modulepreload" href="src/${f}">`);
+  const html = await readFile(join(out, 'index.html'), 'utf8');
+  if (!html.includes(main)) throw new Error(`build: web/index.html has no ${main}`);
+  await writeFile(join(out, 'index.html'), html.replace(main, [main, ...preload].join('\n')));
   if (!quiet) {
     let total = 0;
     for (const [, to] of copies) total += (await stat(join(out, to))).size;

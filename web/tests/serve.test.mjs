@@ -97,6 +97,8 @@ test('build assembles dist with relative URLs only', async () => {
     assert.ok(!/^(\/|[a-z]+:\/\/)/i.test(m[1]) || m[1] === 'data:,', `absolute URL ${m[1]} in index.html`);
   }
   for (const f of await readdir(join(out, 'src'))) {
+    // Every module the page imports is preloaded with main.js (the worker and boot.js are not page imports).
+    if (!['boot.js', 'worker.js'].includes(f)) assert.ok(html.includes(`<link rel="modulepreload" href="src/${f}">`), `no modulepreload of src/${f}`);
     const js = await readFile(join(out, 'src', f), 'utf8');
     assert.ok(!/https?:\/\//.test(js), `network URL in src/${f}`);
     for (const m of js.matchAll(/from '([^']*)'/g)) assert.ok(m[1].startsWith('./') || m[1].startsWith('../'), `${f} imports ${m[1]}`);
