@@ -5,13 +5,13 @@ import { clone, runKey } from './state.js';
 
 export class Scheduler {
   /**
-   * run(ctl, config) → Promise of the worker's result for preset ctl on config (with
-   * the config it ran); controllers: the catalogue's ({ id, label, kind });
+   * run(ctl, config) → Promise of the worker's result; configFor(config, ctl) → the
+   * config that controller runs; controllers: the catalogue's ({ id, label, kind });
    * onOutcome({ gen, t0, messages, runs }) after each batch, where runs is what to
    * draw (null: keep what is shown).
    */
-  constructor({ run, controllers, onOutcome }) {
-    Object.assign(this, { run, onOutcome });
+  constructor({ run, configFor, controllers, onOutcome }) {
+    Object.assign(this, { run, configFor, onOutcome });
     this.presets = new Map(controllers.map((c) => [c.id, c]));
     this.gen = 0;
     this.inflight = false;
@@ -50,9 +50,10 @@ export class Scheduler {
     const key = runKey(base, ctl, kind);
     const hit = this.cache.get(ctl);
     if (hit && hit.key === key) return hit.result;
-    return this.run(ctl, base).then(
+    const config = this.configFor(base, ctl);
+    return this.run(ctl, config).then(
       (r) => {
-        const result = { ...r, ctl, label };
+        const result = { ...r, ctl, label, config };
         this.cache.set(ctl, { key, result });
         return result;
       },

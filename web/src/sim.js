@@ -86,7 +86,7 @@ export class SimPool {
     }
   }
 
-  /** Simulates controller preset `ctl` on `config`; resolves to the worker's result (its config, columns as Float64Arrays). */
+  /** Simulates `config`; resolves to the worker's result (columns as Float64Arrays). */
   run(ctl, config) {
     return this.job({ type: 'run', ctl, config });
   }

@@ -212,9 +212,9 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
 }
 
 /**
- * The config controller preset `ctl` runs (in the worker): `preset(config, ctl)`
- * (rotorlab's controllerConfig), except that the page's RBF switch, when off,
- * turns the estimator off in every proposed run.
+ * The config controller preset `ctl` runs: `preset(config, ctl)` (rotorlab's
+ * controllerConfig), except that the page's RBF switch, when off, turns the
+ * estimator off in every proposed run.
  */
 export function runConfig(config, ctl, preset) {
   const c = preset(config, ctl);

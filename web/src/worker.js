@@ -1,12 +1,11 @@
 // Simulation worker: runs rotorlab's Wasm off the main thread.
 //   in:  {type:'init', module}  (a compiled WebAssembly.Module, shared with the page)
-//        {type:'run', id, ctl, config}  (controller preset ctl on config: state.js runConfig)
-//        {type:'export', id, config, format:'csv'}  (config as it is)
-//   out: {type:'ready'} | {type:'result', id, ctl, config (the one run), ms, rows, metrics, diverged, digest, columns}
+//        {type:'run', id, ctl, config}
+//        {type:'export', id, config, format:'csv'}
+//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
-import { runConfig } from './state.js';
 
 let ready = null;
 
@@ -21,9 +20,8 @@ self.onmessage = async ({ data: msg }) => {
   await ready;
   let run;
   try {
-    const config = msg.type === 'run' ? runConfig(msg.config, msg.ctl, rl.controllerConfig) : msg.config;
     const t0 = performance.now();
-    run = rl.simulate(config);
+    run = rl.simulate(msg.config);
     if (msg.type === 'export') {
       self.postMessage({ type: 'export', id: msg.id, text: run.toCsv() });
       return;
@@ -33,7 +31,7 @@ self.onmessage = async ({ data: msg }) => {
     const buffers = [...new Set(Object.values(columns).map((a) => a.buffer))];
     self.postMessage(
       {
-        type: 'result', id: msg.id, ctl: msg.ctl, config, ms, rows: run.rows,
+        type: 'result', id: msg.id, ctl: msg.ctl, ms, rows: run.rows,
         metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), columns,
       },
       buffers,

@@ -163,8 +163,10 @@ test('store: one way to change the state; listeners see the action and the state
 test('scheduler: one batch in flight, only the newest request kept, unchanged runs from the cache', async () => {
   const calls = [];
   const outcomes = [];
+  const configured = [];
   const s = new Scheduler({
     run: (ctl, config) => new Promise((done) => calls.push({ ctl, config, done })),
+    configFor: (config, ctl) => configured.push(ctl) && runConfig(config, ctl, rl.controllerConfig),
     controllers: cat.controllers,
     onOutcome: (o) => outcomes.push(o),
   });
@@ -179,6 +181,7 @@ test('scheduler: one batch in flight, only the newest request kept, unchanged ru
   await new Promise((ok) => setTimeout(ok, 0));
   assert.deepEqual(outcomes.map((o) => [o.gen, o.runs.map((r) => r.ctl)]), [[1, ['pd', 'proposed']]]);
   assert.deepEqual(calls.map((c) => c.ctl), ['proposed'], 'PD comes from its cache: the k1 change does not touch it');
+  assert.deepEqual(configured, ['pd', 'proposed', 'proposed'], 'a cached run costs no controllerConfig call');
   calls.splice(0).forEach((c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: { t: 1.23456, step: 5, reason: 'too far' }, digest: '', columns: {} }));
   await new Promise((ok) => setTimeout(ok, 0));
   assert.equal(outcomes[1].gen, 3);
