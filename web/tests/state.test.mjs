@@ -1,16 +1,22 @@
-// URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node).
+// URL state: parsing, fallbacks and round trips, with rotorlab's own validator (Wasm in Node);
+// the figure registry against the core's columns; the store and the scheduler.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
 import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runConfig, runKey, setPath } from '../src/state.js';
+import { figureRegistry } from '../src/figures.js';
+import { createStore } from '../src/store.js';
+import { Scheduler } from '../src/scheduler.js';
 
 rl.initSync({ module: readFileSync(fileURLToPath(new URL('../pkg/rotorlab_bg.wasm', import.meta.url))) });
-const cat = rl.scenarios();
+const cat = rl.catalogue();
+const FIGURES = figureRegistry(cat);
 const opts = {
   presets: cat.scenarios.map((s) => s.id),
   controllers: cat.controllers.map((c) => c.id),
+  figures: FIGURES.map((f) => f.id),
   defaults: (p) => rl.defaultConfig(p, 'proposed'),
   validate: (c) => rl.effectiveConfig(c, undefined),
 };
@@ -98,14 +104,90 @@ test('every message quotes user text in bounded length', () => {
 
 test('runConfig and runKey', () => {
   const base = rl.defaultConfig('B', 'proposed');
-  const nr = runConfig(base, 'proposed-no-rbf');
+  const run = (config, ctl) => runConfig(config, ctl, rl.controllerConfig);
+  const nr = run(base, 'proposed-no-rbf');
   assert.equal(nr.controller.kind, 'proposed');
   assert.equal(nr.controller.proposed.rbf, false);
-  assert.equal(runConfig(base, 'pd').controller.kind, 'pd');
+  assert.equal(run(base, 'pd').controller.kind, 'pd');
+  assert.deepEqual(run(base, 'proposed'), base);
+  // The page's RBF switch off: every proposed run goes without it; the others do not care.
+  const off = setPath(base, 'controller.proposed.rbf', false);
+  assert.equal(run(off, 'proposed').controller.proposed.rbf, false);
+  assert.equal(run(off, 'proposed-no-rbf').controller.proposed.rbf, false);
+  assert.equal(runKey(off, 'pd', 'pd'), runKey(base, 'pd', 'pd'));
   const changed = setPath(base, 'controller.proposed.gains.x.k1', 3);
-  assert.equal(runKey(base, 'pd'), runKey(changed, 'pd'));
-  assert.notEqual(runKey(base, 'proposed'), runKey(changed, 'proposed'));
-  assert.notEqual(runKey(base, 'pd'), runKey(setPath(base, 'dt', 0.002), 'pd'));
+  assert.equal(runKey(base, 'pd', 'pd'), runKey(changed, 'pd', 'pd'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(changed, 'proposed', 'proposed'));
+  assert.notEqual(runKey(base, 'pd', 'pd'), runKey(setPath(base, 'dt', 0.002), 'pd', 'pd'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(base, 'proposed-no-rbf', 'proposed'));
+  assert.notEqual(runKey(base, 'proposed', 'proposed'), runKey(off, 'proposed', 'proposed'));
+});
+
+test('figures: the embed ids; each reads only the columns it declares, and they exist', () => {
+  assert.deepEqual(FIGURES.map((f) => f.id), ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics']);
+  const known = new Set(rl.columns().map((c) => c.name));
+  const base = rl.defaultConfig('B', 'proposed');
+  const runs = cat.controllers.map((c) => ({ ctl: c.id, label: c.label, rows: 2, config: runConfig(base, c.id, rl.controllerConfig) }));
+  for (const f of FIGURES) {
+    for (const col of f.columns) assert.ok(known.has(col), `${f.id}: unknown column ${col}`);
+    for (const chart of f.charts ?? []) {
+      const read = new Set(chart.series(runs).map((s) => s.col).filter(Boolean));
+      assert.deepEqual([...read].filter((c) => !chart.columns.includes(c)), [], `${chart.id} reads undeclared columns`);
+      assert.deepEqual(chart.columns.filter((c) => !read.has(c)), [], `${chart.id} declares columns it does not read`);
+      assert.match(chart.y, /\S/);
+    }
+  }
+  const pos = FIGURES[0].charts.map((c) => c.y);
+  assert.deepEqual(pos, ['x (m)', 'y (m)', 'z (m)']);
+  assert.deepEqual(FIGURES[1].charts.map((c) => c.y), ['φ (rad)', 'θ (rad)', 'ψ (rad)']);
+  assert.deepEqual(FIGURES[4].charts.map((c) => c.y), ['Δ (m/s²)', 'Δ (rad/s²)']);
+  // λ and the estimate are decided from each run's config, not its id.
+  const lam = FIGURES[2].charts[1].series(runs).map((s) => s.run.ctl);
+  assert.deepEqual(lam, ['proposed-no-rbf', 'proposed']);
+  const off = runs.map((r) => ({ ...r, config: setPath(r.config, 'controller.proposed.rbf', false) }));
+  assert.deepEqual(FIGURES[5].charts[0].series(off), []);
+});
+
+test('store: one way to change the state; listeners see the action and the state before', () => {
+  const store = createStore((s, a) => (a.type === 'add' ? { n: s.n + a.by } : {}), { n: 1, other: 'x' });
+  const seen = [];
+  const stop = store.subscribe((s, prev, a) => seen.push([prev.n, s.n, a.type]));
+  store.dispatch({ type: 'add', by: 2 });
+  assert.deepEqual(store.get(), { n: 3, other: 'x' });
+  assert.ok(Object.isFrozen(store.get()));
+  stop();
+  store.dispatch({ type: 'add', by: 1 });
+  assert.deepEqual(seen, [[1, 3, 'add']]);
+});
+
+test('scheduler: one batch in flight, only the newest request kept, unchanged runs from the cache', async () => {
+  const calls = [];
+  const outcomes = [];
+  const configured = [];
+  const s = new Scheduler({
+    run: (ctl, config) => new Promise((done) => calls.push({ ctl, config, done })),
+    configFor: (config, ctl) => configured.push(ctl) && runConfig(config, ctl, rl.controllerConfig),
+    controllers: cat.controllers,
+    onOutcome: (o) => outcomes.push(o),
+  });
+  const base = rl.defaultConfig('B', 'proposed');
+  const answer = (c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: null, digest: c.ctl, columns: {} });
+  s.request(base, ['pd', 'proposed']);
+  s.request(setPath(base, 'dt', 0.002), ['pd', 'proposed']);
+  s.request(setPath(base, 'controller.proposed.gains.x.k1', 3), ['pd', 'proposed']); // replaces the second
+  assert.equal(calls.length, 2, 'one batch in flight');
+  assert.ok(s.busy);
+  calls.splice(0).forEach(answer);
+  await new Promise((ok) => setTimeout(ok, 0));
+  assert.deepEqual(outcomes.map((o) => [o.gen, o.runs.map((r) => r.ctl)]), [[1, ['pd', 'proposed']]]);
+  assert.deepEqual(calls.map((c) => c.ctl), ['proposed'], 'PD comes from its cache: the k1 change does not touch it');
+  assert.deepEqual(configured, ['pd', 'proposed', 'proposed'], 'a cached run costs no controllerConfig call');
+  calls.splice(0).forEach((c) => c.done({ ms: 1, rows: 1, metrics: {}, diverged: { t: 1.23456, step: 5, reason: 'too far' }, digest: '', columns: {} }));
+  await new Promise((ok) => setTimeout(ok, 0));
+  assert.equal(outcomes[1].gen, 3);
+  assert.equal(outcomes[1].runs, null, 'a diverged run after a good one keeps the last plots');
+  assert.deepEqual(outcomes[1].messages, ['Proposed diverged at t = 1.235 s (step 5): too far.', 'The plots and tables still show the last run that worked.']);
+  assert.ok(!s.busy);
 });
 
 test('helpers', () => {
