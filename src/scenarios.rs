@@ -117,11 +117,13 @@ pub const CONTROLLERS: [ControllerPreset; 5] = [
         kind: ControllerKind::Proposed,
         extra: |c| c.controller.proposed.rbf = false,
     },
+    // The proposed controller as configured: its RBF switch is a setting (on
+    // by default), so a page or a config that turns it off is obeyed.
     ControllerPreset {
         id: "proposed",
         label: "Proposed",
         kind: ControllerKind::Proposed,
-        extra: |c| c.controller.proposed.rbf = true,
+        extra: |_| {},
     },
 ];
 
@@ -291,5 +293,34 @@ pub fn catalogue() -> Catalogue {
             max_trace_rows: MAX_TRACE_ROWS,
             max_rbf_centres: MAX_CENTRES,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A preset selects its controller and sets only what it fixes: "proposed"
+    /// keeps the RBF switch as configured, "proposed-no-rbf" turns it off, and
+    /// every other setting stays.
+    #[test]
+    fn presets_set_only_what_they_fix() {
+        let mut off = config("C", "pd").unwrap();
+        off.controller.proposed.rbf = false;
+        let mut c = off.clone();
+        controller("proposed").unwrap().apply(&mut c);
+        assert_eq!(c.controller.kind, ControllerKind::Proposed);
+        assert!(!c.controller.proposed.rbf);
+        c.controller.kind = ControllerKind::Pd;
+        assert_eq!(c, off);
+        let mut on = config("C", "proposed").unwrap();
+        assert!(on.controller.proposed.rbf);
+        controller("proposed-no-rbf").unwrap().apply(&mut on);
+        assert!(!on.controller.proposed.rbf);
+        for p in CONTROLLERS {
+            let mut c = off.clone();
+            p.apply(&mut c);
+            assert_eq!(c.controller.kind, p.kind, "{}", p.id);
+        }
     }
 }

@@ -5,7 +5,7 @@
 // window, and `rotorlab:failed` if it cannot start (see the README).
 import init, * as rl from '../pkg/rotorlab.js';
 import { boot } from './boot.js';
-import { clone, diff, encodeQuery, parseQuery, recordEveryFor, runConfig } from './state.js';
+import { clone, diff, encodeQuery, parseQuery, recordEveryFor } from './state.js';
 import { createStore } from './store.js';
 import { Scheduler } from './scheduler.js';
 import { figureRegistry } from './figures.js';
@@ -118,7 +118,7 @@ async function start() {
   const store = createStore((s, a) => act[a.type](s, a), { ...parsed, metric: 'iae', messages: { url: messages, run: [] }, shown: null });
   const scheduler = new Scheduler({
     run: (ctl, config) => pool.run(ctl, config),
-    configFor: (config, ctl) => runConfig(config, ctl, rl.controllerConfig),
+    configFor: rl.controllerConfig,
     controllers: cat.controllers,
     onOutcome: (outcome) => store.dispatch({ type: 'ran', ...outcome }),
   });

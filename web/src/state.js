@@ -212,17 +212,6 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
 }
 
 /**
- * The config controller preset `ctl` runs: `preset(config, ctl)` (rotorlab's
- * controllerConfig), except that the page's RBF switch, when off, turns the
- * estimator off in every proposed run.
- */
-export function runConfig(config, ctl, preset) {
-  const c = preset(config, ctl);
-  c.controller.proposed.rbf &&= config.controller.proposed.rbf;
-  return c;
-}
-
-/**
  * A key that changes only when something the run of preset `ctl` (of `kind`) on
  * `config` uses changes: a preset sets constants, so `ctl`, the common settings
  * and its kind's section decide the run (not the other kinds' settings).

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
-import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runConfig, runKey, setPath } from '../src/state.js';
+import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
 import { figureRegistry } from '../src/figures.js';
 import { createStore } from '../src/store.js';
 import { Scheduler } from '../src/scheduler.js';
@@ -102,15 +102,15 @@ test('every message quotes user text in bounded length', () => {
   assert.ok(s.messages[0].length < 200);
 });
 
-test('runConfig and runKey', () => {
+test('the core applies the presets (the RBF switch is obeyed); runKey', () => {
   const base = rl.defaultConfig('B', 'proposed');
-  const run = (config, ctl) => runConfig(config, ctl, rl.controllerConfig);
+  const run = rl.controllerConfig;
   const nr = run(base, 'proposed-no-rbf');
   assert.equal(nr.controller.kind, 'proposed');
   assert.equal(nr.controller.proposed.rbf, false);
   assert.equal(run(base, 'pd').controller.kind, 'pd');
   assert.deepEqual(run(base, 'proposed'), base);
-  // The page's RBF switch off: every proposed run goes without it; the others do not care.
+  // The RBF switch off: the core's "proposed" preset obeys it; "proposed-no-rbf" is always off.
   const off = setPath(base, 'controller.proposed.rbf', false);
   assert.equal(run(off, 'proposed').controller.proposed.rbf, false);
   assert.equal(run(off, 'proposed-no-rbf').controller.proposed.rbf, false);
@@ -127,7 +127,7 @@ test('figures: the embed ids; each reads only the columns it declares, and they 
   assert.deepEqual(FIGURES.map((f) => f.id), ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics']);
   const known = new Set(rl.columns().map((c) => c.name));
   const base = rl.defaultConfig('B', 'proposed');
-  const runs = cat.controllers.map((c) => ({ ctl: c.id, label: c.label, rows: 2, config: runConfig(base, c.id, rl.controllerConfig) }));
+  const runs = cat.controllers.map((c) => ({ ctl: c.id, label: c.label, rows: 2, config: rl.controllerConfig(base, c.id) }));
   for (const f of FIGURES) {
     for (const col of f.columns) assert.ok(known.has(col), `${f.id}: unknown column ${col}`);
     for (const chart of f.charts ?? []) {
@@ -166,7 +166,7 @@ test('scheduler: one batch in flight, only the newest request kept, unchanged ru
   const configured = [];
   const s = new Scheduler({
     run: (ctl, config) => new Promise((done) => calls.push({ ctl, config, done })),
-    configFor: (config, ctl) => configured.push(ctl) && runConfig(config, ctl, rl.controllerConfig),
+    configFor: (config, ctl) => configured.push(ctl) && rl.controllerConfig(config, ctl),
     controllers: cat.controllers,
     onOutcome: (o) => outcomes.push(o),
   });
