@@ -105,6 +105,7 @@ impl<T: Clone> PerAxis<T> {
 
 impl<T> PerAxis<T> {
     /// Builds from a function of the axis.
+    #[inline(always)]
     pub fn from_fn(mut f: impl FnMut(Axis) -> T) -> Self {
         Self {
             x: f(Axis::X),
@@ -135,10 +136,12 @@ impl<T> PerAxis<T> {
         Axis::ALL.into_iter().zip(self.as_array())
     }
     /// Applies `f` to every value.
+    #[inline(always)]
     pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerAxis<U> {
         PerAxis::from_fn(|a| f(&self[a]))
     }
     /// Combines two per-axis values axis by axis.
+    #[inline(always)]
     pub fn zip_with<U, V>(&self, o: &PerAxis<U>, mut f: impl FnMut(&T, &U) -> V) -> PerAxis<V> {
         PerAxis::from_fn(|a| f(&self[a], &o[a]))
     }
@@ -146,12 +149,14 @@ impl<T> PerAxis<T> {
 
 impl<T: Copy> PerAxis<T> {
     /// The six values in loop order, by value.
+    #[inline(always)]
     pub fn to_array(&self) -> [T; 6] {
         [self.x, self.y, self.z, self.phi, self.theta, self.psi]
     }
 }
 
 impl<T> core::ops::IndexMut<Axis> for PerAxis<T> {
+    #[inline(always)]
     fn index_mut(&mut self, a: Axis) -> &mut T {
         match a {
             Axis::X => &mut self.x,
@@ -166,6 +171,7 @@ impl<T> core::ops::IndexMut<Axis> for PerAxis<T> {
 
 impl<T> core::ops::Index<Axis> for PerAxis<T> {
     type Output = T;
+    #[inline(always)]
     fn index(&self, a: Axis) -> &T {
         match a {
             Axis::X => &self.x,
@@ -266,6 +272,7 @@ pub struct PerInput<T> {
 
 impl<T> PerInput<T> {
     /// Builds from a function of the input.
+    #[inline(always)]
     pub fn from_fn(mut f: impl FnMut(Input) -> T) -> Self {
         Self {
             u1: f(Input::U1),
@@ -280,6 +287,7 @@ impl<T> PerInput<T> {
 
 impl<T: Copy> PerInput<T> {
     /// The six values in list order, by value.
+    #[inline(always)]
     pub fn to_array(&self) -> [T; 6] {
         [self.u1, self.u2, self.u3, self.u4, self.ux, self.uy]
     }
@@ -287,6 +295,7 @@ impl<T: Copy> PerInput<T> {
 
 impl<T> core::ops::Index<Input> for PerInput<T> {
     type Output = T;
+    #[inline(always)]
     fn index(&self, i: Input) -> &T {
         match i {
             Input::U1 => &self.u1,

@@ -9,16 +9,19 @@
 //! the `f64` methods elsewhere in the crate.
 
 /// sin(x).
+#[inline(always)]
 pub fn sin(x: f64) -> f64 {
     libm::sin(x)
 }
 
 /// cos(x).
+#[inline(always)]
 pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
 
 /// (sin x, cos x) in one argument reduction.
+#[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
@@ -30,6 +33,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// result is within 2⁻⁵³ of libm's in absolute terms (2 ulps where it is at
 /// least 1/4), at about half the cost; farther away (or for a non-finite δ) it
 /// is [`sin_cos`] of x.
+#[inline(always)]
 pub fn sin_cos_near(x: f64, x0: f64, (s0, c0): (f64, f64)) -> (f64, f64) {
     let d = x - x0;
     if d.abs() <= NEAR {
@@ -55,6 +59,7 @@ pub fn rotation(a: f64) -> (f64, f64) {
 /// (sin(x + a), cos(x + a)) from (sin x, cos x) and (sin a, cos a − 1), by angle
 /// addition: `sin(x + a) = sin x + (sin x (cos a − 1) + cos x sin a)` and likewise
 /// for cos (the small corrections are added last).
+#[inline(always)]
 pub fn rotate((s, c): (f64, f64), (sa, cm): (f64, f64)) -> (f64, f64) {
     (s + (s * cm + c * sa), c + (c * cm - s * sa))
 }
@@ -63,11 +68,13 @@ pub fn rotate((s, c): (f64, f64), (sa, cm): (f64, f64)) -> (f64, f64) {
 const NEAR: f64 = 1.0 / 64.0;
 
 /// asin(x), x in [-1, 1].
+#[inline(always)]
 pub fn asin(x: f64) -> f64 {
     libm::asin(x)
 }
 
 /// e^x.
+#[inline(always)]
 pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
@@ -75,6 +82,7 @@ pub fn exp(x: f64) -> f64 {
 /// 2^x. libm's exp2 is table-driven and about a third cheaper than its exp, so
 /// hot exponentials are written as `exp2(x·log₂e)` with log₂e folded into
 /// their constants.
+#[inline(always)]
 pub fn exp2(x: f64) -> f64 {
     libm::exp2(x)
 }
@@ -88,6 +96,7 @@ pub fn pow(x: f64, y: f64) -> f64 {
 /// operation, one instruction on x86-64 and on wasm32 (`f64.sqrt`); libm's
 /// `sqrt` is a software routine on stable wasm32, several times slower, with
 /// the same result.
+#[inline(always)]
 pub fn sqrt(x: f64) -> f64 {
     x.sqrt()
 }
@@ -95,6 +104,7 @@ pub fn sqrt(x: f64) -> f64 {
 /// The larger of a and b, ignoring a NaN as [`f64::max`] does. On wasm32
 /// `f64::max` is a call to `fmax` (the `f64.max` instruction propagates NaN);
 /// these two comparisons stay inline in the step loop.
+#[inline(always)]
 pub fn max(a: f64, b: f64) -> f64 {
     if a < b || a.is_nan() {
         b
@@ -104,6 +114,7 @@ pub fn max(a: f64, b: f64) -> f64 {
 }
 
 /// Degrees to radians.
+#[inline(always)]
 pub fn deg2rad(d: f64) -> f64 {
     d * (core::f64::consts::PI / 180.0)
 }

@@ -83,6 +83,7 @@ pub const STATE_NAMES: [&str; STATE_LEN] = [
 
 impl State {
     /// The state as an array in the paper's order.
+    #[inline(always)]
     pub fn to_array(&self) -> [f64; STATE_LEN] {
         [
             self.phi,
@@ -100,6 +101,7 @@ impl State {
         ]
     }
     /// The inverse of [`State::to_array`].
+    #[inline(always)]
     pub fn from_array(a: &[f64; STATE_LEN]) -> Self {
         Self {
             phi: a[0],
@@ -121,6 +123,7 @@ impl State {
         STATE_NAMES
     }
     /// The position-like state of `axis`: x, y, z (m) or φ, θ, ψ (rad).
+    #[inline(always)]
     pub fn get(&self, axis: Axis) -> f64 {
         match axis {
             Axis::X => self.x,
@@ -132,6 +135,7 @@ impl State {
         }
     }
     /// The rate of `axis`: ẋ, ẏ, ż (m/s) or φ̇, θ̇, ψ̇ (rad/s).
+    #[inline(always)]
     pub fn rate(&self, axis: Axis) -> f64 {
         match axis {
             Axis::X => self.x_dot,
@@ -207,6 +211,7 @@ impl Plant {
     }
 
     /// sin/cos of the state's Euler angles.
+    #[inline(always)]
     pub fn trig(&self, s: &State) -> AngleTrig {
         [
             math::sin_cos(s.phi),
@@ -216,6 +221,7 @@ impl Plant {
     }
 
     /// [`Plant::trig`] of a state vector in the paper's order.
+    #[inline(always)]
     fn trig_of(&self, s: &[f64; STATE_LEN]) -> AngleTrig {
         [
             math::sin_cos(s[0]),
@@ -226,6 +232,7 @@ impl Plant {
 
     /// sin/cos of `y`'s Euler angles given those of a nearby state `s`
     /// (an RK4 stage from its step's state): see [`math::sin_cos_near`].
+    #[inline(always)]
     fn trig_near(&self, y: &[f64; STATE_LEN], s: &[f64; STATE_LEN], trig: &AngleTrig) -> AngleTrig {
         core::array::from_fn(|i| math::sin_cos_near(y[i], s[i], trig[i]))
     }
@@ -233,6 +240,7 @@ impl Plant {
     /// One RK4 step of Eq. 5 from `s` (whose angles' sin/cos are `trig`) with
     /// `u` held and Δ at the stage times t, t + dt/2, t + dt given by `d`. The
     /// stages' sin/cos come from `trig` by [`Plant::trig_near`].
+    #[inline(always)]
     pub fn rk4_step(
         &self,
         state: &State,
@@ -257,6 +265,7 @@ impl Plant {
 
     /// Known drifts f1, f2, f3 of the attitude subsystems (Eq. 5):
     /// `(Ix − Iz) θ̇ψ̇/Ix`, `(Iz − Ix) φ̇ψ̇/Iy`, `(Ix − Iy) θ̇φ̇/Iz`.
+    #[inline(always)]
     pub fn attitude_drift(&self, phid: f64, thd: f64, psid: f64) -> [f64; 3] {
         [
             self.gyro[0] * thd * psid,
@@ -266,21 +275,25 @@ impl Plant {
     }
 
     /// Input gains of the attitude subsystems: 1/Ix, 1/Iy, 1/Iz.
+    #[inline(always)]
     pub fn attitude_gain(&self) -> [f64; 3] {
         [self.inv_ix, self.inv_iy, self.inv_iz]
     }
 
     /// Gravity g.
+    #[inline(always)]
     pub fn gravity(&self) -> f64 {
         self.g
     }
 
     /// 1/m.
+    #[inline(always)]
     pub fn inv_m(&self) -> f64 {
         self.inv_m
     }
 
     /// Eq. 5 (see [`derivative`]) given the angles' sin/cos.
+    #[inline(always)]
     pub fn derivative(
         &self,
         s: &[f64; STATE_LEN],

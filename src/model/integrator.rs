@@ -15,6 +15,7 @@ pub enum Stage {
 /// called with the stage and its time t, t + dt/2 (twice) and t + dt, so a
 /// time-varying disturbance is sampled there (the stage lets the caller reuse
 /// what it computed for the step's own state and for the shared half-step time).
+#[inline(always)]
 pub fn rk4_step<const N: usize>(
     mut f: impl FnMut(Stage, f64, &[f64; N]) -> [f64; N],
     t: f64,

@@ -30,6 +30,7 @@ impl Range {
         Self { min: -a, max: a }
     }
     /// sat(u) of Eq. 26: `u` clamped into the range (NaN stays NaN).
+    #[inline(always)]
     pub fn sat(&self, u: f64) -> f64 {
         u.clamp(self.min, self.max)
     }
