@@ -74,7 +74,9 @@ impl WithLaws for Runner<'_> {
 /// well (every step), the message only when something is not.
 #[inline(always)]
 fn check_state(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
-    let finite = s.to_array().iter().all(|v| v.is_finite());
+    // v·0 is ±0 for finite v and NaN otherwise, so the sum is 0 only when
+    // every state is finite.
+    let finite = s.to_array().iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
     let within = |v: f64, bound: f64| v.abs() <= bound;
     if finite
         && within(s.phi, max_tilt)
