@@ -294,9 +294,17 @@ impl<L: AxisLaw> Cascade<L> {
             theta: otheta,
             psi: opsi,
         };
+        let input = |f: fn(&AxisOutput) -> f64| PerInput {
+            u1: f(&oz),
+            u2: f(&ophi),
+            u3: f(&otheta),
+            u4: f(&opsi),
+            ux: f(&ox),
+            uy: f(&oy),
+        };
         StepOutput {
-            cmd: PerInput::from_fn(|i| loops[i.axis()].u_cmd),
-            applied: PerInput::from_fn(|i| loops[i.axis()].u),
+            cmd: input(|o| o.u_cmd),
+            applied: input(|o| o.u),
             commands: Commands {
                 phi_d: cmd_phi,
                 theta_d: cmd_theta,

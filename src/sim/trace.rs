@@ -11,20 +11,22 @@ use crate::control::cascade::StepOutput;
 use crate::model::State;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
-/// What one recorded step offers the column table.
-pub(crate) struct StepView<'a> {
+/// What one recorded step keeps for the column table. The step loop only
+/// copies this in; the columns are read from it once, after the run.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepRecord {
     /// Time t_k, s.
     pub t: f64,
     /// The state sampled at t_k.
-    pub state: &'a State,
+    pub state: State,
     /// Desired value per axis (φ, θ: the Eq. 7 commands of this step).
-    pub desired: &'a PerAxis<f64>,
+    pub desired: PerAxis<f64>,
     /// What the cascade computed.
-    pub out: &'a StepOutput,
+    pub out: StepOutput,
     /// The true disturbance Δ(t_k).
-    pub delta: &'a PerAxis<f64>,
+    pub delta: PerAxis<f64>,
     /// ‖θ̂‖ per loop at t_k (before this step's update).
-    pub weight_norms: &'a PerAxis<f64>,
+    pub weight_norms: PerAxis<f64>,
 }
 
 /// How a group's column names are formed; `{}` stands for the axis or input id.
@@ -87,11 +89,24 @@ pub struct ColumnGroup {
     pub unit: Unit,
     /// One line on what they hold.
     pub meaning: &'static str,
-    fill: fn(&StepView, &mut [f64]),
+    /// Writes the group's columns (one slice per column, a value per record).
+    fill: fn(&[StepRecord], &mut [Vec<f64>]),
 }
 
-fn axes(out: &mut [f64], v: &PerAxis<f64>) {
-    out.copy_from_slice(&v.to_array());
+/// Fills `cols` (n columns) with `f(record)`'s n values for every record. Each
+/// group calls this once, so the loop over records is compiled per group,
+/// with `f` inlined.
+#[inline(always)]
+fn each<const N: usize>(
+    records: &[StepRecord],
+    cols: &mut [Vec<f64>],
+    f: impl Fn(&StepRecord) -> [f64; N],
+) {
+    for (k, r) in records.iter().enumerate() {
+        for (c, v) in cols.iter_mut().zip(f(r)) {
+            c[k] = v;
+        }
+    }
 }
 
 /// Every trace column, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
@@ -100,37 +115,37 @@ pub const COLUMN_GROUPS: &[ColumnGroup] = &[
         names: Names::One("t"),
         unit: Unit::Fixed("s"),
         meaning: "time",
-        fill: |s, o| o[0] = s.t,
+        fill: |rs, cols| each(rs, cols, |r| [r.t]),
     },
     ColumnGroup {
         names: Names::Axes("{}"),
         unit: Unit::ByAxis("m", "rad"),
         meaning: "{}, sampled at t",
-        fill: |s, o| axes(o, &PerAxis::from_fn(|a| s.state.get(a))),
+        fill: |rs, cols| each(rs, cols, |r| PerAxis::from_fn(|a| r.state.get(a)).to_array()),
     },
     ColumnGroup {
         names: Names::Axes("{}_dot"),
         unit: Unit::ByAxis("m/s", "rad/s"),
         meaning: "rate of {}",
-        fill: |s, o| axes(o, &PerAxis::from_fn(|a| s.state.rate(a))),
+        fill: |rs, cols| each(rs, cols, |r| PerAxis::from_fn(|a| r.state.rate(a)).to_array()),
     },
     ColumnGroup {
         names: Names::Axes("{}_ref"),
         unit: Unit::ByAxis("m", "rad"),
         meaning: "desired {}: xd, yd, zd, ψd from the reference; φd, θd from Eq. 7 at the same step",
-        fill: |s, o| axes(o, s.desired),
+        fill: |rs, cols| each(rs, cols, |r| r.desired.to_array()),
     },
     ColumnGroup {
         names: Names::One("phi_ref_dot"),
         unit: Unit::Fixed("rad/s"),
         meaning: "derivative of φd that the φ loop used",
-        fill: |s, o| o[0] = s.out.commands.phi_d.dr,
+        fill: |rs, cols| each(rs, cols, |r| [r.out.commands.phi_d.dr]),
     },
     ColumnGroup {
         names: Names::One("theta_ref_dot"),
         unit: Unit::Fixed("rad/s"),
         meaning: "derivative of θd that the θ loop used",
-        fill: |s, o| o[0] = s.out.commands.theta_d.dr,
+        fill: |rs, cols| each(rs, cols, |r| [r.out.commands.theta_d.dr]),
     },
     ColumnGroup {
         names: Names::Inputs(&[
@@ -139,42 +154,42 @@ pub const COLUMN_GROUPS: &[ColumnGroup] = &[
         ]),
         unit: Unit::OfInput,
         meaning: "",
-        fill: |s, o| {
-            for (k, i) in Input::ALL.into_iter().enumerate() {
-                o[2 * k] = s.out.cmd[i];
-                o[2 * k + 1] = s.out.applied[i];
-            }
+        fill: |rs, cols| {
+            each(rs, cols, |r| {
+                let (c, a) = (r.out.cmd.to_array(), r.out.applied.to_array());
+                [c[0], a[0], c[1], a[1], c[2], a[2], c[3], a[3], c[4], a[4], c[5], a[5]]
+            })
         },
     },
     ColumnGroup {
         names: Names::Axes("lam_{}"),
         unit: Unit::OfLoopInput,
         meaning: "anti-saturation state λ in the {} loop's input (Eq. 28; 0 but in the proposed controller)",
-        fill: |s, o| axes(o, &s.out.loops.map(|l| l.lam)),
+        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.lam).to_array()),
     },
     ColumnGroup {
         names: Names::Axes("dhat_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "RBF estimate Δ̂ used in the {} loop (Eq. 23; 0 without the RBF)",
-        fill: |s, o| axes(o, &s.out.loops.map(|l| l.dhat)),
+        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.dhat).to_array()),
     },
     ColumnGroup {
         names: Names::Axes("delta_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "true disturbance Δ on {} at t",
-        fill: |s, o| axes(o, s.delta),
+        fill: |rs, cols| each(rs, cols, |r| r.delta.to_array()),
     },
     ColumnGroup {
         names: Names::Axes("theta_norm_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "norm ‖θ̂‖ of the {} loop's RBF weights at t",
-        fill: |s, o| axes(o, s.weight_norms),
+        fill: |rs, cols| each(rs, cols, |r| r.weight_norms.to_array()),
     },
     ColumnGroup {
         names: Names::Axes("filter_{}"),
         unit: Unit::ByAxis("m/s", "rad/s"),
         meaning: "Eq. 16 filter state a of the {} loop after the step's update (0 but in the proposed controller)",
-        fill: |s, o| axes(o, &s.out.loops.map(|l| l.filter)),
+        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.filter).to_array()),
     },
 ];
 
@@ -237,19 +252,6 @@ pub fn column_names() -> Vec<String> {
     columns().into_iter().map(|c| c.name).collect()
 }
 
-/// Appends one row for `step` to `rows` (row-major, [`COLUMNS`] values).
-#[inline]
-pub(crate) fn record(step: &StepView, rows: &mut Vec<f64>) {
-    let mut row = [0.0; COLUMNS];
-    let mut at = 0;
-    for g in COLUMN_GROUPS {
-        let n = g.names.len();
-        (g.fill)(step, &mut row[at..at + n]);
-        at += n;
-    }
-    rows.extend_from_slice(&row);
-}
-
 /// Named columns of equal length.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
@@ -258,16 +260,20 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// A trace from row-major samples (`COLUMNS` values per row, in column
-    /// order): the step loop appends whole rows, one copy each, and the
-    /// columns are formed once at the end.
-    pub(crate) fn from_rows(rows: &[f64]) -> Self {
-        let names = column_names();
-        debug_assert_eq!(names.len(), COLUMNS);
-        let cols = (0..COLUMNS)
-            .map(|c| rows.iter().skip(c).step_by(COLUMNS).copied().collect())
-            .collect();
-        Self { names, cols }
+    /// The columns of [`COLUMN_GROUPS`] read from the recorded steps, group
+    /// by group.
+    pub(crate) fn from_records(records: &[StepRecord]) -> Self {
+        let mut cols = vec![vec![0.0; records.len()]; COLUMNS];
+        let mut at = 0;
+        for g in COLUMN_GROUPS {
+            let n = g.names.len();
+            (g.fill)(records, &mut cols[at..at + n]);
+            at += n;
+        }
+        Self {
+            names: column_names(),
+            cols,
+        }
     }
 
     /// Column names in order.
