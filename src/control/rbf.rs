@@ -29,8 +29,9 @@ pub struct RbfBasis {
     g2: [f64; G_LEN],
 }
 
-/// Most centres per input (the config allows up to this many).
-pub const MAX_CENTRES: usize = crate::sim::config::MAX_RBF_CENTRES;
+/// Most centres per input: the config allows 1 to this many (N = n² neurons
+/// per loop, so at most 225). The basis buffers are sized by it.
+pub const MAX_CENTRES: usize = 15;
 
 /// Length of the per-input Gaussian buffers: MAX_CENTRES rounded up to pairs.
 const G_LEN: usize = MAX_CENTRES.next_multiple_of(2);

@@ -26,7 +26,7 @@ pub const MAX_STEPS: u64 = 3_000_000;
 /// Most trace rows in one run.
 pub const MAX_TRACE_ROWS: u64 = 60_000;
 /// Most RBF centres per input (N = n² neurons per loop).
-pub const MAX_RBF_CENTRES: usize = 15;
+pub const MAX_RBF_CENTRES: usize = crate::control::rbf::MAX_CENTRES;
 
 /// Which law runs on the six subsystems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
