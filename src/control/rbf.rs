@@ -1,50 +1,101 @@
-//! The RBF network of Eqs. 22–24 that learns the lumped disturbance online.
+//! The RBF network of Eqs. 22–24 that learns the lumped disturbance online:
+//!
+//! ```text
+//! ξj(e) = exp(−‖e − dj‖² / (2w²)),  j = 1..N              (22)
+//! Δ̂ = θ̂ᵀ ξ(e)                                             (23)
+//! θ̂' = Γ (ξ(e) z2 − η θ̂),  by forward Euler:               (24)
+//!      θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)
+//! ```
+//!
+//! The controller runs a fast form of it, [`RbfBasis`] with [`RbfWeights`]:
+//! the same maths rearranged (exact algebra; only the rounding differs).
+//!
+//! - **Tensor grid (Eq. 22).** Centre j is (c[j div n], c[j mod n]), the first
+//!   input (position error) the slow index, so ξj = g1[j div n]·g2[j mod n]
+//!   with `g(e) = exp(−(e − c)²k)` per input, k = 1/(2w²).
+//! - **Three exponentials on an even grid (Eq. 22).** With spacing h, the
+//!   middle centre c_mid and d = e − c_mid, `g[mid ± i] = g[mid]·R^{±i}·q[i]`
+//!   with `R = exp(2hkd)` and `q[i] = exp(−h²k i²)` precomputed. The two g[mid]
+//!   multiply into one joint `G = exp(−(d1² + d2²)k)`, so ξ = G·(g1 ⊗ g2) with
+//!   g1, g2 taken relative to their middle: one R per input and G, not 2n
+//!   exponentials. Far from the grid, where these factors would leave f64's
+//!   normal range, and on uneven grids, g1 and g2 are the Gaussians themselves
+//!   (one exponential per centre and input) and G = 1. Every exponential is
+//!   `exp2` with log₂e folded into its constant (libm's exp2 is cheaper).
+//! - **Weights as σ·M (Eqs. 23, 24).** θ̂ = σM with a scalar σ, so
+//!   Δ̂ = σG·(g1ᵀ M g2), and the Euler step θ̂(1 − Γηdt) + Γdt z2 ξ becomes
+//!   σ' = σ(1 − Γηdt), M' = M + (Γdt z2 G/σ') g1 g2ᵀ: the leakage factor
+//!   multiplies one number instead of N. When σ' leaves [2^-30, 2^30] it is
+//!   folded back: M' = σ'M + (Γdt z2 G) g1 g2ᵀ and σ' = 1.
+//! - **One pass over M in lane pairs.** Δ̂ (with the weights before the update)
+//!   and the update are one pass over the rows of M, each row 3 or 8 [`Pair`]s
+//!   long, so the compiler unrolls it onto 128-bit registers.
+//!
+//! The fast form agrees with Eq. 22 evaluated directly to about 1e-13 relative (1e-15
+//! near the grid), except that values of ξ below about 1e-90, where one of the
+//! factors underflows, may come out imprecise or 0.
 
 use crate::math;
-
-/// Gaussian basis on a tensor grid of centres (Eq. 22):
-/// `ξj(e) = exp(−‖e − dj‖² / (2w²))`, centre j = (c[j div n], c[j mod n]),
-/// the first input (position error) being the slow index.
-///
-/// Because the grid is a tensor product, ξj = g1[j div n] · g2[j mod n] with
-/// `g(e) = exp(−(e − c)² / (2w²))` per input. On an evenly spaced grid (the
-/// default) ξ takes three exponentials, not 2n: from the middle centre,
-/// `g[mid ± i] = g[mid] · R^{±i} · q[i]` with `R = exp(2hk(e − c_mid))` and
-/// `q[i] = exp(−h²k i²)` precomputed (k = 1/(2w²), h the spacing), and the two
-/// g[mid] are one joint exponential. Each exponential is `exp2` with log₂e
-/// folded into its constant (libm's exp2 is cheaper than its exp). This is
-/// exact algebra; rounding differs from direct evaluation by about 1e-15
-/// relative near the grid and up to about 1e-13 where the Gaussians are tiny
-/// (tested below and by the vectors).
-#[derive(Clone, Debug)]
-pub struct RbfBasis {
-    centres: Vec<f64>,
-    /// k·log₂e with k = 1/(2w²): ξ = 2^(−‖e − d‖² k log₂e).
-    k2: f64,
-    /// Set when the grid is evenly spaced and the Gaussians overlap enough for
-    /// the two-exponential form to stay in range (h²k ≤ 50).
-    even: Option<EvenGrid>,
-    /// Gaussians of each input; entries past n stay zero (pair padding).
-    g1: [f64; G_LEN],
-    g2: [f64; G_LEN],
-}
 
 /// Most centres per input: the config allows 1 to this many (N = n² neurons
 /// per loop, so at most 225). The basis buffers are sized by it.
 pub const MAX_CENTRES: usize = 15;
 
-/// Length of the per-input Gaussian buffers: MAX_CENTRES rounded up to pairs.
+/// Length of the per-input buffers: MAX_CENTRES rounded up to whole pairs.
 const G_LEN: usize = MAX_CENTRES.next_multiple_of(2);
+
+/// A grid counts as even when every centre is within this fraction of h of
+/// c[0] + j·h. Centres typed as decimals (steps of 0.1, say) miss the exact
+/// grid by a few ulps, about 1e-16 relative; 1e-12 accepts them and nothing
+/// visibly uneven. The recurrence then uses the ideal centres c_mid + (i − mid)h,
+/// off the given ones by δ ≤ 2e-12·h: a relative change 2k|e − c|δ of a Gaussian
+/// (the tests allow for it).
+const EVEN_TOLERANCE: f64 = 1e-12;
+
+/// Largest h²k for which an even grid takes the three-exponential form.
+/// 50 = [`POWER_MAX_LN`]/(2·7): up to it the form reaches at least one
+/// spacing from the middle centre on every allowed grid (the reach is
+/// 700/(2hk⌊n/2⌋) = 350h/(h²k⌊n/2⌋) ≥ h for ⌊n/2⌋ ≤ 7). Sharper Gaussians,
+/// already below e^−50 ≈ 2e-22 at the neighbouring centre, would use it in a
+/// sliver around the middle centre only.
+const EVEN_MAX_H2K: f64 = 50.0;
+
+/// The highest powers used, R^{±⌊n/2⌋}, stay within e^{±700}: 700 is below
+/// ln 2^1022 ≈ 708.4, so R, 1/R and every power of them in the recurrence are
+/// normal f64 numbers. This bounds |e − c_mid| on the fast path.
+const POWER_MAX_LN: f64 = 700.0;
+
+/// The joint G = 2^−x (x = (d1² + d2²)k log₂e) is taken for x ≤ 865 only,
+/// 865 = ⌊600 log₂e⌋, so G ≥ 2^−865 ≈ e^−600. With the weight scale
+/// σ ∈ [[`SCALE_MIN`], [`SCALE_MAX`]] the products σG (Δ̂) and Γdt z2 G/σ'
+/// (the update) stay ≥ 2^−895·Γdt|z2|: normal numbers for any Γdt|z2| above
+/// 2^−127, rounded relatively like the direct form. Farther out the direct
+/// form has G = 1 and lets each Gaussian underflow by itself.
+const JOINT_MAX_LOG2: f64 = 865.0;
+
+/// Gaussian basis on a tensor grid of centres (Eq. 22), with buffers for the
+/// factors ξ = G·(g1 ⊗ g2) of one evaluation (see the module doc).
+#[derive(Clone, Debug)]
+pub struct RbfBasis {
+    centres: Vec<f64>,
+    /// k·log₂e with k = 1/(2w²): ξ = 2^(−‖e − d‖² k log₂e).
+    k_log2e: f64,
+    /// Set when the grid is evenly spaced and h²k ≤ [`EVEN_MAX_H2K`].
+    even: Option<EvenGrid>,
+    /// The factors of each input; entries past n stay zero (pair padding).
+    g1: [f64; G_LEN],
+    g2: [f64; G_LEN],
+}
 
 #[derive(Clone, Debug)]
 struct EvenGrid {
     /// The middle centre c[(n − 1)/2].
     c_mid: f64,
-    /// Largest |e − c_mid| for which the highest power of R used, R^{±⌊n/2⌋},
-    /// stays below e^700.
+    /// Largest |e − c_mid| for which R^{±⌊n/2⌋} stays within e^{±700}
+    /// ([`POWER_MAX_LN`]).
     max_offset: f64,
-    /// 2hk·log₂e
-    two_hk2: f64,
+    /// 2hk·log₂e: R = 2^(2hk log₂e · d).
+    two_hk_log2e: f64,
     /// q[i] = exp(−h²k i²)
     q: [f64; MAX_CENTRES],
 }
@@ -59,22 +110,21 @@ impl RbfBasis {
         let even = (n >= 2)
             .then(|| (centres[n - 1] - centres[0]) / (n - 1) as f64)
             .filter(|&h| {
+                let tolerance = EVEN_TOLERANCE * h;
                 h > 0.0
-                    && h * h * k <= 50.0
-                    && centres
-                        .iter()
-                        .enumerate()
-                        .all(|(j, c)| (c - (centres[0] + j as f64 * h)).abs() <= 1e-12 * h)
+                    && h * h * k <= EVEN_MAX_H2K
+                    && (centres.iter().enumerate())
+                        .all(|(j, c)| (c - (centres[0] + j as f64 * h)).abs() <= tolerance)
             })
             .map(|h| EvenGrid {
                 c_mid: centres[(n - 1) / 2],
-                max_offset: 700.0 / (2.0 * h * k * (n / 2).max(1) as f64),
-                two_hk2: 2.0 * h * k * core::f64::consts::LOG2_E,
+                max_offset: POWER_MAX_LN / (2.0 * h * k * (n / 2) as f64),
+                two_hk_log2e: 2.0 * h * k * core::f64::consts::LOG2_E,
                 q: core::array::from_fn(|i| math::exp(-h * h * k * (i * i) as f64)),
             });
         Self {
             centres: centres.to_vec(),
-            k2: k * core::f64::consts::LOG2_E,
+            k_log2e: k * core::f64::consts::LOG2_E,
             even,
             g1: [0.0; G_LEN],
             g2: [0.0; G_LEN],
@@ -104,49 +154,47 @@ impl RbfBasis {
             .collect()
     }
 
-    /// `out[mid ± i] = scale · R^{±i} · q[i]` with R = exp(2hk d), d = e − c_mid:
-    /// the Gaussians of one input relative to the middle centre, every index
-    /// fixed (no search, no branch on the data).
+    /// `out[mid ± i] = R^{±i} · q[i]` with R = exp(2hk d), d = e − c_mid: the
+    /// Gaussians of one input relative to the middle one, every index fixed
+    /// (no search, no branch on the data).
     #[inline(always)]
-    fn from_middle(g: &EvenGrid, n: usize, d: f64, scale: f64, out: &mut [f64; G_LEN]) {
-        let r = math::exp2(g.two_hk2 * d);
-        let ri = 1.0 / r;
+    fn from_middle(g: &EvenGrid, n: usize, d: f64, out: &mut [f64; G_LEN]) {
+        let r = math::exp2(g.two_hk_log2e * d);
+        let r_inv = 1.0 / r;
         let mid = (n - 1) / 2;
-        out[mid] = scale;
-        let (mut up, mut down) = (scale, scale);
+        out[mid] = 1.0;
+        let (mut up, mut down) = (1.0, 1.0);
         for i in 1..n - mid {
             up *= r;
             out[mid + i] = up * g.q[i];
         }
         for i in 1..=mid {
-            down *= ri;
+            down *= r_inv;
             out[mid - i] = down * g.q[i];
         }
     }
 
-    /// g1(e1)/G, g2(e2) and G, with ξ = G·(g1/G) ⊗ g2. On an even grid, three
-    /// exponentials: the joint `G = exp(−((e1 − c_mid)² + (e2 − c_mid)²)k)` and
-    /// one ratio R per input. When an input is so far from the grid that these
-    /// would leave the normal floating-point range (or is not finite), one
-    /// exponential per centre and input instead (and G = 1).
+    /// Fills g1, g2 and returns G, with ξ = G·(g1 ⊗ g2): on an even grid near
+    /// enough to the middle, three exponentials (the joint G and one R per
+    /// input); otherwise, or for a non-finite e, one exponential per centre
+    /// and input and G = 1.
     #[inline(always)]
     fn factors_n(&mut self, n: usize, e: [f64; 2]) -> f64 {
-        let (c, k2) = (&self.centres[..], self.k2);
+        let (c, k_log2e) = (&self.centres[..], self.k_log2e);
         if let Some(g) = &self.even {
             let d1 = e[0] - g.c_mid;
             let d2 = e[1] - g.c_mid;
-            // x = (d1² + d2²)k log₂e; up to 600 log₂e the joint factor stays normal.
-            let x = (d1 * d1 + d2 * d2) * k2;
-            if x <= 865.0 && math::max(d1.abs(), d2.abs()) <= g.max_offset {
-                Self::from_middle(g, n, d1, 1.0, &mut self.g1);
-                Self::from_middle(g, n, d2, 1.0, &mut self.g2);
+            let x = (d1 * d1 + d2 * d2) * k_log2e;
+            if x <= JOINT_MAX_LOG2 && math::max(d1.abs(), d2.abs()) <= g.max_offset {
+                Self::from_middle(g, n, d1, &mut self.g1);
+                Self::from_middle(g, n, d2, &mut self.g2);
                 return math::exp2(-x);
             }
         }
         for (g, e) in [(&mut self.g1, e[0]), (&mut self.g2, e[1])] {
             for (c, o) in c.iter().zip(g[..n].iter_mut()) {
                 let d = e - c;
-                *o = math::exp2(-(d * d) * k2);
+                *o = math::exp2(-(d * d) * k_log2e);
             }
         }
         1.0
@@ -192,43 +240,42 @@ impl RbfBasis {
         dt: f64,
     ) -> f64 {
         // The default 5×5 grid gets its own copy, with every loop bound known.
-        let gd = gamma * dt;
+        let gamma_dt = gamma * dt;
         match self.centres.len() {
-            5 => self.estimate_n::<3>(5, e, w, gd, z2, eta),
-            n @ ..=6 => self.estimate_n::<3>(n, e, w, gd, z2, eta),
-            n => self.estimate_n::<{ G_LEN / 2 }>(n, e, w, gd, z2, eta),
+            5 => self.estimate_rows::<3>(5, e, w, gamma_dt, z2, eta),
+            n @ ..=6 => self.estimate_rows::<3>(n, e, w, gamma_dt, z2, eta),
+            n => self.estimate_rows::<{ G_LEN / 2 }>(n, e, w, gamma_dt, z2, eta),
         }
     }
 
-    /// [`RbfBasis::estimate_and_adapt`] for n centres and rows of P pairs,
-    /// with gd = Γ·dt.
+    /// [`RbfBasis::estimate_and_adapt`] for n centres and weight rows of
+    /// ROW_PAIRS pairs.
     #[inline(always)]
-    fn estimate_n<const P: usize>(
+    fn estimate_rows<const ROW_PAIRS: usize>(
         &mut self,
         n: usize,
         e: [f64; 2],
         w: &mut RbfWeights,
-        gd: f64,
+        gamma_dt: f64,
         z2: f64,
         eta: f64,
     ) -> f64 {
         let joint = self.factors_n(n, e);
-        let decay = 1.0 - gd * eta;
-        let g2 = first::<P, _, { G_LEN / 2 }>(pairs(&self.g2));
-        // θ̂ = σM: Δ̂ = σG·(h1ᵀ M g2) with h1 = g1/G; then σ' = σ(1 − Γηdt) and
-        // M' = M + (Γ dt z2 G/σ') h1 g2ᵀ, or, when σ' leaves its range, σ is
-        // folded into M by the plain step M' = M σ' + (Γ dt z2 G) h1 g2ᵀ.
-        let out = w.scale * joint;
-        let next = w.scale * decay;
-        let (h1, rows) = (&self.g1[..n], w.m.as_chunks_mut::<P>().0);
-        let dot = if (SCALE_MIN..=SCALE_MAX).contains(&next.abs()) {
-            w.scale = next;
-            pass::<P, false>(h1, g2, rows, gd * z2 * joint / next, 1.0)
+        let g2 = first_pairs::<ROW_PAIRS>(&self.g2);
+        let (g1, rows) = (&self.g1[..n], w.m.as_chunks_mut::<ROW_PAIRS>().0);
+        // Δ̂ = σG·(g1ᵀ M g2), with σ before the step.
+        let sigma_joint = w.scale * joint;
+        let sigma_next = w.scale * (1.0 - gamma_dt * eta);
+        let dot = if (SCALE_MIN..=SCALE_MAX).contains(&sigma_next.abs()) {
+            // M' = M + (Γ dt z2 G/σ') g1 g2ᵀ
+            w.scale = sigma_next;
+            weight_pass::<ROW_PAIRS, false>(g1, g2, rows, gamma_dt * z2 * joint / sigma_next, 1.0)
         } else {
+            // σ' folded into M: M' = σ'M + (Γ dt z2 G) g1 g2ᵀ, σ' = 1.
             w.scale = 1.0;
-            pass::<P, true>(h1, g2, rows, gd * z2 * joint, next)
+            weight_pass::<ROW_PAIRS, true>(g1, g2, rows, gamma_dt * z2 * joint, sigma_next)
         };
-        out * dot
+        sigma_joint * dot
     }
 }
 
@@ -241,17 +288,22 @@ fn row_pairs(n: usize) -> usize {
     }
 }
 
-/// The first P of M entries (P ≤ M is checked when the code is compiled).
+/// The first P pairs of a per-input buffer (P ≤ G_LEN/2 is checked when the
+/// code is compiled; the padding past n is zero).
 #[inline(always)]
-fn first<const P: usize, T, const M: usize>(a: &[T; M]) -> &[T; P] {
-    const { assert!(P <= M) };
-    a.first_chunk::<P>()
-        .unwrap_or_else(|| unreachable!("P ≤ M"))
+fn first_pairs<const P: usize>(g: &[f64; G_LEN]) -> &[Pair; P] {
+    const { assert!(2 * P <= G_LEN) };
+    g.as_chunks::<2>()
+        .0
+        .first_chunk::<P>()
+        .unwrap_or_else(|| unreachable!("2P ≤ G_LEN"))
 }
 
-/// Range of the weight scale σ before it is folded back into M: narrow enough
-/// that M = θ̂/σ keeps nearly all of f64's headroom, wide enough that a fold is
-/// rare (every 52 000 steps at the default attitude gains).
+/// Range of the weight scale σ before it is folded back into M. Narrow enough
+/// that M = θ̂/σ is at most 2^30 times θ̂ (keeping 2^993 of f64's 2^1023 of
+/// headroom) and that σG stays normal ([`JOINT_MAX_LOG2`]); wide enough that a
+/// fold is rare: ln 2^30/(Γηdt) ≈ 52 000 steps at the default attitude gains
+/// (Γ = 1, η = 0.4, dt = 1e-3).
 const SCALE_MIN: f64 = 1.0 / (1u64 << 30) as f64;
 const SCALE_MAX: f64 = (1u64 << 30) as f64;
 
@@ -298,45 +350,35 @@ impl RbfWeights {
 /// results are bit-identical with or without vector instructions.
 pub type Pair = [f64; 2];
 
-/// The Gaussians of one input as pairs (the padding past n is zero).
+/// Returns g1ᵀ M g2 = Σ_b g2[b] v[b] with v[b] = Σ_a g1[a] M[a][b] (the column
+/// sums are the lanes), and in the same pass M[a] ← M[a] + (c g1[a]) g2, or
+/// with `FOLD` M[a] ← M[a]·fold + (c g1[a]) g2.
 #[inline(always)]
-fn pairs(g: &[f64; G_LEN]) -> &[Pair; G_LEN / 2] {
-    const { assert!(G_LEN.is_multiple_of(2)) };
-    g.as_chunks::<2>()
-        .0
-        .try_into()
-        .unwrap_or_else(|_| unreachable!("G_LEN is even"))
-}
-
-/// Returns h1ᵀ M g2 = Σ_b g2[b] v[b] with v[b] = Σ_a h1[a] M[a][b] (the column
-/// sums are the lanes), and in the same pass M[a] ← M[a]·decay + (c h1[a]) g2
-/// (`PLAIN`) or M[a] + (c h1[a]) g2.
-#[inline(always)]
-fn pass<const P: usize, const PLAIN: bool>(
-    h1: &[f64],
-    g2: &[Pair; P],
-    rows: &mut [[Pair; P]],
+fn weight_pass<const ROW_PAIRS: usize, const FOLD: bool>(
+    g1: &[f64],
+    g2: &[Pair; ROW_PAIRS],
+    rows: &mut [[Pair; ROW_PAIRS]],
     c: f64,
-    decay: f64,
+    fold: f64,
 ) -> f64 {
-    let mut v = [[0.0; 2]; P];
-    for (&a, row) in h1.iter().zip(rows) {
+    let mut v = [[0.0; 2]; ROW_PAIRS];
+    for (&a, row) in g1.iter().zip(rows) {
         let ca = c * a;
-        for j in 0..P {
+        for j in 0..ROW_PAIRS {
             for l in 0..2 {
-                let t = row[j][l];
-                v[j][l] += a * t;
-                row[j][l] = if PLAIN { t * decay } else { t } + ca * g2[j][l];
+                let m = row[j][l];
+                v[j][l] += a * m;
+                row[j][l] = if FOLD { m * fold } else { m } + ca * g2[j][l];
             }
         }
     }
-    let mut w = [0.0; 2];
-    for j in 0..P {
+    let mut sum = [0.0; 2];
+    for j in 0..ROW_PAIRS {
         for l in 0..2 {
-            w[l] += v[j][l] * g2[j][l];
+            sum[l] += v[j][l] * g2[j][l];
         }
     }
-    w[0] + w[1]
+    sum[0] + sum[1]
 }
 
 #[cfg(test)]
