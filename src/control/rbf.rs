@@ -7,8 +7,10 @@
 //!      θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)
 //! ```
 //!
-//! The controller runs a fast form of it, [`RbfBasis`] with [`RbfWeights`]:
-//! the same maths rearranged (exact algebra; only the rounding differs).
+//! [`reference::PlainRbf`] is exactly that, one exponential per neuron: the
+//! reference the fast form is tested against. The controller runs the fast
+//! form, [`RbfBasis`] with [`RbfWeights`]: the same maths rearranged (exact
+//! algebra; only the rounding differs).
 //!
 //! - **Tensor grid (Eq. 22).** Centre j is (c[j div n], c[j mod n]), the first
 //!   input (position error) the slow index, so ξj = g1[j div n]·g2[j mod n]
@@ -31,7 +33,7 @@
 //!   and the update are one pass over the rows of M, each row 3 or 8 [`Pair`]s
 //!   long, so the compiler unrolls it onto 128-bit registers.
 //!
-//! The fast form agrees with Eq. 22 evaluated directly to about 1e-13 relative (1e-15
+//! The fast form agrees with the reference to about 1e-13 relative (1e-15
 //! near the grid), except that values of ξ below about 1e-90, where one of the
 //! factors underflows, may come out imprecise or 0.
 
@@ -381,12 +383,87 @@ fn weight_pass<const ROW_PAIRS: usize, const FOLD: bool>(
     sum[0] + sum[1]
 }
 
+/// The network exactly as Eqs. 22–24 are written, one exponential per neuron
+/// and the weights θ̂ as a plain vector: the reference that the fast form
+/// ([`RbfBasis`], [`RbfWeights`]) is tested against. Slow and obviously right;
+/// the two agree to rounding, not bit for bit.
+pub mod reference {
+    use crate::math;
+
+    /// The textbook RBF network on the tensor grid of `centres` × `centres`.
+    #[derive(Clone, Debug)]
+    pub struct PlainRbf {
+        /// The N centres dj in neuron order: (c[j div n], c[j mod n]).
+        centres: Vec<[f64; 2]>,
+        width: f64,
+    }
+
+    impl PlainRbf {
+        /// The network with `centres` on both inputs and width `w`.
+        pub fn new(centres: &[f64], width: f64) -> Self {
+            let centres = centres
+                .iter()
+                .flat_map(|&a| centres.iter().map(move |&b| [a, b]))
+                .collect();
+            Self { centres, width }
+        }
+
+        /// Number of neurons N = n².
+        pub fn len(&self) -> usize {
+            self.centres.len()
+        }
+
+        /// Always false for a validated config (at least one centre).
+        pub fn is_empty(&self) -> bool {
+            self.centres.is_empty()
+        }
+
+        /// θ̂ = 0: N weights.
+        pub fn zeros(&self) -> Vec<f64> {
+            vec![0.0; self.len()]
+        }
+
+        /// ξ(e) of Eq. 22: `ξj = exp(−‖e − dj‖² / (2w²))`.
+        pub fn xi(&self, e: [f64; 2]) -> Vec<f64> {
+            let w = self.width;
+            self.centres
+                .iter()
+                .map(|d| {
+                    let sq = (e[0] - d[0]) * (e[0] - d[0]) + (e[1] - d[1]) * (e[1] - d[1]);
+                    math::exp(-sq / (2.0 * w * w))
+                })
+                .collect()
+        }
+
+        /// Returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the weights before the update,
+        /// then takes the forward-Euler step of Eq. 24,
+        /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂)`.
+        pub fn estimate_and_adapt(
+            &self,
+            e: [f64; 2],
+            theta: &mut [f64],
+            z2: f64,
+            gamma: f64,
+            eta: f64,
+            dt: f64,
+        ) -> f64 {
+            let xi = self.xi(e);
+            let estimate = theta.iter().zip(&xi).map(|(t, x)| t * x).sum();
+            for (t, x) in theta.iter_mut().zip(&xi) {
+                *t += dt * gamma * (x * z2 - eta * *t);
+            }
+            estimate
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::reference::PlainRbf;
     use super::*;
 
-    /// The two-exponential recurrence agrees with direct evaluation, inside and
-    /// far outside the grid, and gives zeros (not NaN) where the Gaussians underflow.
+    /// The three-exponential form agrees with direct evaluation, inside and far
+    /// outside the grid, and gives zeros (not NaN) where the Gaussians underflow.
     #[test]
     fn recurrence_matches_direct() {
         let c = [-2.0, -1.0, 0.0, 1.0, 2.0];
@@ -415,23 +492,113 @@ mod tests {
         }
     }
 
-    /// ξ(e) straight from Eq. 22, one exponential per neuron (no shared code
-    /// with the basis under test).
-    fn textbook_xi(c: &[f64], w: f64, e: [f64; 2]) -> Vec<f64> {
+    /// Uneven grids and widely separated Gaussians fall back to direct evaluation.
+    #[test]
+    fn uneven_grid_is_direct() {
+        assert!(RbfBasis::new(&[-2.0, 0.0, 0.5], 1.0).even.is_none());
+        assert!(RbfBasis::new(&[-100.0, 0.0, 100.0], 1.0).even.is_none());
+        assert!(RbfBasis::new(&[0.0], 1.0).even.is_none());
+    }
+
+    /// Relative tolerance of the fast form against the reference (see the
+    /// module doc: about 1e-13 where the Gaussians are tiny).
+    const REL: f64 = 1e-12;
+    /// Absolute tolerance of ξ: values below about 1e-90 may come out
+    /// imprecise or 0 in the fast form. q[i] = e^(−h²k i²) underflows for
+    /// h²k i² > 745, while the reach |d| ≤ 350h/(h²k⌊n/2⌋) keeps such a neuron
+    /// below e^−(27.3 − 12.8)² ≈ 4e-91 (and likewise where G·g1 underflows).
+    const TINY: f64 = 1e-80;
+
+    /// Bound on |ξj(fast) − ξj(reference)| at e, per neuron: REL relative, TINY
+    /// absolute, and on an even grid the shift of the centres. The recurrence
+    /// puts centre i at c_mid + (i − mid)h, off the given one by the δi that
+    /// [`EVEN_TOLERANCE`] accepts; that moves its Gaussian by a relative
+    /// 2k|e − c|δ (to first order; doubled for the second).
+    fn xi_tolerances(basis: &RbfBasis, c: &[f64], w: f64, e: [f64; 2], xi: &[f64]) -> Vec<f64> {
+        let n = c.len();
+        let mid = (n - 1) / 2;
+        let offsets: Vec<f64> = match basis.even {
+            Some(_) => {
+                let h = (c[n - 1] - c[0]) / (n - 1) as f64;
+                (0..n)
+                    .map(|i| (c[i] - (c[mid] + (i as f64 - mid as f64) * h)).abs())
+                    .collect()
+            }
+            None => vec![0.0; n],
+        };
         let k = 1.0 / (2.0 * w * w);
-        c.iter()
-            .flat_map(|&a| c.iter().map(move |&b| [a, b]))
-            .map(|[a, b]| math::exp(-((e[0] - a).powi(2) + (e[1] - b).powi(2)) * k))
+        (0..n * n)
+            .map(|j| {
+                let (a, b) = (j / n, j % n);
+                let shift = (e[0] - c[a]).abs() * offsets[a] + (e[1] - c[b]).abs() * offsets[b];
+                (REL + 4.0 * k * shift) * xi[j] + TINY
+            })
             .collect()
     }
 
-    /// The fused estimate-and-adapt pass gives the textbook Δ̂ = θ̂ᵀξ (Eq. 23)
-    /// and Euler step of Eq. 24 to rounding, for every row length (3 and 8
-    /// pairs), even and uneven grids, and leakage factors that fold σ back into
-    /// M often (1 − Γηdt = 0.005 and 0.5, both allowed by validation); the pair
-    /// padding stays zero.
+    /// Centres and width.
+    type Grid = (Vec<f64>, f64);
+    /// (Γ, η, dt).
+    type Gains = (f64, f64, f64);
+    /// (e, z2) of one step.
+    type Step = ([f64; 2], f64);
+
+    /// The fused estimate-and-adapt pass against [`PlainRbf`] for `steps`
+    /// steps of (e, z2); checks Δ̂, every weight and the zero padding, and
+    /// returns how often σ was folded back into M.
+    fn run_against_reference(c: &[f64], w: f64, (gamma, eta, dt): Gains, steps: &[Step]) -> usize {
+        let n = c.len();
+        let mut fast = RbfBasis::new(c, w);
+        let mut weights = RbfWeights::zeros(&fast);
+        let plain = PlainRbf::new(c, w);
+        let mut theta = plain.zeros();
+        // Per neuron: the largest |θ̂| so far (the rounding of the σ·M form is
+        // relative to it: a weight that passes through zero keeps the rounding
+        // of its larger past values), and the error that the ξ tolerances can
+        // have summed up to in θ̂ through the Euler steps.
+        let mut peak = vec![0.0f64; n * n];
+        let mut carried = vec![0.0f64; n * n];
+        let mut folds = 0;
+        for (step, &(e, z2)) in steps.iter().enumerate() {
+            let case = format!("c={c:?} w={w} γ={gamma} η={eta} dt={dt} step {step} e={e:?}");
+            let before = weights.scale;
+            let got = fast.estimate_and_adapt(e, &mut weights, z2, gamma, eta, dt);
+            folds += usize::from(weights.scale == 1.0 && before != 1.0);
+            let xi = plain.xi(e);
+            let tol = xi_tolerances(&fast, c, w, e, &xi);
+            let bound: f64 = (0..n * n)
+                .map(|j| peak[j] * tol[j] + (REL * peak[j] + carried[j]) * xi[j])
+                .sum();
+            let want = plain.estimate_and_adapt(e, &mut theta, z2, gamma, eta, dt);
+            assert!(
+                (got - want).abs() <= bound + 1e-300,
+                "{case}: Δ̂ {got} vs {want}"
+            );
+            for j in 0..n * n {
+                peak[j] = peak[j].max(theta[j].abs());
+                carried[j] += dt * gamma * z2.abs() * tol[j];
+            }
+            for (j, (t, want)) in weights.values().iter().zip(&theta).enumerate() {
+                assert!(
+                    (t - want).abs() <= REL * peak[j] + carried[j] + 1e-300,
+                    "{case} θ̂[{j}]: {t} vs {want}"
+                );
+            }
+        }
+        for row in weights.m.chunks_exact(fast.row_pairs()) {
+            assert!(
+                row.as_flattened()[n..].iter().all(|&t| t == 0.0),
+                "padding stays zero"
+            );
+        }
+        folds
+    }
+
+    /// Fixed cases: every row length (3 and 8 pairs), even and uneven grids, and
+    /// leakage factors that fold σ back into M often (1 − Γηdt = 0.005 and 0.5,
+    /// both allowed by validation).
     #[test]
-    fn pass_matches_textbook() {
+    fn pass_matches_reference() {
         let grid = |n: usize, h: f64| -> Vec<f64> {
             (0..n)
                 .map(|i| (i as f64 - (n - 1) as f64 / 2.0) * h)
@@ -447,60 +614,140 @@ mod tests {
             (grid(15, 0.4), 0.5),
             (vec![-2.0, -0.3, 0.0, 1.1, 2.5], 1.2),
         ];
-        let gains = [(0.1, 0.02, 1e-3), (50.0, 19.9, 1e-3), (10.0, 50.0, 1e-3)];
+        let steps: Vec<_> = (0..400)
+            .map(|s| {
+                let s = s as f64;
+                ([0.01 * s - 2.0, 1.0 - 0.007 * s], 0.3 - 0.002 * s)
+            })
+            .collect();
         for (c, w) in &grids {
-            for &(gamma, eta, dt) in &gains {
-                let mut b = RbfBasis::new(c, *w);
-                let n = c.len();
-                let mut weights = RbfWeights::zeros(&b);
-                let mut plain = vec![0.0; n * n];
-                // Largest |θ̂| so far per neuron: a weight that passes through
-                // zero keeps the rounding of its larger past values.
-                let mut peak = vec![0.0f64; n * n];
-                let mut folds = 0;
-                for step in 0..400 {
-                    let e = [0.01 * step as f64 - 2.0, 1.0 - 0.007 * step as f64];
-                    let z2 = 0.3 - 0.002 * step as f64;
-                    let before = weights.scale;
-                    let got = b.estimate_and_adapt(e, &mut weights, z2, gamma, eta, dt);
-                    folds += usize::from(weights.scale == 1.0 && before != 1.0);
-                    let xi = textbook_xi(c, *w, e);
-                    let want: f64 = plain.iter().zip(&xi).map(|(t, x)| t * x).sum();
-                    let size: f64 = peak.iter().zip(&xi).map(|(t, x)| t * x).sum();
-                    assert!(
-                        (got - want).abs() <= 1e-13 * size + 1e-300,
-                        "n={n} γ={gamma} step {step}: {got} vs {want}"
-                    );
-                    for ((t, x), p) in plain.iter_mut().zip(&xi).zip(&mut peak) {
-                        *t += dt * gamma * (x * z2 - eta * *t);
-                        *p = p.max(t.abs());
-                    }
-                    let got = weights.values();
-                    for (j, (t, want)) in got.iter().zip(&plain).enumerate() {
-                        assert!(
-                            (t - want).abs() <= 1e-12 * peak[j] + 1e-300,
-                            "n={n} γ={gamma} step {step} θ̂[{j}]: {t} vs {want}"
-                        );
-                    }
-                }
-                if gamma > 1.0 {
-                    assert!(folds > 0, "n={n} γ={gamma}: σ never folded back");
-                }
-                for row in weights.m.chunks_exact(b.row_pairs()) {
-                    assert!(
-                        row.as_flattened()[n..].iter().all(|&t| t == 0.0),
-                        "padding stays zero"
-                    );
-                }
+            for gains in [(0.1, 0.02, 1e-3), (50.0, 19.9, 1e-3), (10.0, 50.0, 1e-3)] {
+                let folds = run_against_reference(c, *w, gains, &steps);
+                assert!(gains.0 < 1.0 || folds > 0, "σ never folded back");
             }
         }
     }
 
-    /// Uneven grids and widely separated Gaussians fall back to direct evaluation.
-    #[test]
-    fn uneven_grid_is_direct() {
-        assert!(RbfBasis::new(&[-2.0, 0.0, 0.5], 1.0).even.is_none());
-        assert!(RbfBasis::new(&[-100.0, 0.0, 100.0], 1.0).even.is_none());
-        assert!(RbfBasis::new(&[0.0], 1.0).even.is_none());
+    /// ξ of the fast form equals the reference's at e, to rounding.
+    fn check_xi(c: &[f64], w: f64, e: [f64; 2]) {
+        let mut fast = RbfBasis::new(c, w);
+        let mut got = vec![0.0; fast.len()];
+        fast.eval(e, &mut got);
+        let want = PlainRbf::new(c, w).xi(e);
+        let tol = xi_tolerances(&fast, c, w, e, &want);
+        for (j, (x, y)) in got.iter().zip(&want).enumerate() {
+            assert!(
+                (x - y).abs() <= tol[j],
+                "c={c:?} w={w} e={e:?} ξ[{j}]: {x} vs {y}"
+            );
+        }
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod random {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// 1 to 15 centres: an even grid (spacing h from c0, the default's
+        /// kind), the same with a jitter of a few ulps (still even), or an
+        /// uneven one; and a width from 1/1000 to 20 spacings (at least 1e-3,
+        /// as validation asks; the sharp ones take the direct form).
+        fn grid() -> impl Strategy<Value = Grid> {
+            (
+                1..=MAX_CENTRES,
+                -3.0..3.0f64,
+                0.05..2.0f64,
+                -3.0..1.3f64,
+                0..3u8,
+                prop::collection::vec(-1.0..1.0f64, MAX_CENTRES),
+            )
+                .prop_map(|(n, c0, h, log_w, kind, jitter)| {
+                    let c = (0..n)
+                        .map(|j| {
+                            let ideal = c0 + j as f64 * h;
+                            match kind {
+                                0 => ideal,
+                                1 => ideal * (1.0 + 4.0 * f64::EPSILON * jitter[j]),
+                                _ => ideal + 0.4 * h * jitter[j],
+                            }
+                        })
+                        .collect();
+                    (
+                        c,
+                        (h * math::exp(log_w * core::f64::consts::LN_10)).max(1e-3),
+                    )
+                })
+        }
+
+        /// An error across the grid, near its middle (a few widths), or far
+        /// from it (up to 10⁴ widths, where everything underflows).
+        fn error(c: &[f64], w: f64) -> impl Strategy<Value = [f64; 2]> {
+            let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let mid = c[(c.len() - 1) / 2];
+            let one = prop_oneof![
+                2 => (lo - 2.0 * w)..(hi + 2.0 * w),
+                2 => (mid - 4.0 * w)..(mid + 4.0 * w),
+                1 => (mid - 40.0 * w)..(mid + 40.0 * w),
+                1 => (mid - 1e4 * w)..(mid + 1e4 * w),
+            ];
+            prop::array::uniform2(one)
+        }
+
+        /// Gains allowed by validation (Γ ≤ 1e4, η ≤ 1e3, dt in [1e-5, 1e-2],
+        /// Γηdt < 1), the leakage Γηdt drawn log-uniformly from 1e-6 to 0.999 so
+        /// that σ folds back anywhere from never to every few steps; Γ or η is
+        /// sometimes 0.
+        fn gains() -> impl Strategy<Value = Gains> {
+            (-5.0..-2.0f64, -2.0..4.0f64, -6.0..0.0f64, 0..8u8).prop_map(
+                |(log_dt, log_g, log_leak, zero)| {
+                    let dt = math::exp(log_dt * core::f64::consts::LN_10);
+                    let gamma = if zero == 0 {
+                        0.0
+                    } else {
+                        math::exp(log_g * core::f64::consts::LN_10)
+                    };
+                    let leak = math::exp(log_leak * core::f64::consts::LN_10).min(0.999);
+                    let eta = if zero == 1 || gamma == 0.0 {
+                        0.0
+                    } else {
+                        (leak / (gamma * dt)).min(1e3)
+                    };
+                    (gamma, eta, dt)
+                },
+            )
+        }
+
+        /// A grid, its width, gains and 300 steps of (e, z2), each e drawn
+        /// by [`error`].
+        fn case() -> impl Strategy<Value = (Grid, Gains, Vec<Step>)> {
+            (grid(), gains()).prop_flat_map(|((c, w), g)| {
+                let steps = prop::collection::vec((error(&c, w), -2.0..2.0f64), 300);
+                (Just((c, w)), Just(g), steps)
+            })
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(500))]
+
+            /// ξ from the fast form (every path: three exponentials, direct,
+            /// uneven) agrees with Eq. 22 evaluated directly.
+            #[test]
+            fn xi_matches_reference(((c, w), es) in grid().prop_flat_map(|(c, w)| {
+                let es = prop::collection::vec(error(&c, w), 20);
+                (Just((c, w)), es)
+            })) {
+                for e in es {
+                    check_xi(&c, w, e);
+                }
+            }
+
+            /// Δ̂ and the weights of the fused pass agree with the plain
+            /// Eqs. 23–24 over many steps, σ folding back or not.
+            #[test]
+            fn estimate_and_adapt_matches_reference(((c, w), g, steps) in case()) {
+                run_against_reference(&c, w, g, &steps);
+            }
+        }
     }
 }
