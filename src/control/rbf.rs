@@ -159,7 +159,6 @@ impl RbfBasis {
     /// `out[mid ± i] = R^{±i} · q[i]` with R = exp(2hk d), d = e − c_mid: the
     /// Gaussians of one input relative to the middle one, every index fixed
     /// (no search, no branch on the data).
-    #[inline(always)]
     fn from_middle(g: &EvenGrid, n: usize, d: f64, out: &mut [f64; G_LEN]) {
         let r = math::exp2(g.two_hk_log2e * d);
         let r_inv = 1.0 / r;
@@ -187,7 +186,7 @@ impl RbfBasis {
             let d1 = e[0] - g.c_mid;
             let d2 = e[1] - g.c_mid;
             let x = (d1 * d1 + d2 * d2) * k_log2e;
-            if x <= JOINT_MAX_LOG2 && math::max(d1.abs(), d2.abs()) <= g.max_offset {
+            if x <= JOINT_MAX_LOG2 && d1.abs() <= g.max_offset && d2.abs() <= g.max_offset {
                 Self::from_middle(g, n, d1, &mut self.g1);
                 Self::from_middle(g, n, d2, &mut self.g2);
                 return math::exp2(-x);
@@ -202,18 +201,10 @@ impl RbfBasis {
         1.0
     }
 
-    #[inline(always)]
-    fn factors(&mut self, e: [f64; 2]) -> f64 {
-        match self.centres.len() {
-            5 => self.factors_n(5, e),
-            n => self.factors_n(n, e),
-        }
-    }
-
     /// ξ(e) into `out` (length N).
     pub fn eval(&mut self, e: [f64; 2], out: &mut [f64]) {
-        let joint = self.factors(e);
         let n = self.centres.len();
+        let joint = self.factors_n(n, e);
         for (i, a) in self.g1[..n].iter().enumerate() {
             for (j, b) in self.g2[..n].iter().enumerate() {
                 out[i * n + j] = joint * a * b;
@@ -231,7 +222,6 @@ impl RbfBasis {
     /// One fused pass over the weights: returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the
     /// weights before the update, then applies the forward-Euler step of Eq. 24,
     /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂) = θ̂(1 − Γηdt) + Γ dt z2 ξ(e)`.
-    #[inline(always)]
     pub fn estimate_and_adapt(
         &mut self,
         e: [f64; 2],
@@ -292,7 +282,6 @@ fn row_pairs(n: usize) -> usize {
 
 /// The first P pairs of a per-input buffer (P ≤ G_LEN/2 is checked when the
 /// code is compiled; the padding past n is zero).
-#[inline(always)]
 fn first_pairs<const P: usize>(g: &[f64; G_LEN]) -> &[Pair; P] {
     const { assert!(2 * P <= G_LEN) };
     g.as_chunks::<2>()
