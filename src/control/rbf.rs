@@ -178,9 +178,11 @@ impl RbfBasis {
     /// Fills g1, g2 and returns G, with ξ = G·(g1 ⊗ g2): on an even grid near
     /// enough to the middle, three exponentials (the joint G and one R per
     /// input); otherwise, or for a non-finite e, one exponential per centre
-    /// and input and G = 1.
+    /// and input and G = 1. `n` is the centre count, passed in (and the
+    /// function always inlined) so that the 5×5 copy of
+    /// [`RbfBasis::estimate_and_adapt`] sees it as a constant.
     #[inline(always)]
-    fn factors_n(&mut self, n: usize, e: [f64; 2]) -> f64 {
+    fn factors(&mut self, n: usize, e: [f64; 2]) -> f64 {
         let (c, k_log2e) = (&self.centres[..], self.k_log2e);
         if let Some(g) = &self.even {
             let d1 = e[0] - g.c_mid;
@@ -204,7 +206,7 @@ impl RbfBasis {
     /// ξ(e) into `out` (length N).
     pub fn eval(&mut self, e: [f64; 2], out: &mut [f64]) {
         let n = self.centres.len();
-        let joint = self.factors_n(n, e);
+        let joint = self.factors(n, e);
         for (i, a) in self.g1[..n].iter().enumerate() {
             for (j, b) in self.g2[..n].iter().enumerate() {
                 out[i * n + j] = joint * a * b;
@@ -231,7 +233,10 @@ impl RbfBasis {
         eta: f64,
         dt: f64,
     ) -> f64 {
-        // The default 5×5 grid gets its own copy, with every loop bound known.
+        // The default 5×5 grid gets its own copy, with every loop bound known:
+        // `factors` and `estimate_rows` are always inlined to carry n = 5 into
+        // their loops. Without any one of the three a full run takes 14–15 %
+        // more instructions natively, 18–19 % more in Wasm (3–11 % more time).
         let gamma_dt = gamma * dt;
         match self.centres.len() {
             5 => self.estimate_rows::<3>(5, e, w, gamma_dt, z2, eta),
@@ -241,7 +246,7 @@ impl RbfBasis {
     }
 
     /// [`RbfBasis::estimate_and_adapt`] for n centres and weight rows of
-    /// ROW_PAIRS pairs.
+    /// ROW_PAIRS pairs (always inlined: see the 5×5 copy there).
     #[inline(always)]
     fn estimate_rows<const ROW_PAIRS: usize>(
         &mut self,
@@ -252,7 +257,7 @@ impl RbfBasis {
         z2: f64,
         eta: f64,
     ) -> f64 {
-        let joint = self.factors_n(n, e);
+        let joint = self.factors(n, e);
         let g2 = first_pairs::<ROW_PAIRS>(&self.g2);
         let (g1, rows) = (&self.g1[..n], w.m.as_chunks_mut::<ROW_PAIRS>().0);
         // Δ̂ = σG·(g1ᵀ M g2), with σ before the step.
@@ -343,7 +348,9 @@ pub type Pair = [f64; 2];
 
 /// Returns g1ᵀ M g2 = Σ_b g2[b] v[b] with v[b] = Σ_a g1[a] M[a][b] (the column
 /// sums are the lanes), and in the same pass M[a] ← M[a] + (c g1[a]) g2, or
-/// with `FOLD` M[a] ← M[a]·fold + (c g1[a]) g2.
+/// with `FOLD` M[a] ← M[a]·fold + (c g1[a]) g2. Always inlined, so that each
+/// copy is unrolled for its row length (without it a full run takes 6 % more
+/// instructions natively, 2.4 % more in Wasm).
 #[inline(always)]
 fn weight_pass<const ROW_PAIRS: usize, const FOLD: bool>(
     g1: &[f64],
