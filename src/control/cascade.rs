@@ -286,31 +286,36 @@ impl<L: AxisLaw> Cascade<L> {
         let otheta = laws
             .theta
             .step(&inp(Axis::Theta, &cmd_theta, f_theta, b_theta), &lim.u3, dt);
-        let loops = PerAxis {
-            x: ox,
-            y: oy,
-            z: oz,
-            phi: ophi,
-            theta: otheta,
-            psi: opsi,
-        };
-        let input = |f: fn(&AxisOutput) -> f64| PerInput {
-            u1: f(&oz),
-            u2: f(&ophi),
-            u3: f(&otheta),
-            u4: f(&opsi),
-            ux: f(&ox),
-            uy: f(&oy),
-        };
         StepOutput {
-            cmd: input(|o| o.u_cmd),
-            applied: input(|o| o.u),
+            cmd: PerInput {
+                u1: oz.u_cmd,
+                u2: ophi.u_cmd,
+                u3: otheta.u_cmd,
+                u4: opsi.u_cmd,
+                ux: ox.u_cmd,
+                uy: oy.u_cmd,
+            },
+            applied: PerInput {
+                u1: oz.u,
+                u2: ophi.u,
+                u3: otheta.u,
+                u4: opsi.u,
+                ux: ox.u,
+                uy: oy.u,
+            },
             commands: Commands {
                 phi_d: cmd_phi,
                 theta_d: cmd_theta,
                 psi_d: r.psi,
             },
-            loops,
+            loops: PerAxis {
+                x: ox,
+                y: oy,
+                z: oz,
+                phi: ophi,
+                theta: otheta,
+                psi: opsi,
+            },
         }
     }
 }

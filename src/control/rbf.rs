@@ -224,6 +224,9 @@ impl RbfBasis {
     /// One fused pass over the weights: returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the
     /// weights before the update, then applies the forward-Euler step of Eq. 24,
     /// `θ̂ ← θ̂ + dt·Γ(ξ(e) z2 − η θ̂) = θ̂(1 − Γηdt) + Γ dt z2 ξ(e)`.
+    /// Always inlined into the DSC law: in Wasm this saves 1.5 % of the
+    /// proposed run's instructions (callgrind on Node), natively nothing.
+    #[inline(always)]
     pub fn estimate_and_adapt(
         &mut self,
         e: [f64; 2],

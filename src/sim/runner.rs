@@ -1,7 +1,7 @@
 //! The step loop: sample, control, record, integrate, check.
 
 use super::config::SimConfig;
-use super::trace::{Fnv64, StepRecord, Trace};
+use super::trace::{row, Fnv64, StepRecord, Trace, COLUMNS};
 use super::validate::validate;
 use crate::axes::{Axis, Input, PerAxis};
 use crate::control::cascade::Cascade;
@@ -143,7 +143,7 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
     let max_pos = cfg.divergence.max_position;
 
     let mut s = cfg.initial_state;
-    let mut records = Vec::with_capacity(cfg.trace_rows() as usize);
+    let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * COLUMNS);
     let mut acc = Accumulator::default();
     let mut diverged = None;
 
@@ -195,14 +195,14 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         acc.add(t, &error, &out.cmd, &out.applied, &est_error);
 
         if record_now {
-            records.push(StepRecord {
+            rows.extend_from_slice(&row(&StepRecord {
                 t,
                 state: s,
                 desired,
                 out,
                 delta: delta[0],
                 weight_norms,
-            });
+            }));
         }
 
         s = plant.rk4_step(&s, &trig, &out.plant_inputs(), &delta, t, dt);
@@ -220,6 +220,6 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         metrics: acc.finish(dt, with_rbf),
         diverged,
         final_state: s,
-        trace: Trace::from_records(&records),
+        trace: Trace::from_rows(&rows),
     }
 }

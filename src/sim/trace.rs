@@ -11,8 +11,7 @@ use crate::control::cascade::StepOutput;
 use crate::model::State;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
-/// What one recorded step keeps for the column table. The step loop only
-/// copies this in; the columns are read from it once, after the run.
+/// What the column table reads from one recorded step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct StepRecord {
     /// Time t_k, s.
@@ -89,109 +88,121 @@ pub struct ColumnGroup {
     pub unit: Unit,
     /// One line on what they hold.
     pub meaning: &'static str,
-    /// Writes the group's columns (one slice per column, a value per record).
-    fill: fn(&[StepRecord], &mut [Vec<f64>]),
 }
 
-/// Fills `cols` (n columns) with `f(record)`'s n values for every record. Each
-/// group calls this once, so the loop over records is compiled per group,
-/// with `f` inlined.
-#[inline(always)]
-fn each<const N: usize>(
-    records: &[StepRecord],
-    cols: &mut [Vec<f64>],
-    f: impl Fn(&StepRecord) -> [f64; N],
-) {
-    for (k, r) in records.iter().enumerate() {
-        for (c, v) in cols.iter_mut().zip(f(r)) {
-            c[k] = v;
+/// Builds the one column table: [`COLUMN_GROUPS`] (names, unit, meaning) and
+/// [`row`], which reads every group's values from a step, in the same order.
+/// Each entry's `read` gives its group's values as an array; the row is their
+/// concatenation, compiled straight into the step loop.
+macro_rules! column_table {
+    ($({ names: $names:expr, unit: $unit:expr, meaning: $meaning:expr, read: |$r:ident| $read:expr $(,)? }),* $(,)?) => {
+        /// Every trace column, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
+        pub const COLUMN_GROUPS: &[ColumnGroup] = &[$(ColumnGroup { names: $names, unit: $unit, meaning: $meaning }),*];
+
+        /// One trace row: each group's values, in [`COLUMN_GROUPS`] order.
+        #[inline(always)]
+        pub(crate) fn row(step: &StepRecord) -> [f64; COLUMNS] {
+            let mut out = [0.0; COLUMNS];
+            let mut at = 0;
+            $({
+                let $r = step;
+                let v = $read;
+                out[at..at + v.len()].copy_from_slice(&v);
+                at += v.len();
+            })*
+            debug_assert_eq!(at, COLUMNS);
+            out
         }
-    }
+
+        /// How many values each group's `read` gives (for the test that they
+        /// match the names).
+        #[cfg(test)]
+        fn read_lens(step: &StepRecord) -> Vec<usize> {
+            vec![$({ let $r = step; $read.len() }),*]
+        }
+    };
 }
 
-/// Every trace column, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
-pub const COLUMN_GROUPS: &[ColumnGroup] = &[
-    ColumnGroup {
+column_table! {
+    {
         names: Names::One("t"),
         unit: Unit::Fixed("s"),
         meaning: "time",
-        fill: |rs, cols| each(rs, cols, |r| [r.t]),
+        read: |r| [r.t],
     },
-    ColumnGroup {
+    {
         names: Names::Axes("{}"),
         unit: Unit::ByAxis("m", "rad"),
         meaning: "{}, sampled at t",
-        fill: |rs, cols| each(rs, cols, |r| PerAxis::from_fn(|a| r.state.get(a)).to_array()),
+        read: |r| PerAxis::from_fn(|a| r.state.get(a)).to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("{}_dot"),
         unit: Unit::ByAxis("m/s", "rad/s"),
         meaning: "rate of {}",
-        fill: |rs, cols| each(rs, cols, |r| PerAxis::from_fn(|a| r.state.rate(a)).to_array()),
+        read: |r| PerAxis::from_fn(|a| r.state.rate(a)).to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("{}_ref"),
         unit: Unit::ByAxis("m", "rad"),
         meaning: "desired {}: xd, yd, zd, ψd from the reference; φd, θd from Eq. 7 at the same step",
-        fill: |rs, cols| each(rs, cols, |r| r.desired.to_array()),
+        read: |r| r.desired.to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::One("phi_ref_dot"),
         unit: Unit::Fixed("rad/s"),
         meaning: "derivative of φd that the φ loop used",
-        fill: |rs, cols| each(rs, cols, |r| [r.out.commands.phi_d.dr]),
+        read: |r| [r.out.commands.phi_d.dr],
     },
-    ColumnGroup {
+    {
         names: Names::One("theta_ref_dot"),
         unit: Unit::Fixed("rad/s"),
         meaning: "derivative of θd that the θ loop used",
-        fill: |rs, cols| each(rs, cols, |r| [r.out.commands.theta_d.dr]),
+        read: |r| [r.out.commands.theta_d.dr],
     },
-    ColumnGroup {
+    {
         names: Names::Inputs(&[
             ("{}_cmd", "{} commanded, before its limit"),
             ("{}", "{} applied, after its limit"),
         ]),
         unit: Unit::OfInput,
         meaning: "",
-        fill: |rs, cols| {
-            each(rs, cols, |r| {
-                let (c, a) = (r.out.cmd.to_array(), r.out.applied.to_array());
-                [c[0], a[0], c[1], a[1], c[2], a[2], c[3], a[3], c[4], a[4], c[5], a[5]]
-            })
+        read: |r| {
+            let (c, a) = (r.out.cmd.to_array(), r.out.applied.to_array());
+            [c[0], a[0], c[1], a[1], c[2], a[2], c[3], a[3], c[4], a[4], c[5], a[5]]
         },
     },
-    ColumnGroup {
+    {
         names: Names::Axes("lam_{}"),
         unit: Unit::OfLoopInput,
         meaning: "anti-saturation state λ in the {} loop's input (Eq. 28; 0 but in the proposed controller)",
-        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.lam).to_array()),
+        read: |r| r.out.loops.map(|l| l.lam).to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("dhat_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "RBF estimate Δ̂ used in the {} loop (Eq. 23; 0 without the RBF)",
-        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.dhat).to_array()),
+        read: |r| r.out.loops.map(|l| l.dhat).to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("delta_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "true disturbance Δ on {} at t",
-        fill: |rs, cols| each(rs, cols, |r| r.delta.to_array()),
+        read: |r| r.delta.to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("theta_norm_{}"),
         unit: Unit::ByAxis("m/s²", "rad/s²"),
         meaning: "norm ‖θ̂‖ of the {} loop's RBF weights at t",
-        fill: |rs, cols| each(rs, cols, |r| r.weight_norms.to_array()),
+        read: |r| r.weight_norms.to_array(),
     },
-    ColumnGroup {
+    {
         names: Names::Axes("filter_{}"),
         unit: Unit::ByAxis("m/s", "rad/s"),
         meaning: "Eq. 16 filter state a of the {} loop after the step's update (0 but in the proposed controller)",
-        fill: |rs, cols| each(rs, cols, |r| r.out.loops.map(|l| l.filter).to_array()),
+        read: |r| r.out.loops.map(|l| l.filter).to_array(),
     },
-];
+}
 
 /// Number of trace columns.
 pub const COLUMNS: usize = {
@@ -260,16 +271,13 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// The columns of [`COLUMN_GROUPS`] read from the recorded steps, group
-    /// by group.
-    pub(crate) fn from_records(records: &[StepRecord]) -> Self {
-        let mut cols = vec![vec![0.0; records.len()]; COLUMNS];
-        let mut at = 0;
-        for g in COLUMN_GROUPS {
-            let n = g.names.len();
-            (g.fill)(records, &mut cols[at..at + n]);
-            at += n;
-        }
+    /// A trace from row-major samples ([`COLUMNS`] values per row, from
+    /// [`row`]): the step loop appends whole rows, and the columns are formed
+    /// once at the end.
+    pub(crate) fn from_rows(rows: &[f64]) -> Self {
+        let cols = (0..COLUMNS)
+            .map(|c| rows.iter().skip(c).step_by(COLUMNS).copied().collect())
+            .collect();
         Self {
             names: column_names(),
             cols,
@@ -389,6 +397,29 @@ impl Fnv64 {
 #[cfg(test)]
 mod tests {
     use super::Fnv64;
+
+    /// Every group reads exactly as many values as it names columns, and the
+    /// trace has a value per row in each.
+    #[test]
+    fn every_group_fills_its_columns() {
+        let step = super::StepRecord {
+            t: 0.0,
+            state: Default::default(),
+            desired: Default::default(),
+            out: Default::default(),
+            delta: Default::default(),
+            weight_norms: Default::default(),
+        };
+        let names: Vec<usize> = super::COLUMN_GROUPS.iter().map(|g| g.names.len()).collect();
+        assert_eq!(super::read_lens(&step), names);
+        let cfg = crate::scenarios::config("B", "proposed").expect("catalogued");
+        let run = crate::simulate(&cfg).expect("valid");
+        assert_eq!(run.trace.names().len(), super::COLUMNS);
+        for (name, col) in run.trace.names().iter().zip(run.trace.columns()) {
+            assert_eq!(col.len(), run.trace.len(), "{name}");
+        }
+        assert_eq!(run.trace.len(), 3000);
+    }
 
     /// NaNs of any sign or payload hash alike; other bits (even −0 against +0) do not.
     #[test]
