@@ -235,18 +235,6 @@ impl Input {
         }
     }
 
-    /// The axis whose loop computes this input (the inverse of [`Axis::input`]).
-    pub const fn axis(self) -> Axis {
-        match self {
-            Input::U1 => Axis::Z,
-            Input::U2 => Axis::Phi,
-            Input::U3 => Axis::Theta,
-            Input::U4 => Axis::Psi,
-            Input::Ux => Axis::X,
-            Input::Uy => Axis::Y,
-        }
-    }
-
     /// Unit: N for U1, N·m for the torques, 1 (dimensionless) for Ux, Uy.
     pub const fn unit(self) -> &'static str {
         match self {

@@ -56,10 +56,10 @@ pub enum Unit {
     Fixed(&'static str),
     /// One unit for x, y, z and one for φ, θ, ψ.
     ByAxis(&'static str, &'static str),
-    /// The unit of the input (N, N·m, 1).
+    /// The unit of an input (N, N·m, 1): each input's own in an input
+    /// group; in an axis group, that of the input the axis's loop computes
+    /// (Ux, Uy: 1; U1: N; U2–U4: N·m).
     OfInput,
-    /// The unit of the input the axis's loop computes (Ux, Uy: 1; U1: N; U2–U4: N·m).
-    OfLoopInput,
 }
 
 impl Unit {
@@ -73,7 +73,7 @@ impl Unit {
                     att
                 }
             }
-            Unit::OfInput | Unit::OfLoopInput => a.input().unit(),
+            Unit::OfInput => a.input().unit(),
         }
     }
 }
@@ -174,7 +174,7 @@ column_table! {
     },
     {
         names: Names::Axes("lam_{}"),
-        unit: Unit::OfLoopInput,
+        unit: Unit::OfInput,
         meaning: "anti-saturation state λ in the {} loop's input (Eq. 28; 0 but in the proposed controller)",
         read: |r| r.out.loops.map(|l| l.lam).to_array(),
     },
