@@ -27,6 +27,7 @@ pub mod error;
 pub mod math;
 pub mod metrics;
 pub mod model;
+pub mod random;
 pub mod reference;
 pub mod reproduce;
 pub mod scenarios;

@@ -79,6 +79,12 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
+/// ln x (natural logarithm).
+#[inline(always)]
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
 /// 2^x. libm's exp2 is table-driven and about a third cheaper than its exp, so
 /// hot exponentials are written as `exp2(x·log₂e)` with log₂e folded into
 /// their constants.

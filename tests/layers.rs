@@ -17,6 +17,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("reference", 1),
     ("disturbance", 1),
     ("metrics", 1),
+    ("random", 1),
     ("control", 2),
     ("sim", 3),
     ("scenarios", 4),
