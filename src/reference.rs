@@ -84,10 +84,18 @@ impl Signal {
 }
 
 /// Desired x, y, z and yaw. Roll and pitch commands come from the outer loop (Eq. 7).
+///
+/// `kind` picks the form: `sinusoid` (the paper's, Eq. 49: each of `x`, `y`,
+/// `z`, `psi` is a [`Signal`]) or `waypoints` (spec/studies.md §5: minimum-jerk
+/// segments through `points`; the signals are then unused). The other form's
+/// fields stay in the config, so switching back and forth keeps both.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(deny_unknown_fields)]
 pub struct Reference {
+    /// Which form is used (`sinusoid` when omitted).
+    #[serde(default)]
+    pub kind: ReferenceKind,
     /// xd(t), m.
     pub x: Signal,
     /// yd(t), m.
@@ -96,16 +104,53 @@ pub struct Reference {
     pub z: Signal,
     /// ψd(t), rad.
     pub psi: Signal,
+    /// The waypoints of `kind = waypoints`: times strictly increasing, the first at t = 0.
+    #[serde(default)]
+    pub points: Vec<Waypoint>,
+}
+
+/// The form of a [`Reference`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// offset + rate·t + amp·sin(omega·t + phase) per axis (Eqs. 49, 51).
+    #[default]
+    Sinusoid,
+    /// Minimum-jerk segments between waypoints, holding after the last.
+    Waypoints,
+}
+
+/// Most waypoints in one reference.
+pub const MAX_WAYPOINTS: usize = 1000;
+
+/// A point the reference passes through at rest (zero velocity and acceleration).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time, s.
+    pub t: f64,
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// z, m.
+    pub z: f64,
+    /// ψ, rad.
+    pub psi: f64,
 }
 
 impl Reference {
     /// Eq. 49: xd = 0.5 sin(0.5t + 0.5), yd = 0.5 sin(0.5t), zd = 2 + 0.1t, ψd = π/6.
     pub fn eq49() -> Self {
         Self {
+            kind: ReferenceKind::Sinusoid,
             x: Signal::sine(0.5, 0.5, 0.5),
             y: Signal::sine(0.5, 0.5, 0.0),
             z: Signal::ramp(2.0, 0.1),
             psi: Signal::constant(core::f64::consts::FRAC_PI_6),
+            points: Vec::new(),
         }
     }
     /// Eq. 51: as Eq. 49 with zd = 9 + 0.1t (the saturation experiment).
@@ -114,6 +159,70 @@ impl Reference {
             z: Signal::ramp(9.0, 0.1),
             ..Self::eq49()
         }
+    }
+    /// Minimum-jerk segments through `points` (the sinusoid fields as Eq. 49's, unused).
+    pub fn waypoints(points: Vec<Waypoint>) -> Self {
+        Self {
+            kind: ReferenceKind::Waypoints,
+            points,
+            ..Self::eq49()
+        }
+    }
+}
+
+/// The minimum-jerk quintic from `p0` to `p1` over `h` seconds at s = (t − t0)/h
+/// in [0, 1]: p = p0 + (p1 − p0)(10s³ − 15s⁴ + 6s⁵), with its exact first and
+/// second time derivatives (zero at both ends).
+#[inline]
+pub fn min_jerk(p0: f64, p1: f64, h: f64, s: f64) -> Sample {
+    let d = p1 - p0;
+    let s2 = s * s;
+    let s3 = s2 * s;
+    Sample {
+        r: p0 + d * (s3 * (10.0 + s * (-15.0 + 6.0 * s))),
+        dr: d * (s2 * (30.0 + s * (-60.0 + 30.0 * s))) / h,
+        ddr: d * (s * (60.0 + s * (-180.0 + 120.0 * s))) / (h * h),
+    }
+}
+
+/// The waypoint reference at t: the segment holding t (the last point's hold
+/// after it). Cold and out of line: the paper's sinusoids keep a small step loop.
+#[cold]
+#[inline(never)]
+fn waypoints_at(points: &[Waypoint], t: f64) -> ReferenceSample {
+    let hold = |w: &Waypoint| {
+        let c = |r| Sample {
+            r,
+            dr: 0.0,
+            ddr: 0.0,
+        };
+        ReferenceSample {
+            x: c(w.x),
+            y: c(w.y),
+            z: c(w.z),
+            psi: c(w.psi),
+        }
+    };
+    // First point after t; the segment is the one ending there.
+    let next = points.partition_point(|w| w.t <= t);
+    match (
+        next.checked_sub(1).and_then(|i| points.get(i)),
+        points.get(next),
+    ) {
+        (Some(a), Some(b)) => {
+            let h = b.t - a.t;
+            let s = (t - a.t) / h;
+            ReferenceSample {
+                x: min_jerk(a.x, b.x, h, s),
+                y: min_jerk(a.y, b.y, h, s),
+                z: min_jerk(a.z, b.z, h, s),
+                psi: min_jerk(a.psi, b.psi, h, s),
+            }
+        }
+        (Some(last), None) => hold(last),
+        // Before the first point (validation puts it at t = 0): hold it.
+        (None, Some(first)) => hold(first),
+        (None, None) => ReferenceSample::default(),
     }
 }
 
@@ -133,6 +242,8 @@ pub struct ReferenceSample {
 /// or two of evaluating each sine on its own).
 #[derive(Clone, Debug)]
 pub struct ReferenceEval {
+    /// The waypoints, when the reference is of that kind (else empty).
+    points: Vec<Waypoint>,
     signals: [Signal; 4],
     /// (sin φ, cos φ − 1) per signal.
     phase: [(f64, f64); 4],
@@ -146,6 +257,10 @@ impl ReferenceEval {
         let signals = [r.x, r.y, r.z, r.psi];
         let waves = |j: usize| signals[j].amp != 0.0;
         Self {
+            points: match r.kind {
+                ReferenceKind::Sinusoid => Vec::new(),
+                ReferenceKind::Waypoints => r.points.clone(),
+            },
             signals,
             phase: signals.map(|sig| math::rotation(sig.phase)),
             share: core::array::from_fn(|i| {
@@ -182,7 +297,11 @@ impl ReferenceEval {
             };
         }
         let [x, y, z, psi] = out;
-        ReferenceSample { x, y, z, psi }
+        if self.points.is_empty() {
+            ReferenceSample { x, y, z, psi }
+        } else {
+            waypoints_at(&self.points, t)
+        }
     }
 }
 
@@ -212,6 +331,7 @@ mod tests {
                 y: Signal::sine(0.5, 0.5, 0.0),
                 z: Signal::sine(2.0, 0.5, -1.3),
                 psi: Signal::sine(0.1, 0.7, 0.2),
+                ..Reference::eq49()
             },
             Reference {
                 x: Signal::sine(1.0, 0.0, 0.4),
@@ -221,6 +341,7 @@ mod tests {
                     ..Signal::sine(0.7, -0.5, 0.0)
                 },
                 psi: Signal::sine(0.2, 0.5, 0.0),
+                ..Reference::eq49()
             },
         ];
         for r in &cases {

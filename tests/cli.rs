@@ -367,14 +367,28 @@ fn reproduce_prints_tables_and_claims() {
 #[test]
 fn columns_list_matches_trace_and_readme() {
     let listed = json(&["columns", "--json"]);
-    let names: Vec<&str> = listed
-        .as_array()
-        .expect("a list")
-        .iter()
-        .map(|c| c["name"].as_str().unwrap())
-        .collect();
+    let listed_where = |when: Option<&str>| -> Vec<String> {
+        listed
+            .as_array()
+            .expect("a list")
+            .iter()
+            .filter(|c| c["when"].as_str() == when)
+            .map(|c| c["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let names = listed.as_array().unwrap();
     let run = simulate(&scenarios::config("B", "pd").unwrap()).unwrap();
-    assert_eq!(names, run.trace.names());
+    assert_eq!(listed_where(None), run.trace.names());
+    // A run with sensor noise and actuator lag appends exactly the optional columns.
+    let mut noisy = scenarios::config("B", "pd").unwrap();
+    noisy.sensor_noise.position = 0.01;
+    noisy.actuator.time_constant = 0.02;
+    noisy.duration = 1.0;
+    let run = simulate(&noisy).unwrap();
+    let mut want = listed_where(None);
+    want.extend(listed_where(Some("sensor_noise is on")));
+    want.extend(listed_where(Some("actuator.time_constant > 0")));
+    assert_eq!(want, run.trace.names());
     assert!(listed
         .as_array()
         .unwrap()

@@ -15,7 +15,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("axes", 0),
     ("model", 1),
     ("reference", 1),
-    ("disturbance", 1),
+    ("disturbance", 2),
     ("metrics", 1),
     ("random", 1),
     ("control", 2),

@@ -86,7 +86,7 @@ fn rk4_step_eq50() {
     for (i, c) in v["cases"].as_array().unwrap().iter().enumerate() {
         let u = inputs(&fs(&c["U"]));
         let (t, dt, s) = (f(&c["t"]), f(&c["dt"]), arr(&c["state"]));
-        let dist = DisturbanceEval::new(&Disturbance::eq50(), dt);
+        let dist = DisturbanceEval::new(&Disturbance::eq50(), dt, 0);
         // Textbook RK4 with Δ and sin/cos evaluated afresh at every stage ...
         let plain = rk4_step(|_, t, y| derivative(&p, y, &u, &dist.at(t)), t, &s, dt);
         // ... and the simulator's step, which derives them from the step's start.
@@ -202,7 +202,7 @@ fn reference_disturbance_gains() {
     // The step loop's evaluator (x and y share one sin/cos of 0.5t).
     let eval = ReferenceEval::new(&r);
     let dt = 1e-3;
-    let dist = DisturbanceEval::new(&Disturbance::eq50(), dt);
+    let dist = DisturbanceEval::new(&Disturbance::eq50(), dt, 0);
     for c in v["cases"].as_array().unwrap() {
         let t = f(&c["t"]);
         let stepped = eval.at(t);

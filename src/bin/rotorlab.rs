@@ -384,15 +384,19 @@ mod cli {
             return emit(None, &pretty(&cols));
         }
         let mut o = String::new();
+        let meaning = |c: &rotorlab::sim::trace::ColumnInfo| match c.when {
+            Some(w) => format!("{}; only when {w}", c.meaning),
+            None => c.meaning.clone(),
+        };
         if markdown {
             o += "| column | unit | meaning |\n|---|---|---|\n";
             for c in &cols {
-                o += &format!("| `{}` | {} | {} |\n", c.name, c.unit, c.meaning);
+                o += &format!("| `{}` | {} | {} |\n", c.name, c.unit, meaning(c));
             }
         } else {
             let w = cols.iter().map(|c| c.name.len()).max().unwrap_or(0);
             for c in &cols {
-                o += &format!("{:<w$}  {:<7} {}\n", c.name, c.unit, c.meaning);
+                o += &format!("{:<w$}  {:<7} {}\n", c.name, c.unit, meaning(c));
             }
         }
         emit(None, &o)

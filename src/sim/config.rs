@@ -3,6 +3,7 @@
 //! fields take their defaults; [`SimConfig::default`] is the paper's Table 4 run
 //! (scenario B) with the proposed controller.
 
+pub use super::world::{Actuator, PlantOverride, SensorNoise};
 pub use crate::control::backstepping::BacksteppingConfig;
 use crate::control::cascade::CascadeOptions;
 pub use crate::control::dsc::ProposedConfig;
@@ -74,6 +75,18 @@ pub struct SimConfig {
     pub controller: ControllerConfig,
     /// When to stop a run as diverged.
     pub divergence: DivergenceLimits,
+    /// Seed of every random source of the run (0 ≤ seed < 2⁵³; spec/studies.md §1).
+    #[serde(default)]
+    pub random_seed: u64,
+    /// Noise on the state the controllers sample (off by default).
+    #[serde(default)]
+    pub sensor_noise: SensorNoise,
+    /// The true plant where it differs from `params` (`null`: the same).
+    #[serde(default)]
+    pub plant: Option<PlantOverride>,
+    /// Actuator lag between the saturated commands and the plant (off by default).
+    #[serde(default)]
+    pub actuator: Actuator,
 }
 
 impl Default for SimConfig {
@@ -90,6 +103,10 @@ impl Default for SimConfig {
             cascade: CascadeOptions::default(),
             controller: ControllerConfig::default(),
             divergence: DivergenceLimits::default(),
+            random_seed: 0,
+            sensor_noise: SensorNoise::default(),
+            plant: None,
+            actuator: Actuator::default(),
         }
     }
 }
@@ -102,6 +119,14 @@ impl SimConfig {
             n as u64
         } else {
             0
+        }
+    }
+
+    /// The true plant: `params` with `plant`'s fields in place.
+    pub fn true_params(&self) -> Params {
+        match &self.plant {
+            Some(o) => o.apply(&self.params),
+            None => self.params.clone(),
         }
     }
 

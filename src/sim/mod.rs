@@ -4,6 +4,7 @@ pub mod config;
 pub mod runner;
 pub mod trace;
 pub mod validate;
+pub mod world;
 
 pub use config::{ControllerKind, SimConfig};
 pub use runner::{simulate, Divergence, RunResult};

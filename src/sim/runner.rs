@@ -1,8 +1,9 @@
 //! The step loop: sample, control, record, integrate, check.
 
 use super::config::SimConfig;
-use super::trace::{row, Fnv64, StepRecord, Trace, COLUMNS};
+use super::trace::{optional_row, row, Fnv64, Optional, StepRecord, Trace};
 use super::validate::validate;
+use super::world::{Lag, Sensor};
 use crate::axes::{Axis, Input, PerAxis};
 use crate::control::cascade::Cascade;
 use crate::control::{AxisLaw, WithLaws};
@@ -137,13 +138,20 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
     let mut until_record = 0u32;
     let lim = &cfg.limits;
     let refs = ReferenceEval::new(&cfg.reference);
-    let dist = DisturbanceEval::new(&cfg.disturbance, dt);
-    let plant = Plant::new(&cfg.params);
+    let mut dist = DisturbanceEval::new(&cfg.disturbance, dt, cfg.random_seed);
+    // What the controllers believe (params) and what they fly (plant).
+    let model = Plant::new(&cfg.params);
+    let true_params = cfg.true_params();
+    let plant = Plant::new(&true_params);
+    let mut sensor = Sensor::new(&cfg.sensor_noise, cfg.random_seed);
+    let mut lag = Lag::new(&cfg.actuator, dt, &true_params);
+    let optional = Optional::of(cfg);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
     let max_pos = cfg.divergence.max_position;
 
     let mut s = cfg.initial_state;
-    let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * COLUMNS);
+    let width = super::trace::columns_of(optional).len();
+    let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * width);
     let mut acc = Accumulator::default();
     let mut diverged = None;
 
@@ -162,7 +170,12 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         } else {
             PerAxis::default()
         };
-        let out = cascade.step(&s, &trig, &r, &plant, lim, dt);
+        // The controllers see the sampled state, plus sensor noise when it is on.
+        let (seen, seen_trig) = match sensor.as_mut() {
+            None => (s, trig),
+            Some(sensor) => sensor.measure(&s, &model),
+        };
+        let out = cascade.step(&seen, &seen_trig, &r, &model, lim, dt);
         // Δ at t, t + dt/2, t + dt for RK4; the first is also recorded.
         let delta = dist.stages(t);
         let cm = &out.commands;
@@ -194,18 +207,35 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         let est_error = out.loops.zip_with(&delta[0], |l, d| l.dhat - d);
         acc.add(t, &error, &out.cmd, &out.applied, &est_error);
 
+        // The plant gets the saturated commands, or the lagged inputs U_k.
+        let actuated = match &lag {
+            None => out.plant_inputs(),
+            Some(lag) => lag.u,
+        };
         if record_now {
-            rows.extend_from_slice(&row(&StepRecord {
+            // Built where it is read, so the common case writes the row's
+            // values straight from registers.
+            let rec = || StepRecord {
                 t,
                 state: s,
                 desired,
                 out,
                 delta: delta[0],
                 weight_norms,
-            }));
+                measured: seen,
+                actuated,
+            };
+            rows.extend_from_slice(&row(&rec()));
+            if optional.any() {
+                optional_row(&rec(), optional, &mut rows);
+            }
         }
 
-        s = plant.rk4_step(&s, &trig, &out.plant_inputs(), &delta, t, dt);
+        s = plant.rk4_step(&s, &trig, &actuated, &delta, t, dt);
+        dist.advance();
+        if let Some(lag) = lag.as_mut() {
+            lag.advance(&out.plant_inputs());
+        }
         if let Some(reason) = check_state(&s, max_tilt, max_pos) {
             diverged = Some(Divergence {
                 t: (k + 1) as f64 * dt,
@@ -220,6 +250,6 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         metrics: acc.finish(dt, with_rbf),
         diverged,
         final_state: s,
-        trace: Trace::from_rows(&rows),
+        trace: Trace::from_rows(&rows, optional),
     }
 }

@@ -4,11 +4,14 @@
 //! unit and meaning of a group of columns and how its values are read from a
 //! step. The trace's header and rows, the CLI's `columns` list, the README's
 //! list and the Wasm `columns()` export all come from it; adding a column is
-//! one entry.
+//! one entry. A group with a `when` is recorded only in runs where its
+//! condition holds (sensor noise, actuator lag), after the other columns, so
+//! the paper's runs keep their columns and digests.
 
+use super::config::SimConfig;
 use crate::axes::{Axis, Input, PerAxis};
 use crate::control::cascade::StepOutput;
-use crate::model::State;
+use crate::model::{Inputs, State};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 /// What the column table reads from one recorded step.
@@ -26,6 +29,59 @@ pub(crate) struct StepRecord {
     pub delta: PerAxis<f64>,
     /// ‖θ̂‖ per loop at t_k (before this step's update).
     pub weight_norms: PerAxis<f64>,
+    /// The state the controllers saw (the sampled state plus sensor noise).
+    pub measured: State,
+    /// U1–U4 the plant got during the step (after the actuator lag).
+    pub actuated: Inputs,
+}
+
+/// The condition under which an optional group of columns is recorded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum When {
+    /// `sensor_noise` has a non-zero σ.
+    SensorNoise,
+    /// `actuator.time_constant` > 0.
+    ActuatorLag,
+}
+
+impl When {
+    /// Every condition, in [`Optional`]'s order.
+    pub const ALL: [When; 2] = [When::SensorNoise, When::ActuatorLag];
+
+    /// Whether the condition holds for `cfg`.
+    pub fn holds(self, cfg: &SimConfig) -> bool {
+        match self {
+            When::SensorNoise => cfg.sensor_noise.is_on(),
+            When::ActuatorLag => cfg.actuator.time_constant > 0.0,
+        }
+    }
+
+    /// The condition in words.
+    pub const fn describe(self) -> &'static str {
+        match self {
+            When::SensorNoise => "sensor_noise is on",
+            When::ActuatorLag => "actuator.time_constant > 0",
+        }
+    }
+}
+
+/// Which optional groups a run records.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Optional([bool; When::ALL.len()]);
+
+impl Optional {
+    /// The optional groups `cfg` records.
+    pub fn of(cfg: &SimConfig) -> Self {
+        Self(When::ALL.map(|w| w.holds(cfg)))
+    }
+    /// Whether groups under `w` are recorded.
+    pub fn has(&self, w: When) -> bool {
+        self.0[When::ALL.iter().position(|&x| x == w).unwrap_or(0)]
+    }
+    /// True when any optional group is recorded.
+    pub fn any(&self) -> bool {
+        self.0.iter().any(|&b| b)
+    }
 }
 
 /// How a group's column names are formed; `{}` stands for the axis or input id.
@@ -37,6 +93,8 @@ pub enum Names {
     Axes(&'static str),
     /// Per input (U1 … Uy), one column per (name, meaning) pattern.
     Inputs(&'static [(&'static str, &'static str)]),
+    /// One column per plant input U1 … U4.
+    PlantInputs(&'static str),
 }
 
 impl Names {
@@ -45,6 +103,7 @@ impl Names {
             Names::One(_) => 1,
             Names::Axes(_) => 6,
             Names::Inputs(p) => 6 * p.len(),
+            Names::PlantInputs(_) => 4,
         }
     }
 }
@@ -82,6 +141,8 @@ impl Unit {
 /// input symbol) and how its values are read from a step, in name order.
 #[derive(Clone, Copy, Debug)]
 pub struct ColumnGroup {
+    /// Recorded only when this holds (`None`: always).
+    pub when: Option<When>,
     /// Column names.
     pub names: Names,
     /// Their unit.
@@ -90,28 +151,54 @@ pub struct ColumnGroup {
     pub meaning: &'static str,
 }
 
-/// Builds the one column table: [`COLUMN_GROUPS`] (names, unit, meaning) and
-/// [`row`], which reads every group's values from a step, in the same order.
-/// Each entry's `read` gives its group's values as an array; the row is their
+/// `Some(when)` of an entry that has one, else `None`.
+macro_rules! when_of {
+    () => {
+        None
+    };
+    ($w:expr) => {
+        Some($w)
+    };
+}
+
+/// Builds the one column table: [`COLUMN_GROUPS`] (names, unit, meaning),
+/// [`row`], which reads every always-recorded group's values from a step, and
+/// [`optional_row`] for the groups with a `when`, in the same order. Each
+/// entry's `read` gives its group's values as an array; the row is their
 /// concatenation, compiled straight into the step loop.
 macro_rules! column_table {
-    ($({ names: $names:expr, unit: $unit:expr, meaning: $meaning:expr, read: |$r:ident| $read:expr $(,)? }),* $(,)?) => {
-        /// Every trace column, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
-        pub const COLUMN_GROUPS: &[ColumnGroup] = &[$(ColumnGroup { names: $names, unit: $unit, meaning: $meaning }),*];
+    ($({ $(when: $when:expr,)? names: $names:expr, unit: $unit:expr, meaning: $meaning:expr, read: |$r:ident| $read:expr $(,)? }),* $(,)?) => {
+        /// Every trace column group, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
+        pub const COLUMN_GROUPS: &[ColumnGroup] = &[$(ColumnGroup { when: when_of!($($when)?), names: $names, unit: $unit, meaning: $meaning }),*];
 
-        /// One trace row: each group's values, in [`COLUMN_GROUPS`] order.
+        /// One trace row of the always-recorded groups, in [`COLUMN_GROUPS`] order.
         #[inline(always)]
         pub(crate) fn row(step: &StepRecord) -> [f64; COLUMNS] {
             let mut out = [0.0; COLUMNS];
             let mut at = 0;
             $({
-                let $r = step;
-                let v = $read;
-                out[at..at + v.len()].copy_from_slice(&v);
-                at += v.len();
+                let when: Option<When> = when_of!($($when)?);
+                if when.is_none() {
+                    let $r = step;
+                    let v = $read;
+                    out[at..at + v.len()].copy_from_slice(&v);
+                    at += v.len();
+                }
             })*
             debug_assert_eq!(at, COLUMNS);
             out
+        }
+
+        /// Appends the values of the optional groups `on` records.
+        #[inline(never)]
+        pub(crate) fn optional_row(step: &StepRecord, on: Optional, out: &mut Vec<f64>) {
+            $({
+                let when: Option<When> = when_of!($($when)?);
+                if when.is_some_and(|w| on.has(w)) {
+                    let $r = step;
+                    out.extend_from_slice(&$read);
+                }
+            })*
         }
 
         /// How many values each group's `read` gives (for the test that they
@@ -202,13 +289,36 @@ column_table! {
         meaning: "Eq. 16 filter state a of the {} loop after the step's update (0 but in the proposed controller)",
         read: |r| r.out.loops.map(|l| l.filter).to_array(),
     },
+    {
+        when: When::SensorNoise,
+        names: Names::Axes("meas_{}"),
+        unit: Unit::ByAxis("m", "rad"),
+        meaning: "{} as the controllers measured it (with sensor noise)",
+        read: |r| PerAxis::from_fn(|a| r.measured.get(a)).to_array(),
+    },
+    {
+        when: When::SensorNoise,
+        names: Names::Axes("meas_{}_dot"),
+        unit: Unit::ByAxis("m/s", "rad/s"),
+        meaning: "rate of {} as the controllers measured it (with sensor noise)",
+        read: |r| PerAxis::from_fn(|a| r.measured.rate(a)).to_array(),
+    },
+    {
+        when: When::ActuatorLag,
+        names: Names::PlantInputs("act_{}"),
+        unit: Unit::OfInput,
+        meaning: "{} the plant got, after the actuator lag",
+        read: |r| [r.actuated.u1, r.actuated.u2, r.actuated.u3, r.actuated.u4],
+    },
 }
 
-/// Number of trace columns.
+/// Number of always-recorded trace columns.
 pub const COLUMNS: usize = {
     let (mut n, mut i) = (0, 0);
     while i < COLUMN_GROUPS.len() {
-        n += COLUMN_GROUPS[i].names.len();
+        if COLUMN_GROUPS[i].when.is_none() {
+            n += COLUMN_GROUPS[i].names.len();
+        }
         i += 1;
     }
     n
@@ -224,17 +334,33 @@ pub struct ColumnInfo {
     pub unit: &'static str,
     /// What it holds.
     pub meaning: String,
+    /// When it is recorded (`None`: in every run).
+    pub when: Option<&'static str>,
 }
 
-/// Every column, in trace order, expanded from [`COLUMN_GROUPS`].
+/// Every column, in trace order, expanded from [`COLUMN_GROUPS`]: the
+/// always-recorded ones, then the optional ones.
 pub fn columns() -> Vec<ColumnInfo> {
+    columns_where(|_| true)
+}
+
+/// The columns a run of `on` records, in trace order.
+pub fn columns_of(on: Optional) -> Vec<ColumnInfo> {
+    columns_where(|w| w.is_none_or(|w| on.has(w)))
+}
+
+fn columns_where(keep: impl Fn(Option<When>) -> bool) -> Vec<ColumnInfo> {
     let mut out = Vec::with_capacity(COLUMNS);
-    for g in COLUMN_GROUPS {
+    let always = COLUMN_GROUPS.iter().filter(|g| g.when.is_none());
+    let optional = COLUMN_GROUPS.iter().filter(|g| g.when.is_some());
+    for g in always.chain(optional).filter(|g| keep(g.when)) {
+        let when = g.when.map(When::describe);
         let mut push = |name: String, unit, meaning: String| {
             out.push(ColumnInfo {
                 name,
                 unit,
                 meaning,
+                when,
             })
         };
         match g.names {
@@ -253,14 +379,28 @@ pub fn columns() -> Vec<ColumnInfo> {
                     }
                 }
             }
+            Names::PlantInputs(p) => {
+                for i in &Input::ALL[..4] {
+                    let what = format!("{} ({})", i.symbol(), i.meaning());
+                    push(
+                        p.replace("{}", i.id()),
+                        i.unit(),
+                        g.meaning.replace("{}", &what),
+                    );
+                }
+            }
         }
     }
     out
 }
 
-/// Column names, in order.
+/// The names of the columns every run records, in order (a run with sensor
+/// noise or actuator lag appends its optional columns; see [`columns_of`]).
 pub fn column_names() -> Vec<String> {
-    columns().into_iter().map(|c| c.name).collect()
+    columns_of(Optional::default())
+        .into_iter()
+        .map(|c| c.name)
+        .collect()
 }
 
 /// Named columns of equal length.
@@ -271,17 +411,16 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// A trace from row-major samples ([`COLUMNS`] values per row, from
-    /// [`row`]): the step loop appends whole rows, and the columns are formed
-    /// once at the end.
-    pub(crate) fn from_rows(rows: &[f64]) -> Self {
-        let cols = (0..COLUMNS)
-            .map(|c| rows.iter().skip(c).step_by(COLUMNS).copied().collect())
+    /// A trace from row-major samples (per row, the [`row`] values and then
+    /// those of [`optional_row`] for `on`): the step loop appends whole rows,
+    /// and the columns are formed once at the end.
+    pub(crate) fn from_rows(rows: &[f64], on: Optional) -> Self {
+        let names: Vec<String> = columns_of(on).into_iter().map(|c| c.name).collect();
+        let width = names.len();
+        let cols = (0..width)
+            .map(|c| rows.iter().skip(c).step_by(width).copied().collect())
             .collect();
-        Self {
-            names: column_names(),
-            cols,
-        }
+        Self { names, cols }
     }
 
     /// Column names in order.
@@ -409,6 +548,8 @@ mod tests {
             out: Default::default(),
             delta: Default::default(),
             weight_norms: Default::default(),
+            measured: Default::default(),
+            actuated: Default::default(),
         };
         let names: Vec<usize> = super::COLUMN_GROUPS.iter().map(|g| g.names.len()).collect();
         assert_eq!(super::read_lens(&step), names);

@@ -2,10 +2,12 @@
 //! Each failure names the field's dotted path, the value and what is allowed.
 
 use super::config::*;
+use crate::disturbance::{Term, MAX_TERMS};
 use crate::error::rules::{fmt, per_axis, positive, within, R};
 use crate::error::ConfigError;
 use crate::model::Range;
-use crate::reference::Signal;
+use crate::random::SEED_LIMIT;
+use crate::reference::{ReferenceKind, Signal, Waypoint, MAX_WAYPOINTS};
 
 fn range(path: &str, r: &Range) -> R {
     within(&format!("{path}.min"), r.min, -1e6, 1e6)?;
@@ -122,6 +124,9 @@ pub fn validate(c: &SimConfig) -> R {
     signal("reference.y", &c.reference.y)?;
     signal("reference.z", &c.reference.z)?;
     signal("reference.psi", &c.reference.psi)?;
+    if c.reference.kind == ReferenceKind::Waypoints {
+        waypoints("reference.points", &c.reference.points)?;
+    }
 
     let d = &c.disturbance;
     within("disturbance.scale", d.scale, -1e3, 1e3)?;
@@ -130,6 +135,47 @@ pub fn validate(c: &SimConfig) -> R {
     per_axis("disturbance.amplitude", &d.amplitude, |p, v| {
         within(p, *v, -1e4, 1e4)
     })?;
+
+    if d.terms.len() > MAX_TERMS {
+        return Err(ConfigError::invalid(
+            "disturbance.terms",
+            format!("a list of {}", d.terms.len()),
+            format!("must have at most {MAX_TERMS} terms"),
+        ));
+    }
+    for (i, t) in d.terms.iter().enumerate() {
+        term(&format!("disturbance.terms.{i}"), t)?;
+    }
+
+    if c.random_seed >= SEED_LIMIT {
+        return Err(ConfigError::invalid(
+            "random_seed",
+            c.random_seed,
+            "must be an integer from 0 to 2^53 − 1 (9007199254740991)",
+        ));
+    }
+    let n = &c.sensor_noise;
+    within("sensor_noise.position", n.position, 0.0, 10.0)?;
+    within("sensor_noise.angle", n.angle, 0.0, 1.0)?;
+    within("sensor_noise.velocity", n.velocity, 0.0, 100.0)?;
+    within("sensor_noise.rate", n.rate, 0.0, 100.0)?;
+    if let Some(p) = &c.plant {
+        let opt = |path: &str, v: Option<f64>, check: &dyn Fn(&str, f64) -> R| match v {
+            Some(v) => check(path, v),
+            None => Ok(()),
+        };
+        opt("plant.m", p.m, &|p, v| positive(p, v, 1e3))?;
+        opt("plant.ix", p.ix, &|p, v| positive(p, v, 1e3))?;
+        opt("plant.iy", p.iy, &|p, v| positive(p, v, 1e3))?;
+        opt("plant.iz", p.iz, &|p, v| positive(p, v, 1e3))?;
+        opt("plant.g", p.g, &|p, v| within(p, v, 0.0, 1e3))?;
+    }
+    within(
+        "actuator.time_constant",
+        c.actuator.time_constant,
+        0.0,
+        10.0,
+    )?;
 
     let co = &c.cascade;
     positive("cascade.dirty_tau", co.dirty_tau, 10.0)?;
@@ -142,4 +188,97 @@ pub fn validate(c: &SimConfig) -> R {
     }
 
     c.controller.validate(c.dt)
+}
+
+/// An extra disturbance term: axes named, every field finite and in range.
+fn term(path: &str, t: &Term) -> R {
+    if t.axes().is_empty() {
+        return Err(ConfigError::invalid(
+            format!("{path}.axes"),
+            "[]",
+            "must name at least one axis (x, y, z, phi, theta, psi) or be \"all\"",
+        ));
+    }
+    let f = |field: &str| format!("{path}.{field}");
+    let time = |field: &str, v: f64| within(&f(field), v, -1e4, 1e4);
+    let value = |field: &str, v: f64| within(&f(field), v, -1e4, 1e4);
+    match *t {
+        Term::Sine {
+            bias,
+            amp,
+            omega,
+            phase,
+            ..
+        } => {
+            value("bias", bias)?;
+            value("amp", amp)?;
+            within(&f("omega"), omega, -1e3, 1e3)?;
+            within(&f("phase"), phase, -1e4, 1e4)
+        }
+        Term::Step { t0, value: v, .. } => {
+            time("t0", t0)?;
+            value("value", v)
+        }
+        Term::Pulse {
+            t0,
+            width,
+            value: v,
+            ..
+        } => {
+            time("t0", t0)?;
+            positive(&f("width"), width, 1e4)?;
+            value("value", v)
+        }
+        Term::Gust {
+            t0, length, peak, ..
+        } => {
+            time("t0", t0)?;
+            positive(&f("length"), length, 1e4)?;
+            value("peak", peak)
+        }
+        Term::Noise {
+            sigma, corr_time, ..
+        } => {
+            within(&f("sigma"), sigma, 0.0, 1e4)?;
+            positive(&f("corr_time"), corr_time, 1e4)
+        }
+    }
+}
+
+/// Waypoints: 1 to MAX_WAYPOINTS of them, the first at t = 0, times strictly
+/// increasing, every value finite and in range.
+fn waypoints(path: &str, points: &[Waypoint]) -> R {
+    if points.is_empty() || points.len() > MAX_WAYPOINTS {
+        return Err(ConfigError::invalid(
+            path,
+            format!("a list of {}", points.len()),
+            format!("must have 1 to {MAX_WAYPOINTS} points when reference.kind is waypoints"),
+        ));
+    }
+    for (i, w) in points.iter().enumerate() {
+        let p = |field: &str| format!("{path}.{i}.{field}");
+        within(&p("t"), w.t, 0.0, 1e4)?;
+        within(&p("x"), w.x, -1e4, 1e4)?;
+        within(&p("y"), w.y, -1e4, 1e4)?;
+        within(&p("z"), w.z, -1e4, 1e4)?;
+        within(&p("psi"), w.psi, -1e4, 1e4)?;
+        if i == 0 && w.t != 0.0 {
+            return Err(ConfigError::invalid(
+                p("t"),
+                fmt(w.t),
+                "the first point must be at t = 0",
+            ));
+        }
+        if i > 0 && w.t <= points[i - 1].t {
+            return Err(ConfigError::invalid(
+                p("t"),
+                fmt(w.t),
+                format!(
+                    "must be after the previous point's t = {}",
+                    fmt(points[i - 1].t)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
