@@ -1,7 +1,7 @@
 // The time figures (defined in figures.js): one uPlot per chart, several charts per
 // figure, every cursor synchronised. Series come straight from the worker's Float64Arrays.
 import uPlot from '../vendor/uPlot.esm.js';
-import { DOT } from './figures.js';
+import { dataTable, drawMarker, swatch } from './readable.js';
 
 const FONT = '14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 const LABEL_FONT = 'bold 14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -20,7 +20,11 @@ function axisSize(self, values, axisIdx, cycleNum) {
 const axisStyle = { font: FONT, labelFont: LABEL_FONT, stroke: '#111', grid: { stroke: '#dcdcdc', width: 1 }, ticks: { stroke: '#999', width: 1 } };
 
 let syncing = false;
-const allCharts = new Set();
+const chartsOf = new Map(); // sync key → its charts (zoom and cursor follow within one key)
+const group = (key) => {
+  if (!chartsOf.has(key)) chartsOf.set(key, new Set());
+  return chartsOf.get(key);
+};
 
 // Figures off screen are redrawn when they scroll into view (or when idle), so a
 // change redraws what is visible first.
@@ -72,14 +76,59 @@ function showReadout(el, u) {
   el.hidden = false;
 }
 
-/** One time figure (an entry of figures.js): a section with a title, a legend and its charts. */
+// Markers along a controller's line, about every 90 px, offset per series so that
+// overlaid lines keep theirs apart.
+function drawMarkers(u, list) {
+  const g = u.ctx;
+  const { left, top, width, height } = u.bbox;
+  const t = u.data[0];
+  const { min, max } = u.scales.x;
+  const n = Math.max(2, Math.round(width / (90 * (devicePixelRatio || 1))));
+  g.save();
+  g.beginPath();
+  g.rect(left, top, width, height);
+  g.clip();
+  list.forEach((ser, k) => {
+    if (!ser.marker || !u.series[k + 1].show) return;
+    const y = u.data[k + 1];
+    for (let m = 0; m < n; m++) {
+      const i = lowerBound(t, min + ((max - min) * (m + 0.2 + 0.13 * (k % 5))) / n);
+      if (i >= t.length || y[i] == null || !Number.isFinite(y[i])) continue;
+      const px = u.valToPos(t[i], 'x', true);
+      const py = u.valToPos(y[i], 'y', true);
+      if (py < top || py > top + height) continue;
+      drawMarker(g, ser.marker, px, py, 4 * (devicePixelRatio || 1), ser.stroke, 1.6 * (devicePixelRatio || 1));
+    }
+  });
+  g.restore();
+}
+
+function lowerBound(a, v) {
+  let lo = 0, hi = a.length;
+  while (lo < hi) {
+    const m = (lo + hi) >> 1;
+    if (a[m] < v) lo = m + 1;
+    else hi = m;
+  }
+  return lo;
+}
+
+/**
+ * One time figure (an entry of figures.js): a section with a title, a legend, a
+ * summary, its charts and its table view. Options: height (per chart), onCursor(idx),
+ * sync (the key whose charts share cursor and zoom), describe(runs) → the summary.
+ */
 export class Figure {
-  constructor(def, parent, { height = 170, onCursor } = {}) {
+  constructor(def, parent, { height = 170, onCursor, sync = 'rotorlab', describe } = {}) {
     const id = def.id;
     this.id = id;
     this.def = def;
     this.height = height;
     this.onCursor = onCursor;
+    this.sync = sync;
+    this.charts = group(sync);
+    this.describe = describe;
+    this.runs = null;
     this.el = document.createElement('section');
     this.el.className = 'figure';
     this.el.id = `fig-${id}`;
@@ -108,12 +157,19 @@ export class Figure {
       button('zoom-reset', 'Full', 'Show the whole time range', () => this.zoom(Infinity)),
     );
     this.png = button('png', 'PNG', `Save “${def.title}” as PNG`, () => this.savePng());
-    tools.append(this.png);
+    this.tableButton = button('table-view', 'Table', `Show “${def.title}” as a table`, () => this.toggleTable());
+    this.tableButton.setAttribute('aria-expanded', 'false');
+    this.tableButton.setAttribute('aria-controls', `fig-${id}-table`);
+    tools.append(this.tableButton, this.png);
     head.append(h, tools);
     this.legend = document.createElement('ul');
     this.legend.className = 'legend';
     this.legend.setAttribute('aria-label', 'Legend');
-    this.el.append(head, this.legend);
+    // Announced politely after each re-simulation.
+    this.summary = document.createElement('p');
+    this.summary.className = 'summary';
+    this.summary.setAttribute('aria-live', 'polite');
+    this.el.append(head, this.legend, this.summary);
     if (def.note) {
       const p = document.createElement('p');
       p.className = 'fig-note';
@@ -124,8 +180,10 @@ export class Figure {
       const box = document.createElement('div');
       box.className = 'chart';
       box.dataset.chart = c.id;
-      box.setAttribute('role', 'img');
-      box.setAttribute('aria-label', `${c.y} against time t (s)`);
+      // Focusable: the arrow keys move the cursor (every synced chart follows).
+      box.tabIndex = 0;
+      box.setAttribute('role', 'group');
+      box.setAttribute('aria-label', `${c.y} against time t (s). Arrow keys move the cursor (Shift: faster), Home and End jump to the ends, Escape hides it.`);
       const empty = document.createElement('p');
       empty.className = 'placeholder';
       empty.hidden = true;
@@ -135,8 +193,19 @@ export class Figure {
       readout.hidden = true;
       box.append(empty, readout);
       this.el.append(box);
-      return { def: c, box, empty, readout, plot: null, sig: '', points: 0 };
+      const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0 };
+      box.addEventListener('keydown', (e) => this.key(slot, e));
+      return slot;
     });
+    // What the keyboard cursor reads, for screen readers (the mouse's readout stays silent).
+    this.spoken = document.createElement('p');
+    this.spoken.className = 'visually-hidden';
+    this.spoken.setAttribute('aria-live', 'polite');
+    this.table = document.createElement('div');
+    this.table.className = 'table-wrap fig-table';
+    this.table.id = `fig-${id}-table`;
+    this.table.hidden = true;
+    this.el.append(this.spoken, this.table);
     parent.append(this.el);
     this.w = null;
     this.ro = new ResizeObserver((entries) => {
@@ -171,8 +240,66 @@ export class Figure {
     });
   }
 
+  /** Moves the cursor of `slot`'s chart from the keyboard. */
+  key(slot, e) {
+    const u = slot.plot;
+    if (!u || e.altKey || e.ctrlKey || e.metaKey) return;
+    const t = u.data[0];
+    const n = t.length;
+    const { min, max } = u.scales.x;
+    const first = Math.min(n - 1, lowerBound(t, min));
+    let last = lowerBound(t, max);
+    if (last >= n || t[last] > max) last--;
+    last = Math.max(first, last);
+    let i = u.cursor.idx;
+    const step = Math.max(1, Math.round((last - first) / (e.shiftKey ? 10 : 100)));
+    if (e.key === 'ArrowRight') i = i == null ? first : Math.min(last, i + step);
+    else if (e.key === 'ArrowLeft') i = i == null ? last : Math.max(first, i - step);
+    else if (e.key === 'Home') i = first;
+    else if (e.key === 'End') i = last;
+    else if (e.key === 'Escape') {
+      u.setCursor({ left: -10, top: -10 });
+      this.spoken.textContent = '';
+      return;
+    } else return;
+    e.preventDefault();
+    const y = u.data.slice(1).find((a) => a[i] != null);
+    const top = y ? u.valToPos(y[i], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2;
+    u.setCursor({ left: u.valToPos(t[i], 'x'), top });
+    this.spoken.textContent = slot.readout.textContent;
+  }
+
+  toggleTable() {
+    const open = this.table.hidden;
+    this.table.hidden = !open;
+    this.tableButton.setAttribute('aria-expanded', String(open));
+    this.tableButton.textContent = open ? 'Hide table' : 'Table';
+    if (open) this.renderTable();
+  }
+
+  /** The figure's lines as columns (head: chart quantity and unit, then the line's label). */
+  renderTable() {
+    const runs = this.runs;
+    if (!runs?.length) return this.table.replaceChildren();
+    const cols = [];
+    for (const c of this.def.charts) {
+      for (const ser of c.series(runs)) {
+        const label = typeof ser.label === 'function' ? ser.label(ser.run) : ser.label;
+        cols.push({ head: `${c.y}: ${label}`, data: ser.data ?? ser.run.columns[ser.col] });
+      }
+    }
+    const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
+    this.table.replaceChildren(dataTable(this.def.title, t, cols));
+  }
+
   /** Draws the runs; returns the number of points per chart. */
   update(runs) {
+    this.runs = runs;
+    if (this.describe) {
+      const text = runs.length ? this.describe(runs) : '';
+      if (text !== this.summary.textContent) this.summary.textContent = text;
+    }
+    if (!this.table.hidden) this.renderTable();
     const legend = new Map();
     let w;
     this.slots.forEach((s, i) => {
@@ -184,7 +311,7 @@ export class Figure {
       if (!list.length) {
         if (!s.plot && !s.empty.hidden) return;
         s.plot?.destroy();
-        allCharts.delete(s.plot);
+        this.charts.delete(s.plot);
         s.plot = null;
         s.sig = '';
         s.points = 0;
@@ -201,16 +328,16 @@ export class Figure {
       const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
       // Runs cut short by divergence are padded with gaps.
       const data = [t, ...list.map((ser) => (ser.data.length === rows ? ser.data : pad(ser.data, rows)))];
-      const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}`).join(';');
+      const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
       if (s.plot && s.sig === sig) {
         s.plot.setData(data);
       } else {
         s.plot?.destroy();
-        allCharts.delete(s.plot);
+        this.charts.delete(s.plot);
         s.sig = sig;
         w ??= this.width();
         s.plot = new uPlot(this.options(s, list, w, this.heightOf(i), i === this.slots.length - 1), data, s.box);
-        allCharts.add(s.plot);
+        this.charts.add(s.plot);
       }
       s.points = t.length;
     });
@@ -220,16 +347,12 @@ export class Figure {
   }
 
   renderLegend(list) {
-    const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}`).join(';');
+    const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
     if (sig === this.legendSig) return;
     this.legendSig = sig;
     this.legend.replaceChildren(...list.map((ser) => {
       const li = document.createElement('li');
-      const sw = document.createElement('span');
-      sw.className = 'swatch';
-      sw.style.borderTopColor = ser.stroke;
-      sw.style.borderTopStyle = ser.dash ? (ser.dash === DOT ? 'dotted' : 'dashed') : 'solid';
-      li.append(sw, document.createTextNode(ser.label.replace(/ applied$/, '')));
+      li.append(swatch(ser), document.createTextNode(ser.label.replace(/ applied$/, '')));
       return li;
     }));
   }
@@ -241,7 +364,7 @@ export class Figure {
       width,
       height,
       legend: { show: false },
-      cursor: { sync: { key: 'rotorlab' }, drag: { x: true, y: false }, points: { size: 7 } },
+      cursor: { sync: { key: fig.sync }, drag: { x: true, y: false }, points: { size: 7 } },
       scales: { x: { time: false } },
       axes: [
         { ...axisStyle, label: last ? 't (s)' : undefined, labelSize: last ? 24 : 0, size: last ? 40 : 30 },
@@ -253,13 +376,14 @@ export class Figure {
           if (key !== 'x' || syncing) return;
           syncing = true;
           const { min, max } = u.scales.x;
-          for (const o of allCharts) if (o !== u && o.scales.x.min !== min) o.setScale('x', { min, max });
+          for (const o of fig.charts) if (o !== u && o.scales.x.min !== min) o.setScale('x', { min, max });
           syncing = false;
         }],
         setCursor: [(u) => {
           showReadout(slot.readout, u);
           fig.onCursor?.(u.cursor.idx);
         }],
+        draw: [(u) => drawMarkers(u, list)],
       },
     };
   }
@@ -305,14 +429,15 @@ export class Figure {
     let x = 8 * ratio;
     g.font = `${Math.round(13 * ratio)}px system-ui, sans-serif`;
     for (const li of this.legend.children) {
-      const sw = li.firstChild;
-      g.strokeStyle = sw.style.borderTopColor;
+      const { stroke, dash, marker } = li.firstChild.dataset;
+      g.strokeStyle = stroke;
       g.lineWidth = 3 * ratio;
-      g.setLineDash(sw.style.borderTopStyle === 'solid' ? [] : [6 * ratio, 4 * ratio]);
+      g.setLineDash(dash ? dash.split(',').map((d) => Number(d) * ratio) : []);
       g.beginPath();
       g.moveTo(x, 44 * ratio);
       g.lineTo(x + 22 * ratio, 44 * ratio);
       g.stroke();
+      if (marker) drawMarker(g, marker, x + 11 * ratio, 44 * ratio, 4 * ratio, stroke, 1.6 * ratio);
       x += 28 * ratio;
       g.fillText(li.textContent, x, 49 * ratio);
       x += g.measureText(li.textContent).width + 16 * ratio;

@@ -5,13 +5,23 @@
 // against what its series read); charts (time views): [{ id, y, series(runs) → lines, empty }].
 // Symbols and units come from the core's catalogue; the colours are the page's.
 
-// Colour-blind-safe, dark enough for white backgrounds and projectors.
+// Okabe and Ito's colour-blind-safe palette, darkened where needed for 3:1 against
+// white (projectors too). Colour is never the only cue: each controller also has a
+// marker shape along its lines and in the legend (charts.js draws them), and dashes
+// keep their one meaning (commanded, references, limits).
 export const CTL_COLOURS = {
-  proposed: '#0050a0',
-  'proposed-no-rbf': '#a0307f',
-  backstepping: '#007a55',
-  lqr: '#b35c00',
-  pd: '#c4261d',
+  proposed: '#0072b2',
+  'proposed-no-rbf': '#b8468f',
+  backstepping: '#007f5f',
+  lqr: '#946200',
+  pd: '#d55e00',
+};
+export const CTL_MARKERS = {
+  proposed: 'circle',
+  'proposed-no-rbf': 'square',
+  backstepping: 'triangle',
+  lqr: 'diamond',
+  pd: 'cross',
 };
 const AXIS_COLOURS = { x: '#c4261d', y: '#007a55', z: '#0050a0', phi: '#b35c00', theta: '#7a3fa0', psi: '#1f7f8f' };
 const REF = '#111111';
@@ -21,9 +31,9 @@ export const DOT = [2, 4];
 const proposed = (run) => run.config.controller.kind === 'proposed';
 const rbfRun = (runs) => runs.find((r) => proposed(r) && r.config.controller.proposed.rbf);
 
-// A line: { label, stroke, width, dash, col (column name) | data (array), run }
+// A line: { label, stroke, width, dash, marker, col (column name) | data (array), run }
 const ctlSeries = (runs, col, extra = {}) =>
-  runs.map((r) => ({ label: r.label, stroke: CTL_COLOURS[r.ctl], width: 2, run: r, col, ...extra }));
+  runs.map((r) => ({ label: r.label, stroke: CTL_COLOURS[r.ctl], marker: CTL_MARKERS[r.ctl], width: 2, run: r, col, ...extra }));
 const refSeries = (runs, col, label) => ({ label, stroke: REF, width: 1.5, dash: DASH, run: runs[0], col });
 const constSeries = (runs, value, label) => ({
   label, stroke: '#555', width: 1.5, dash: DOT, data: new Float64Array(runs[0].rows).fill(value),

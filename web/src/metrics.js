@@ -1,15 +1,12 @@
 // The metrics tables (beside the paper's Table 3/4) and the "what the paper leaves open" panel.
 import { el } from './controls.js';
-import { CTL_COLOURS } from './figures.js';
+import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
+import { swatch as lineSwatch } from './readable.js';
 
 export const METRICS = [['iae', 'IAE'], ['ise', 'ISE'], ['itae', 'ITAE'], ['rms', 'RMS error']];
 const sig = (v, n = 4) => (v == null || !Number.isFinite(v) ? '—' : Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : String(Number(v.toPrecision(n))));
 
-function swatch(ctl) {
-  const s = el('span', { class: 'swatch' });
-  s.style.borderTopColor = CTL_COLOURS[ctl];
-  return s;
-}
+const swatch = (ctl) => lineSwatch({ stroke: CTL_COLOURS[ctl], marker: CTL_MARKERS[ctl] });
 
 /**
  * runs: [{ ctl, label, metrics, diverged }]; table: rl.referenceTable(preset) or null;

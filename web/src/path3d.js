@@ -1,13 +1,16 @@
 // The 3-D path against the reference: an orthographic projection on a 2-D canvas,
 // rotated by dragging or with the arrow keys. Each axis is scaled to the box.
 import { downloadBlob, makeLazy } from './charts.js';
-import { CTL_COLOURS } from './figures.js';
+import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
+import { dataTable, drawMarker, swatch } from './readable.js';
 
 const DEG = Math.PI / 180;
 
 export class PathView {
-  /** def: the figures.js entry ('path'). */
-  constructor(def, parent) {
+  /** def: the figures.js entry ('path'); describe(runs) → its summary. */
+  constructor(def, parent, { describe } = {}) {
+    this.def = def;
+    this.describe = describe;
     this.el = document.createElement('section');
     this.el.className = 'figure';
     this.el.id = 'fig-path';
@@ -23,9 +26,28 @@ export class PathView {
     png.textContent = 'PNG';
     png.setAttribute('aria-label', 'Save the 3-D path as PNG');
     png.addEventListener('click', () => this.savePng());
-    head.append(h, png);
+    const tools = document.createElement('div');
+    tools.className = 'fig-tools';
+    this.tableButton = document.createElement('button');
+    this.tableButton.type = 'button';
+    this.tableButton.className = 'small table-view';
+    this.tableButton.textContent = 'Table';
+    this.tableButton.setAttribute('aria-label', 'Show the 3-D path as a table');
+    this.tableButton.setAttribute('aria-expanded', 'false');
+    this.tableButton.setAttribute('aria-controls', 'fig-path-table');
+    this.tableButton.addEventListener('click', () => this.toggleTable());
+    tools.append(this.tableButton, png);
+    head.append(h, tools);
     this.legend = document.createElement('ul');
     this.legend.className = 'legend';
+    this.legend.setAttribute('aria-label', 'Legend');
+    this.summary = document.createElement('p');
+    this.summary.className = 'summary';
+    this.summary.setAttribute('aria-live', 'polite');
+    this.table = document.createElement('div');
+    this.table.className = 'table-wrap fig-table';
+    this.table.id = 'fig-path-table';
+    this.table.hidden = true;
     this.canvas = document.createElement('canvas');
     this.canvas.className = 'path3d';
     this.canvas.tabIndex = 0;
@@ -35,7 +57,7 @@ export class PathView {
     const hint = document.createElement('p');
     hint.className = 'fig-note';
     hint.textContent = 'Drag to rotate (or focus it and use the arrow keys; 0 resets). Each axis is scaled to fit the box.';
-    this.el.append(head, this.legend, this.canvas, hint);
+    this.el.append(head, this.legend, this.summary, this.canvas, hint, this.table);
     parent.append(this.el);
     this.yaw = -50 * DEG;
     this.pitch = 25 * DEG;
@@ -89,24 +111,40 @@ export class PathView {
 
   /** runs: [{ ctl, label, columns }]. Returns the number of points drawn. */
   update(runs) {
+    this.runs = runs;
+    if (this.describe) this.summary.textContent = runs.length ? this.describe(runs) : '';
+    if (!this.table.hidden) this.renderTable();
     this.series = [];
     if (runs.length) {
       const r = runs[0].columns;
       this.series.push({ label: 'reference', colour: '#111', dash: [7, 5], x: r.x_ref, y: r.y_ref, z: r.z_ref });
     }
-    for (const run of runs) this.series.push({ label: run.label, colour: CTL_COLOURS[run.ctl], x: run.columns.x, y: run.columns.y, z: run.columns.z });
+    for (const run of runs) this.series.push({ label: run.label, colour: CTL_COLOURS[run.ctl], marker: CTL_MARKERS[run.ctl], x: run.columns.x, y: run.columns.y, z: run.columns.z });
     this.legend.replaceChildren(...this.series.map((s) => {
       const li = document.createElement('li');
-      const sw = document.createElement('span');
-      sw.className = 'swatch';
-      sw.style.borderTopColor = s.colour;
-      sw.style.borderTopStyle = s.dash ? 'dashed' : 'solid';
-      li.append(sw, document.createTextNode(s.label));
+      li.append(swatch({ stroke: s.colour, dash: s.dash, marker: s.marker }), document.createTextNode(s.label));
       return li;
     }));
     this.draw();
     this.canvas.dataset.points = this.series.length ? this.series[0].x.length : 0;
     return { path: Number(this.canvas.dataset.points) };
+  }
+
+  toggleTable() {
+    const open = this.table.hidden;
+    this.table.hidden = !open;
+    this.tableButton.setAttribute('aria-expanded', String(open));
+    this.tableButton.textContent = open ? 'Hide table' : 'Table';
+    if (open) this.renderTable();
+  }
+
+  renderTable() {
+    const runs = this.runs;
+    if (!runs?.length) return this.table.replaceChildren();
+    const cols = ['x', 'y', 'z'].map((k) => ({ head: `${k}d (m): reference`, data: runs[0].columns[`${k}_ref`] }));
+    for (const r of runs) for (const k of ['x', 'y', 'z']) cols.push({ head: `${k} (m): ${r.label}`, data: r.columns[k] });
+    const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
+    this.table.replaceChildren(dataTable(this.def.title, t, cols));
   }
 
   setMarker(idx) {
@@ -217,6 +255,13 @@ export class PathView {
         else g.lineTo(p[0], p[1]);
       }
       g.stroke();
+      if (s.marker) {
+        for (let m = 1; m <= 8; m++) {
+          const i = Math.floor((n - 1) * (m - 0.5) / 8);
+          const p = project(norm(s.x[i], 0), norm(s.y[i], 1), norm(s.z[i], 2));
+          drawMarker(g, s.marker, p[0], p[1], 4, s.colour, 1.6);
+        }
+      }
     }
     g.setLineDash([]);
     if (this.marker != null) {
