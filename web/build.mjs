@@ -1,13 +1,16 @@
 #!/usr/bin/env node
 // Assembles the static playground in web/dist/ from index.html, style.css, src/,
-// the wasm-pack output in pkg/ and uPlot from node_modules. No bundler: files are
-// copied as they are, and every URL inside them is relative; index.html only gains
-// a modulepreload link per page module, so they load at once, not level by level.
+// the wasm-pack output in pkg/ and uPlot from node_modules, with rotorlab-embed.js
+// (the <rotorlab-figure> element) and examples/. No bundler: files are copied as
+// they are, and every URL inside them is relative; index.html only gains a
+// modulepreload link per page module, so they load at once, not level by level.
+// Then standalone.mjs writes the single-file page, rotorlab-standalone.html.
 //   node web/build.mjs [--out DIR]
 import { cp, mkdir, readFile, readdir, rm, stat, writeFile } from 'node:fs/promises';
 import { existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { buildStandalone, STANDALONE } from './standalone.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 
@@ -35,6 +38,7 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   const copies = [
     ['index.html', 'index.html'],
     ['style.css', 'style.css'],
+    ['rotorlab-embed.js', 'rotorlab-embed.js'],
     ['pkg/rotorlab.js', 'pkg/rotorlab.js'],
     ['pkg/rotorlab_bg.wasm', 'pkg/rotorlab_bg.wasm'],
     ['node_modules/uplot/dist/uPlot.esm.js', 'vendor/uPlot.esm.js'],
@@ -49,10 +53,12 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   const html = await readFile(join(out, 'index.html'), 'utf8');
   if (!html.includes(main)) throw new Error(`build: web/index.html has no ${main}`);
   await writeFile(join(out, 'index.html'), html.replace(main, [main, ...preload].join('\n')));
+  await cp(join(here, 'examples'), join(out, 'examples'), { recursive: true });
+  const single = await buildStandalone(out);
   if (!quiet) {
     let total = 0;
     for (const [, to] of copies) total += (await stat(join(out, to))).size;
-    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/)`);
+    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/ and examples/); ${STANDALONE}: ${single} bytes (budget 1000000)`);
   }
   return out;
 }

@@ -62,6 +62,9 @@ export function startServer({ root = join(here, 'dist'), port = 8080, host = '12
         'Content-Length': st.size,
         'Cache-Control': 'no-cache',
         'X-Content-Type-Options': 'nosniff',
+        // Public static files: course pages on other origins load rotorlab-embed.js,
+        // its modules and the Wasm from here (module scripts and fetch need CORS).
+        'Access-Control-Allow-Origin': '*',
       });
       if (req.method === 'HEAD') return res.end();
       createReadStream(file).on('error', () => res.destroy()).pipe(res);

@@ -3,7 +3,10 @@
 // run). No imports, so it runs at once.
 const wasm = new URL('../pkg/rotorlab_bg.wasm', import.meta.url);
 const size = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
-const makeWorker = () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+const workerUrl = new URL('./worker.js', import.meta.url);
+// In the single file (rotorlab-standalone.html) the worker is a Blob holding a classic
+// script: a page opened from file:// cannot start module workers.
+const makeWorker = () => new Worker(workerUrl, { type: workerUrl.protocol === 'blob:' ? 'classic' : 'module' });
 // The module uses 128-bit SIMD. A 29-byte module whose function returns a v128
 // (i8x16.splat of 0) validates only where the browser supports it.
 const simd = WebAssembly.validate(new Uint8Array([

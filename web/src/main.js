@@ -2,10 +2,11 @@
 // (store.js) and changes only through the actions below; the address, the
 // scheduler (scheduler.js), the sidebar (sidebar.js), the messages and the figures
 // (figures.js) follow it. After each draw the page dispatches `rotorlab:drawn` on
-// window, and `rotorlab:failed` if it cannot start (see the README).
+// window, and `rotorlab:failed` if it cannot start (see the README). In a frame it
+// also answers its parent's messages (`rotorlab:set`, `rotorlab:get`; see listen()).
 import init, * as rl from '../pkg/rotorlab.js';
 import { boot } from './boot.js';
-import { clone, diff, encodeQuery, parseQuery, recordEveryFor } from './state.js';
+import { applySet, applyWrite, clone, diff, encodeQuery, parseQuery, recordEveryFor } from './state.js';
 import { createStore } from './store.js';
 import { Scheduler } from './scheduler.js';
 import { figureRegistry } from './figures.js';
@@ -15,6 +16,8 @@ import { Controls, el } from './controls.js';
 import { METRICS, renderMetrics, renderNotes } from './metrics.js';
 import { SimPool } from './sim.js';
 import { buildEmbedBar, buildSidebar, follow } from './sidebar.js';
+import { primaryRun, summarize } from './readable.js';
+import { builtInState } from './offline.js';
 
 const $ = (id) => document.getElementById(id);
 const pool = new SimPool({ workers: boot.workers, makeWorker: boot.makeWorker });
@@ -36,28 +39,21 @@ const actions = (ids) => ({
   controllers: (s, { ctl }) => ({ ctl: ids.filter((id) => ctl.includes(id)) }),
   metric: (s, { metric }) => ({ metric }),
   dismiss: (s) => ({ messages: { ...s.messages, url: [] } }),
+  link: (s, { text }) => ({ messages: { ...s.messages, link: [text] } }),
   // A batch finished (scheduler.js): its messages, and its runs when they are drawn.
   ran: (s, { gen, t0, messages, runs }) => ({ messages: { ...s.messages, run: messages }, ...(runs && { shown: { gen, t0, runs } }) }),
 });
 
 /** A control's write: validated, then dispatched; returns the error message or null. */
 function apply(store, write) {
-  const { config } = store.get();
-  const cand = clone(config);
-  write(cand);
-  if (cand.dt !== config.dt) cand.record_every = recordEveryFor(cand.dt);
-  try {
-    validate(cand);
-  } catch (e) {
-    return String(e.message ?? e);
-  }
-  store.dispatch({ type: 'config', config: cand });
-  return null;
+  const { config, error } = applyWrite(store.get().config, write, validate);
+  if (!error) store.dispatch({ type: 'config', config });
+  return error ?? null;
 }
 
-function renderMessages({ url, run }, dismiss) {
+function renderMessages({ url, run, link }, dismiss) {
   const box = $('messages');
-  const all = [...url.map((t) => ['url', t]), ...run.map((t) => ['run', t])];
+  const all = [...link.map((t) => [t.startsWith('Reproduced') ? 'ok' : 'url', t]), ...url.map((t) => ['url', t]), ...run.map((t) => ['run', t])];
   box.replaceChildren(...all.map(([k, t]) => el('p', { class: `msg msg-${k}`, text: t })));
   if (url.length) {
     const b = el('button', { type: 'button', class: 'small', text: 'Dismiss address messages' });
@@ -111,11 +107,11 @@ async function start() {
   const cat = rl.catalogue();
   const FIGURES = figureRegistry(cat);
   const ids = cat.controllers.map((c) => c.id);
-  const { messages, ...parsed } = parseQuery(location.search, {
+  const { messages, ...parsed } = parseQuery(location.search || builtInState(), {
     presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate,
   });
   const act = actions(ids);
-  const store = createStore((s, a) => act[a.type](s, a), { ...parsed, metric: 'iae', messages: { url: messages, run: [] }, shown: null });
+  const store = createStore((s, a) => act[a.type](s, a), { ...parsed, metric: 'iae', messages: { url: messages, run: [], link: [] }, shown: null });
   const scheduler = new Scheduler({
     run: (ctl, config) => pool.run(ctl, config),
     configFor: rl.controllerConfig,
@@ -129,14 +125,21 @@ async function start() {
     const s = store.get();
     return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, presetDefaults(s.preset)), ...extra });
   };
+  // A shared link: the state, the version and the digest of the primary run drawn for it.
+  const shareQuery = () => {
+    const s = store.get();
+    const r = s.shown && s.shown.gen === scheduler.gen ? primaryRun(s.shown.runs) : null;
+    return query(r ? { version: rl.version(), digest: r.digest } : {});
+  };
   const controls = new Controls({ config: () => store.get().config, apply: (write) => apply(store, write), axes: cat.axes, caps: cat.caps });
-  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, version: rl.version() };
+  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: rl.version() };
   $('version').textContent = `rotorlab ${page.version}`;
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };
+  const describe = (f) => (runs) => summarize(f.id, runs, cat);
   const VIEWS = {
-    time: (f) => new Figure(f, root, { onCursor, ...(s0.embed && { height: 150 }) }),
-    path: (f) => new PathView(f, root),
+    time: (f) => new Figure(f, root, { onCursor, describe: describe(f), ...(s0.embed && { height: 150 }) }),
+    path: (f) => new PathView(f, root, { describe: describe(f) }),
     metrics: () => makeLazy({
       el: $('metrics-panel'),
       update: (runs) => {
@@ -165,7 +168,8 @@ async function start() {
   const dismiss = () => store.dispatch({ type: 'dismiss' });
   const writeUrl = () => {
     const q = query({ embed: s0.embed, fig: s0.fig });
-    if (q !== location.search) history.replaceState(null, '', location.pathname + q + location.hash);
+    if (q === location.search || location.protocol === 'file:') return; // the single file keeps its address
+    history.replaceState(null, '', location.pathname + q + location.hash);
   };
   const flushIdle = idleFlusher(views, () => scheduler.busy);
   let urlTimer = null;
@@ -175,15 +179,75 @@ async function start() {
       clearTimeout(urlTimer);
       urlTimer = setTimeout(writeUrl, 250);
     }
-    if (s.messages.url !== prev.messages.url || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages(s.messages, dismiss);
+    if (s.messages.url !== prev.messages.url || s.messages.link !== prev.messages.link || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages(s.messages, dismiss);
     if (s.shown !== prev.shown) {
       draw(views, s.shown, s0.embed);
       flushIdle();
+      if (s0.made && s.shown.gen === 1) store.dispatch({ type: 'link', text: linkCheck(s0.made, primaryRun(s.shown.runs), page.version) });
     } else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
   });
+  if (window.parent !== window) listen({ store, scheduler, validate });
   follow(page);
   renderMessages(s0.messages, dismiss);
   writeUrl();
+}
+
+/** The notice of a link made with `made` ({ version, digest }), now that its primary run `r` is drawn. */
+function linkCheck(made, r, version) {
+  const short = (d) => d.slice(0, 12) + '…';
+  if (r.digest === made.digest) {
+    return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(r.digest)}).`;
+  }
+  return `This link was made with rotorlab ${made.version}; this is rotorlab ${version}, and the numbers differ from when it was made (${r.label}: digest ${short(made.digest)} then, ${short(r.digest)} now).`;
+}
+
+/**
+ * In a frame: the parent posts {type: 'rotorlab:set', set: {path: value}} or
+ * {type: 'rotorlab:get'}; the page answers that window, at its origin only, with
+ * {type: 'rotorlab:run', config, ctl, metrics, diverged, digest, runs} once the runs
+ * are drawn, or {type: 'rotorlab:error', message}. A set is read exactly as the
+ * address's `set` (state.js applySet), all or nothing; messages from other windows,
+ * or whose type does not start with `rotorlab:`, are ignored.
+ */
+function listen({ store, scheduler, validate }) {
+  const waiting = []; // { to(msg), gen }
+  const runMessage = (s, runs) => {
+    const r = primaryRun(runs);
+    return {
+      type: 'rotorlab:run', config: clone(s.config), ctl: r.ctl, metrics: r.metrics, diverged: r.diverged, digest: r.digest,
+      runs: runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest })),
+    };
+  };
+  window.addEventListener('message', (e) => {
+    const d = e.data;
+    if (e.source !== window.parent || d === null || typeof d !== 'object' || typeof d.type !== 'string' || !d.type.startsWith('rotorlab:')) return;
+    // An opaque origin (a parent opened from file://) cannot be named: then only that window gets it.
+    const to = (msg) => e.source.postMessage(msg, e.origin === 'null' ? '*' : e.origin);
+    const s = store.get();
+    if (d.type === 'rotorlab:get') {
+      if (s.shown && s.shown.gen === scheduler.gen) to(runMessage(s, s.shown.runs));
+      else waiting.push({ to, gen: scheduler.gen });
+    } else if (d.type === 'rotorlab:set') {
+      let config;
+      try {
+        config = applySet(s.config, d.set, validate);
+      } catch (err) {
+        return to({ type: 'rotorlab:error', message: String(err.message ?? err) });
+      }
+      store.dispatch({ type: 'config', config });
+      waiting.push({ to, gen: scheduler.gen });
+    } else {
+      to({ type: 'rotorlab:error', message: `type: ${JSON.stringify(d.type.slice(0, 40))} is not rotorlab:set or rotorlab:get` });
+    }
+  });
+  store.subscribe((s, prev, action) => {
+    if (action.type !== 'ran') return;
+    for (const w of waiting.filter((x) => x.gen <= action.gen)) {
+      waiting.splice(waiting.indexOf(w), 1);
+      if (action.runs) w.to(runMessage(s, action.runs));
+      else w.to({ type: 'rotorlab:error', message: s.messages.run.join(' ') });
+    }
+  });
 }
 
 function fatal(e) {

@@ -2,11 +2,13 @@
 // catalogue, export and share) and the embed bar. They read and change the page
 // state through the store only. page = { cat, store, controls, pool, figureIds,
 // presetDefaults(preset), query(extra) → query string, version }.
-import { CTL_COLOURS } from './figures.js';
+import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
+import { swatch } from './readable.js';
 import { downloadBlob } from './charts.js';
 import { el } from './controls.js';
+import { makeControl } from './controlspecs.js';
+import { offlinePage } from './offline.js';
 
-const DT_VALUES = [0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01];
 const $ = (id) => document.getElementById(id);
 const section = (title, open, ...kids) => el('details', { open, class: 'panel' }, el('summary', { text: title }), ...kids);
 
@@ -25,8 +27,7 @@ function controllerBoxes({ cat, store }, prefix) {
     const id = `${prefix}-ctl-${c.id}`;
     const box = el('input', { type: 'checkbox', id, checked: store.get().ctl.includes(c.id) });
     box.dataset.ctl = c.id;
-    const sw = el('span', { class: 'swatch' });
-    sw.style.borderTopColor = CTL_COLOURS[c.id];
+    const sw = swatch({ stroke: CTL_COLOURS[c.id], marker: CTL_MARKERS[c.id] });
     box.addEventListener('change', () => {
       const { ctl } = store.get();
       const next = box.checked ? [...ctl, c.id] : ctl.filter((x) => x !== c.id);
@@ -55,7 +56,10 @@ export function follow(page) {
   page.store.subscribe((s, prev, action) => {
     if (action.type === 'preset') sync(s);
     if (s.ctl !== prev.ctl) for (const box of document.querySelectorAll('input[data-ctl]')) box.checked = s.ctl.includes(box.dataset.ctl);
-    if (s.shown !== prev.shown) refreshExport(s.shown.runs);
+    if (s.shown !== prev.shown) {
+      refreshExport(s.shown.runs);
+      refreshShare(page); // the link carries the drawn run's digest
+    }
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
       clearTimeout(shareTimer);
       shareTimer = setTimeout(() => refreshShare(page), 250);
@@ -69,26 +73,13 @@ export function buildSidebar(root, page) {
   reset.addEventListener('click', () => store.dispatch({ type: 'preset', preset: store.get().preset }));
   root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), controllerBoxes(page, 'main'), reset));
 
-  root.append(section('Simulation', true,
-    c.number({ id: 'duration', label: 'duration T', path: 'duration', min: 1, max: 120, step: 1, unit: 's' }).row,
-    c.number({ id: 'dt', label: 'step dt', path: 'dt', values: DT_VALUES, min: 1e-4, max: 1e-2, unit: 's', hint: 'integration and control step; the trace is kept at about 100 Hz' }).row,
-    c.number({ id: 'u1max', label: 'U1 limit', path: 'limits.u1.max', min: 10, max: 200, step: 1, unit: 'N', hint: 'Eq. 45: 0 ≤ U1 ≤ 107 N' }).row,
-    c.check({ id: 'dist', label: 'disturbance Δ (Eq. 50)', path: 'disturbance.enabled' }).row,
-    c.number({ id: 'dist-scale', label: 'Δ scale', path: 'disturbance.scale', min: 0, max: 3, step: 0.05, unit: '×' }).row,
-    c.select({
-      id: 'attref', label: 'φd, θd derivative', path: 'cascade.attitude_ref_derivative',
-      options: [['backward', 'backward difference'], ['zero', 'zero'], ['dirty', 'dirty derivative']],
-      hint: 'φd and θd (Eq. 7) have no analytic derivative',
-    }).row,
-  ));
+  const make = (id) => makeControl(c, id, cat);
+  root.append(section('Simulation', true, ...['duration', 'dt', 'u1max', 'dist', 'dist-scale', 'attref'].map((id) => make(id).row)));
 
   // The settings of controller.proposed besides its gains.
   const extra = {
     proposed: () => [
-      c.check({ id: 'rbf', label: 'RBF disturbance estimator', path: 'controller.proposed.rbf', hint: '“Proposed, no RBF” always runs without it' }),
-      c.check({ id: 'antisat', label: 'anti-saturation (λ, Eq. 27)', path: 'controller.proposed.anti_saturation' }),
-      c.select({ id: 'filter-start', label: 'filter start a(0)', path: 'controller.proposed.filter_start', options: [['xbar2', 'x̄2(0) (as printed)'], ['zero', '0 (Fig. 9)']] }),
-      c.number({ id: 'rbf-width', label: 'RBF width', path: 'controller.proposed.rbf_width', min: 0.1, max: 20, log: true }),
+      ...['rbf', 'antisat', 'filter-start', 'rbf-width'].map(make),
       ...c.centres('rbf', () => page.presetDefaults(store.get().preset).controller.proposed.rbf_centres),
     ],
   };
@@ -151,6 +142,17 @@ function buildShare(page) {
   const figSel = el('select', { id: 'embed-fig' }, ...figureIds.map((f) => el('option', { value: f, text: f })));
   figSel.addEventListener('change', () => refreshShare(page));
   const snippet = el('textarea', { id: 'embed-snippet', readOnly: true, rows: 4, class: 'wide' });
+  const offline = el('button', { type: 'button', id: 'export-offline', text: 'Offline page (one file)' });
+  offline.addEventListener('click', async () => {
+    status.textContent = 'Preparing the offline page…';
+    try {
+      const name = `rotorlab-${store.get().preset}.html`;
+      downloadBlob(await offlinePage(page.query()), name);
+      status.textContent = `Saved ${name}: one file that opens from disk, with this state built in.`;
+    } catch (e) {
+      status.textContent = `Offline page failed: ${e.message}`;
+    }
+  });
   return section('Export and share', true,
     el('div', { class: 'ctl-row select' }, el('label', { for: 'export-run', text: 'Trace of', class: 'ctl-label' }), sel),
     el('div', { class: 'buttons' }, csv, json),
@@ -158,6 +160,7 @@ function buildShare(page) {
     el('div', { class: 'buttons' }, copy),
     el('div', { class: 'ctl-row select' }, el('label', { for: 'embed-fig', text: 'Embed figure', class: 'ctl-label' }), figSel),
     el('div', { class: 'ctl-row stack' }, el('label', { for: 'embed-snippet', text: 'iframe snippet' }), snippet),
+    el('div', { class: 'buttons' }, offline),
     status);
 }
 
@@ -169,11 +172,11 @@ function refreshExport(runs) {
   if (runs.some((r) => r.ctl === keep)) sel.value = keep;
 }
 
-function refreshShare({ query }) {
+function refreshShare({ query, shareQuery }) {
   const link = $('share-url');
   if (!link) return;
   const s = window.location;
-  link.value = s.origin + s.pathname + query() + s.hash;
+  link.value = s.origin + s.pathname + shareQuery() + s.hash;
   const fig = $('embed-fig').value;
   const src = (s.origin + s.pathname + query({ embed: true, fig })).replace(/&/g, '&amp;').replace(/"/g, '&quot;');
   $('embed-snippet').value = `<iframe src="${src}" title="rotorlab playground: ${fig}" width="760" height="560" style="border:0;max-width:100%" loading="lazy"></iframe>`;

@@ -4,7 +4,8 @@
 
 export const DEFAULT_PRESET = 'B';
 export const DEFAULT_CTL = ['pd', 'proposed']; // in the catalogue's order, like every ctl list
-const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig']);
+// v and digest: the version and the primary run's digest when the link was made (a check, not a setting).
+const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig', 'v', 'digest']);
 // Set per run from `ctl`, or derived from dt: never written to `set`.
 const DERIVED = new Set(['controller.kind']);
 
@@ -62,13 +63,14 @@ export const formatValue = (v) => (Array.isArray(v) ? v.map(String).join(',') : 
 const enc = (s) => encodeURIComponent(s).replace(/%3A/g, ':').replace(/%2C/g, ',').replace(/%3B/g, ';');
 
 /** The query string (with `?`, or '' when everything is default). */
-export function encodeQuery({ preset, ctl, entries = [], embed = false, fig }) {
+export function encodeQuery({ preset, ctl, entries = [], embed = false, fig, version, digest }) {
   const parts = [];
   if (embed) parts.push('embed=1');
   if (embed && fig) parts.push('fig=' + enc(fig));
   if (preset !== DEFAULT_PRESET) parts.push('preset=' + enc(preset));
   if ([...ctl].sort().join(',') !== [...DEFAULT_CTL].sort().join(',')) parts.push('ctl=' + enc(ctl.join(',')));
   if (entries.length) parts.push('set=' + entries.map(([p, v]) => enc(p) + ':' + enc(formatValue(v))).join(';'));
+  if (version && digest) parts.push('v=' + enc(version), 'digest=' + enc(digest));
   return parts.length ? '?' + parts.join('&') : '';
 }
 
@@ -102,7 +104,8 @@ function parseValue(path, raw, def) {
  * parameter, and the bad part falls back to the default.
  *   presets: ['A','B','C']; controllers: ['pd',...]; figures: ['position',...];
  *   defaults(preset) → full config; validate(config) throws Error(message) when invalid.
- * Returns { preset, ctl, config, embed, fig, messages }.
+ * Returns { preset, ctl, config, embed, fig, made, messages }; made: null, or the
+ * { version, digest } a link was made with.
  */
 export function parseQuery(search, { presets, controllers, figures, defaults, validate }) {
   const messages = [];
@@ -208,7 +211,58 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
     else messages.push(`fig: ${quote(f)} is not a figure (${figures.join(', ')}); showing ${figures[0]}.`);
   }
   if (embed && !fig) fig = figures[0];
-  return { preset, ctl, config, embed, fig, messages };
+  let made = null;
+  const v = last('v');
+  const d = last('digest');
+  if (v !== null || d !== null) {
+    if (v === null || !/^[0-9A-Za-z.+-]{1,40}$/.test(v)) messages.push(`v: ${quote(v ?? '')} is not a version (digits, letters and . + -, at most 40); the link's numbers are not checked.`);
+    else if (d === null || !/^[0-9a-f]{16,64}$/.test(d)) messages.push(`digest: ${quote(d ?? '')} is not a digest (16 to 64 hex digits); the link's numbers are not checked.`);
+    else made = { version: v, digest: d };
+  }
+  return { preset, ctl, config, embed, fig, made, messages };
+}
+
+/**
+ * The config after `set` ({ path: value }, as a posted message or set() gives it)
+ * over `config`, read exactly as the address's `set` is (the same paths, the same
+ * parsing of each value, then the core's validation as a whole). All or nothing:
+ * throws an Error naming the field, the value and what is allowed.
+ */
+export function applySet(config, set, validate, { maxEntries = 64 } = {}) {
+  if (set === null || typeof set !== 'object' || Array.isArray(set)) throw new Error('set: must be an object of { path: value }');
+  const entries = Object.entries(set);
+  if (!entries.length) throw new Error('set: names no field');
+  if (entries.length > maxEntries) throw new Error(`set: ${entries.length} fields; at most ${maxEntries} at once`);
+  const leaves = flatten(config);
+  let out = clone(config);
+  for (const [path, v] of entries) {
+    if (!leaves.has(path) || DERIVED.has(path)) throw new Error(`set: ${quote(path)} is not a settable field`);
+    let raw = null;
+    if (typeof v === 'string') raw = v;
+    else if (typeof v === 'number' || typeof v === 'boolean') raw = String(v);
+    else if (Array.isArray(v) && v.length <= 64 && v.every((x) => typeof x === 'number')) raw = v.map(String).join(',');
+    if (raw === null) throw new Error(`${path}: a ${Array.isArray(v) ? 'list that is not of numbers' : v === null ? 'null' : typeof v} is not a value (a number, true or false, a string or a list of numbers)`);
+    out = setPath(out, path, parseValue(path, raw, leaves.get(path)));
+  }
+  if (!Object.hasOwn(set, 'record_every') && out.dt !== config.dt) out.record_every = recordEveryFor(out.dt);
+  validate(out); // the core's message: the dotted path, the value and the rule
+  return out;
+}
+
+/**
+ * A control's write (write(config) changes a copy in place), dt's trace decimation
+ * following it; returns { config } when `validate` accepts the result, else { error }.
+ */
+export function applyWrite(config, write, validate) {
+  const cand = clone(config);
+  write(cand);
+  if (cand.dt !== config.dt) cand.record_every = recordEveryFor(cand.dt);
+  try {
+    validate(cand);
+  } catch (e) {
+    return { error: String(e.message ?? e) };
+  }
+  return { config: cand };
 }
 
 /**
