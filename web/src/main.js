@@ -86,7 +86,10 @@ async function draw(views, { gen, t0, runs }, embed) {
   for (const v of views) Object.assign(points, v.setRuns(runs));
   await null; // uPlot commits its redraw in a microtask queued before this one
   const latency = performance.now() - t0;
-  if (embed) fitEmbed(views[0]);
+  if (embed) {
+    fitEmbed(views[0]);
+    requestAnimationFrame(() => fitEmbed(views[0])); // again once the summary has wrapped to the final width
+  }
   const detail = { gen, latency, points, runs: structuredClone(runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest }))) };
   window.dispatchEvent(new CustomEvent('rotorlab:drawn', { detail }));
 }
@@ -96,7 +99,7 @@ function fitEmbed(f) {
   if (!f?.setHeight) return;
   const n = f.slots?.length ?? 1;
   const box = f.el.getBoundingClientRect();
-  const h = Math.max(110, Math.floor((window.innerHeight - (box.top + window.scrollY) - (box.height - n * f.height) - 12) / n));
+  const h = Math.max(90, Math.floor((window.innerHeight - (box.top + window.scrollY) - (box.height - n * f.height) - 12) / n));
   if (Math.abs(h - f.height) > 2) f.setHeight(h);
 }
 
