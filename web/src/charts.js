@@ -154,10 +154,10 @@ export class Figure {
     tools.append(
       button('zoom-in', '+', 'Zoom in on time (every plot follows)', () => this.zoom(0.5)),
       button('zoom-out', '−', 'Zoom out in time', () => this.zoom(2)),
-      button('zoom-reset', 'Full', 'Show the whole time range', () => this.zoom(Infinity)),
+      button('zoom-reset', 'Full', 'Full: show the whole time range', () => this.zoom(Infinity)),
     );
-    this.png = button('png', 'PNG', `Save “${def.title}” as PNG`, () => this.savePng());
-    this.tableButton = button('table-view', 'Table', `Show “${def.title}” as a table`, () => this.toggleTable());
+    this.png = button('png', 'PNG', `PNG: save “${def.title}” as an image`, () => this.savePng());
+    this.tableButton = button('table-view', 'Table', `Table: “${def.title}” as numbers`, () => this.toggleTable());
     this.tableButton.setAttribute('aria-expanded', 'false');
     this.tableButton.setAttribute('aria-controls', `fig-${id}-table`);
     tools.append(this.tableButton, this.png);
@@ -205,6 +205,9 @@ export class Figure {
     this.table.className = 'table-wrap fig-table';
     this.table.id = `fig-${id}-table`;
     this.table.hidden = true;
+    this.table.tabIndex = 0; // it scrolls: reachable from the keyboard
+    this.table.setAttribute('role', 'region');
+    this.table.setAttribute('aria-label', `${def.title}: table`);
     this.el.append(this.spoken, this.table);
     parent.append(this.el);
     this.w = null;
@@ -274,6 +277,7 @@ export class Figure {
     this.table.hidden = !open;
     this.tableButton.setAttribute('aria-expanded', String(open));
     this.tableButton.textContent = open ? 'Hide table' : 'Table';
+    this.tableButton.setAttribute('aria-label', `${open ? 'Hide table' : 'Table'}: “${this.def.title}” as numbers`);
     if (open) this.renderTable();
   }
 

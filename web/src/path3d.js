@@ -24,7 +24,7 @@ export class PathView {
     png.type = 'button';
     png.className = 'small';
     png.textContent = 'PNG';
-    png.setAttribute('aria-label', 'Save the 3-D path as PNG');
+    png.setAttribute('aria-label', 'PNG: save the 3-D path as an image');
     png.addEventListener('click', () => this.savePng());
     const tools = document.createElement('div');
     tools.className = 'fig-tools';
@@ -32,7 +32,7 @@ export class PathView {
     this.tableButton.type = 'button';
     this.tableButton.className = 'small table-view';
     this.tableButton.textContent = 'Table';
-    this.tableButton.setAttribute('aria-label', 'Show the 3-D path as a table');
+    this.tableButton.setAttribute('aria-label', 'Table: the 3-D path as numbers');
     this.tableButton.setAttribute('aria-expanded', 'false');
     this.tableButton.setAttribute('aria-controls', 'fig-path-table');
     this.tableButton.addEventListener('click', () => this.toggleTable());
@@ -48,6 +48,9 @@ export class PathView {
     this.table.className = 'table-wrap fig-table';
     this.table.id = 'fig-path-table';
     this.table.hidden = true;
+    this.table.tabIndex = 0;
+    this.table.setAttribute('role', 'region');
+    this.table.setAttribute('aria-label', '3-D path: table');
     this.canvas = document.createElement('canvas');
     this.canvas.className = 'path3d';
     this.canvas.tabIndex = 0;
@@ -135,6 +138,7 @@ export class PathView {
     this.table.hidden = !open;
     this.tableButton.setAttribute('aria-expanded', String(open));
     this.tableButton.textContent = open ? 'Hide table' : 'Table';
+    this.tableButton.setAttribute('aria-label', `${open ? 'Hide table' : 'Table'}: the 3-D path as numbers`);
     if (open) this.renderTable();
   }
 
