@@ -16,7 +16,7 @@ import { instrument } from './inject.mjs';
 const web = join(dirname(fileURLToPath(import.meta.url)), '..');
 const repo = join(web, '..');
 const artifacts = join(repo, 'test-artifacts');
-const cli = join(repo, 'target', 'release', 'rotorlab');
+const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
 const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
 let server, browser, origin;

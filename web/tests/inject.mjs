@@ -1,7 +1,7 @@
 // What the e2e tests and the page benchmark add to the page. None of it ships: the
 // page only dispatches its documented events and shows its state in the DOM.
-//   - an init script: window.__test records every `rotorlab:drawn` and `rotorlab:failed`
-//     event and each worker's simulation time, and reads the messages, the charts'
+//   - an init script: window.__test records every `rotorlab:drawn`, `rotorlab:failed` and
+//     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time, and reads the messages, the charts'
 //     points (data-points) and, with the wrappers, the charts' data;
 //   - wrappers served in place of shipped modules (page.route), each importing the real
 //     module from `<path>?real`:
@@ -12,18 +12,25 @@
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
 function setup({ timeoutMs }) {
-  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, timeoutMs, pool: null };
+  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
   window.__test = t;
   addEventListener('rotorlab:drawn', (e) => {
     t.drawn.push(e.detail);
     t.firstPlotMs ??= performance.now();
   });
   addEventListener('rotorlab:failed', (e) => { t.failed = e.detail.message; });
+  // <rotorlab-figure>: every rotorlab-run event (they bubble out of the shadow root).
+  addEventListener('rotorlab-run', (e) => t.runs.push({ id: e.target.id, ...e.detail }));
   const Worker = window.Worker;
   window.Worker = class extends Worker {
     constructor(...args) {
       super(...args);
-      this.addEventListener('message', ({ data }) => { if (data.type === 'result') t.runMs[data.ctl] = data.ms; });
+      t.workers++;
+      this.addEventListener('message', ({ data }) => {
+        if (data.type !== 'result') return;
+        t.runMs[data.ctl] = data.ms;
+        t.results++; // simulations run, on every worker of the page
+      });
     }
   };
   const plot = (id) => [...t.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);

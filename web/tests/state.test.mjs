@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
-import { diff, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
+import { applySet, diff, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
 import { figureRegistry } from '../src/figures.js';
 import { createStore } from '../src/store.js';
 import { Scheduler } from '../src/scheduler.js';
@@ -196,4 +196,33 @@ test('helpers', () => {
   assert.equal(recordEveryFor(0.001), 10);
   assert.equal(recordEveryFor(0.01), 1);
   assert.equal(recordEveryFor(0.0001), 100);
+});
+
+test('applySet (posted messages, set()) reads values as the address does, all or nothing', () => {
+  const base = rl.defaultConfig('B', 'proposed');
+  const c = applySet(base, { 'controller.proposed.gains.z.k1': 2, dt: '0.0005', 'controller.proposed.rbf': false }, opts.validate);
+  assert.equal(c.controller.proposed.gains.z.k1, 2);
+  assert.equal(c.dt, 0.0005);
+  assert.equal(c.record_every, 20);
+  assert.equal(c.controller.proposed.rbf, false);
+  assert.equal(base.controller.proposed.gains.z.k1 !== 2, true, 'the input is not changed');
+  const bad = [
+    [{ dt: '<b>x</b>' }, /: dt: "<b>x<\/b>" is not a number/],
+    [{ 'controller.proposed.gains.z.tau': 0 }, /: controller\.proposed\.gains\.z\.tau = 0: must be greater than 0/],
+    [{ 'controller.kind': 'pd' }, /: set: "controller\.kind" is not a settable field/],
+    [JSON.parse('{"__proto__": 1}'), /: set: "__proto__" is not a settable field/],
+    [{ dt: null }, /: dt: a null is not a value/],
+    ['dt:1', /: set: must be an object/],
+    [{}, /: set: names no field/],
+  ];
+  for (const [set, want] of bad) assert.throws(() => applySet(base, set, opts.validate), want, JSON.stringify(set));
+});
+
+test('a link\'s version and digest are read, or named when malformed', () => {
+  assert.deepEqual(parse('?v=0.1.0&digest=0123456789abcdef').made, { version: '0.1.0', digest: '0123456789abcdef' });
+  assert.equal(parse('').made, null);
+  const s = parse('?v=<x>&digest=zz');
+  assert.equal(s.made, null);
+  assert.ok(s.messages.some((m) => m.startsWith('v: "<x>" is not a version')), s.messages.join('\n'));
+  assert.match(encodeQuery({ preset: 'B', ctl: ['pd', 'proposed'], version: '0.1.0', digest: 'ab'.repeat(8) }), /^\?v=0\.1\.0&digest=abab/);
 });
