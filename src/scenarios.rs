@@ -6,11 +6,12 @@ use crate::axes::{Axis, Input};
 use crate::control::dsc::FilterStart;
 use crate::control::rbf::MAX_CENTRES;
 use crate::control::Tunable;
-use crate::disturbance::Disturbance;
+use crate::disturbance::{AxisSet, Disturbance, Term};
 use crate::error::ConfigError;
-use crate::reference::Reference;
+use crate::reference::{Reference, Signal, Waypoint};
 use crate::sim::config::{
-    ControllerKind, SimConfig, DT_RANGE, MAX_DURATION, MAX_STEPS, MAX_TRACE_ROWS,
+    ControllerKind, PlantOverride, SensorNoise, SimConfig, DT_RANGE, MAX_DURATION, MAX_STEPS,
+    MAX_TRACE_ROWS,
 };
 use crate::sim::trace::{self, ColumnInfo};
 use serde::Serialize;
@@ -27,6 +28,9 @@ pub struct Scenario {
     pub paper: &'static str,
     /// What it sets.
     pub description: &'static str,
+    /// True for the scenarios rotorlab adds beyond the paper's experiments
+    /// (shown as "beyond the paper" wherever they appear).
+    pub beyond_paper: bool,
     #[serde(skip)]
     build: fn() -> SimConfig,
 }
@@ -62,12 +66,14 @@ impl ControllerPreset {
     }
 }
 
-/// The paper's three experiments.
-pub const SCENARIOS: [Scenario; 3] = [
+/// The paper's three experiments (A, B, C), then the ones beyond the paper
+/// (spec/studies.md §5).
+pub const SCENARIOS: [Scenario; 6] = [
     Scenario {
         id: "A",
         title: "Tracking without disturbance",
         paper: "Table 3, Figs. 3–4",
+        beyond_paper: false,
         description: "Eq. 49 reference (xd = 0.5 sin(0.5t + 0.5), yd = 0.5 sin(0.5t), zd = 2 + 0.1t, ψd = π/6), no disturbance, 30 s from rest at the origin.",
         build: || SimConfig { disturbance: Disturbance::none(), ..SimConfig::default() },
     },
@@ -75,6 +81,7 @@ pub const SCENARIOS: [Scenario; 3] = [
         id: "B",
         title: "Tracking under the Eq. 50 disturbance",
         paper: "Table 4, Figs. 5–8",
+        beyond_paper: false,
         description: "Scenario A plus the time-varying disturbance of Eq. 50 (Δ = bias + 0.1 sin t on every subsystem).",
         build: SimConfig::default,
     },
@@ -82,11 +89,78 @@ pub const SCENARIOS: [Scenario; 3] = [
         id: "C",
         title: "Input saturation: climb to 9 m",
         paper: "Figs. 9–11",
+        beyond_paper: false,
         description: "Eq. 51 reference (zd = 9 + 0.1t), no disturbance, filter start a(0) = 0 so that U1 saturates; compare anti-saturation on and off.",
         build: || {
             let mut c = SimConfig { reference: Reference::eq51(), disturbance: Disturbance::none(), ..SimConfig::default() };
             c.controller.proposed.filter_start = FilterStart::Zero;
             c
+        },
+    },
+    Scenario {
+        id: "D",
+        title: "Figure-eight under the Eq. 50 disturbance",
+        paper: "beyond the paper",
+        beyond_paper: true,
+        description: "xd = sin(0.5t), yd = 0.5 sin(t), zd = 2, ψd = π/6 (a figure-eight at 2 m), Eq. 50 disturbance, 30 s from rest at the origin.",
+        build: || SimConfig {
+            reference: Reference {
+                x: Signal::sine(1.0, 0.5, 0.0),
+                y: Signal::sine(0.5, 1.0, 0.0),
+                z: Signal::constant(2.0),
+                psi: Signal::constant(core::f64::consts::FRAC_PI_6),
+                ..Reference::eq49()
+            },
+            ..SimConfig::default()
+        },
+    },
+    Scenario {
+        id: "E",
+        title: "Waypoint square with a gust",
+        paper: "beyond the paper",
+        beyond_paper: true,
+        description: "Minimum-jerk legs through (0, 0), (2, 0), (2, 2), (0, 2), (0, 0) at t = 0, 6, 12, 18, 24 s, z = 2, ψ = 0, holding from 24 s; no Eq. 50, one 1 − cos gust on x (t0 = 8 s, 2 s long, peak 2 m/s²).",
+        build: || SimConfig {
+            reference: Reference::waypoints(
+                [(0.0, 0.0, 0.0), (6.0, 2.0, 0.0), (12.0, 2.0, 2.0), (18.0, 0.0, 2.0), (24.0, 0.0, 0.0)]
+                    .map(|(t, x, y)| Waypoint { t, x, y, z: 2.0, psi: 0.0 })
+                    .to_vec(),
+            ),
+            disturbance: Disturbance::only(vec![Term::Gust {
+                axes: AxisSet::of(&[Axis::X]),
+                t0: 8.0,
+                length: 2.0,
+                peak: 2.0,
+            }]),
+            ..SimConfig::default()
+        },
+    },
+    Scenario {
+        id: "F",
+        title: "Noisy hover, heavier plant",
+        paper: "beyond the paper",
+        beyond_paper: true,
+        description: "Hover at (0, 0, 2), ψd = 0, Eq. 50 disturbance; sensor noise σ = 0.01 m, 0.002 rad, 0.02 m/s, 0.01 rad/s; the true mass 0.78 kg (20 % above the controllers' 0.65). With the paper's backward-difference φd, θd derivative the proposed controller's tilt commands hit their limit and the flight breaks down (set cascade.attitude_ref_derivative = dirty and it holds); PD holds either way.",
+        build: || SimConfig {
+            reference: Reference {
+                x: Signal::constant(0.0),
+                y: Signal::constant(0.0),
+                z: Signal::constant(2.0),
+                psi: Signal::constant(0.0),
+                ..Reference::eq49()
+            },
+            sensor_noise: SensorNoise {
+                position: 0.01,
+                angle: 0.002,
+                velocity: 0.02,
+                rate: 0.01,
+            },
+            plant: Some(PlantOverride {
+                m: Some(0.78),
+                ..PlantOverride::default()
+            }),
+            random_seed: 0,
+            ..SimConfig::default()
         },
     },
 ];

@@ -7,7 +7,9 @@
 //! A few variants off the catalogue do the same for code paths the catalogue
 //! does not reach: 7 and 15 RBF centres (the 8-pair rows), an uneven grid (one
 //! exponential per centre), a leakage factor that folds the weight scale back
-//! often, and references that share a frequency with different phases.
+//! often, references that share a frequency with different phases, and every
+//! world model of spec/studies.md (random streams, terms, sensor noise, a
+//! true plant, actuator lag, waypoints) in one run.
 //!
 //! After an intended numerical change, regenerate the file natively with
 //! `ROTORLAB_BLESS=1 cargo test --release --test digests` and say why in the commit.
@@ -19,7 +21,7 @@ use wasm_bindgen_test::wasm_bindgen_test;
 const STORED: &str = include_str!("vectors/digests.json");
 
 /// (name, scenario, controller, config overlay as JSON), run for 6 s.
-const VARIANTS: [(&str, &str, &str, &str); 5] = [
+const VARIANTS: [(&str, &str, &str, &str); 6] = [
     (
         "rbf-7",
         "B",
@@ -49,6 +51,29 @@ const VARIANTS: [(&str, &str, &str, &str); 5] = [
         "B",
         "pd",
         r#"{"reference": {"x": {"amp": 0.5, "omega": 0.8, "phase": 1.2}, "y": {"amp": 0.3, "omega": 0.8, "phase": -0.4}, "z": {"offset": 2, "rate": 0.05, "amp": 0.2, "omega": -0.8}}}"#,
+    ),
+    // Every world model at once (spec/studies.md §1–5): the random streams,
+    // the terms, sensor noise, the true plant and the lag, bit for bit.
+    (
+        "world",
+        "B",
+        "proposed",
+        r#"{"disturbance": {"terms": [
+            {"kind": "sine", "axes": ["y", "psi"], "bias": 0.1, "amp": 0.3, "omega": 2.0, "phase": 0.4},
+            {"kind": "step", "axes": "all", "t0": 1.5, "value": 0.2},
+            {"kind": "pulse", "axes": ["z"], "t0": 2, "width": 0.5, "value": -1},
+            {"kind": "gust", "axes": ["y"], "t0": 3, "length": 1, "peak": 1.5},
+            {"kind": "noise", "axes": ["x", "z"], "sigma": 0.3, "corr_time": 0.2},
+            {"kind": "noise", "axes": ["x"], "sigma": 0.1, "corr_time": 1.0}]},
+          "actuator": {"time_constant": 0.02},
+          "sensor_noise": {"position": 0.002, "angle": 0.0005, "velocity": 0.004, "rate": 0.001},
+          "plant": {"m": 0.7, "iz": 0.014},
+          "random_seed": 42,
+          "cascade": {"attitude_ref_derivative": "dirty"},
+          "reference": {"kind": "waypoints", "points": [
+            {"t": 0, "x": 0, "y": 0, "z": 1, "psi": 0},
+            {"t": 2.5, "x": 1, "y": -0.5, "z": 2, "psi": 0.3},
+            {"t": 5, "x": 1, "y": 0.5, "z": 2, "psi": 0.3}]}}"#,
     ),
 ];
 
@@ -80,7 +105,10 @@ fn compute() -> Vec<(String, String, String, serde_json::Value)> {
         .map(|(s, c)| {
             let cfg = rotorlab::scenarios::config(s, c).expect("catalogued");
             let run = rotorlab::simulate(&cfg).expect("valid");
-            assert!(run.diverged.is_none(), "{s}/{c} diverged");
+            let beyond = rotorlab::scenarios::scenario(s)
+                .expect("catalogued")
+                .beyond_paper;
+            assert!(beyond || run.diverged.is_none(), "{s}/{c} diverged");
             (
                 s.to_string(),
                 c.to_string(),

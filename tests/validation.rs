@@ -909,3 +909,167 @@ fn set_wrong_type() {
     assert_eq!(p, "duration");
     assert!(m.contains("null, NaN and Infinity"), "{m}");
 }
+
+/// The config of `overlay` (JSON) over the base, or the parse error.
+fn over(overlay: &str) -> Result<SimConfig, ConfigError> {
+    SimConfig::from_json_over(&base(), overlay)
+}
+
+/// Extra disturbance terms: every field in range, at least one axis, known
+/// axis names and kinds (parse errors name the term's path).
+#[test]
+fn disturbance_terms_checked() {
+    let term = |json: &str| over(&format!(r#"{{"disturbance": {{"terms": [{json}]}}}}"#));
+    let gust = |f: &str| {
+        term(&format!(
+            r#"{{"kind": "gust", "axes": ["x"], "t0": 1, "length": 2, "peak": 1{f}}}"#
+        ))
+    };
+    accepts(&gust("").unwrap(), "a gust");
+    rejects(
+        &term(r#"{"kind": "gust", "axes": [], "t0": 1, "length": 2, "peak": 1}"#).unwrap(),
+        "disturbance.terms.0.axes",
+        "[]",
+        &["at least one axis"],
+    );
+    rejects(
+        &term(r#"{"kind": "gust", "axes": "all", "t0": 1, "length": 0, "peak": 1}"#).unwrap(),
+        "disturbance.terms.0.length",
+        "0",
+        &["greater than 0"],
+    );
+    rejects(
+        &term(r#"{"kind": "noise", "axes": "all", "sigma": 1, "corr_time": -1}"#).unwrap(),
+        "disturbance.terms.0.corr_time",
+        "-1",
+        &["greater than 0"],
+    );
+    rejects(
+        &term(r#"{"kind": "noise", "axes": "all", "sigma": -0.1, "corr_time": 1}"#).unwrap(),
+        "disturbance.terms.0.sigma",
+        "-0.1",
+        &["between 0 and"],
+    );
+    rejects(
+        &term(r#"{"kind": "pulse", "axes": ["z"], "t0": 1, "width": 1, "value": 20000}"#).unwrap(),
+        "disturbance.terms.0.value",
+        "20000",
+        &["between"],
+    );
+    let e =
+        term(r#"{"kind": "gust", "axes": ["w"], "t0": 1, "length": 2, "peak": 1}"#).unwrap_err();
+    // Serde reads a tagged term whole, so the path stops at the term.
+    assert_eq!(e.path(), "disturbance.terms.0", "{e}");
+    assert!(e.to_string().contains("unknown axis `w`"), "{e}");
+    let e = term(r#"{"kind": "gust", "axes": ["x", "x"], "t0": 1, "length": 2, "peak": 1}"#)
+        .unwrap_err();
+    assert!(e.to_string().contains("listed twice"), "{e}");
+    let e = term(r#"{"kind": "breeze", "axes": ["x"]}"#).unwrap_err();
+    assert!(e.to_string().contains("breeze"), "{e}");
+    let e = gust(r#", "extra": 1"#).unwrap_err();
+    assert!(e.to_string().contains("extra"), "{e}");
+    // A term's field by --set path.
+    let c = gust("")
+        .unwrap()
+        .with_set("disturbance.terms.0.peak", "3")
+        .unwrap();
+    accepts(&c, "peak set by path");
+}
+
+/// random_seed is an integer from 0 to 2⁵³ − 1 (exact in JSON and JS).
+#[test]
+fn random_seed_below_two_pow_53() {
+    let mut c = base();
+    c.random_seed = (1 << 53) - 1;
+    accepts(&c, "2^53 − 1");
+    c.random_seed = 1 << 53;
+    rejects(&c, "random_seed", "9007199254740992", &["2^53"]);
+    assert!(over(r#"{"random_seed": -1}"#).is_err());
+    assert!(over(r#"{"random_seed": 1.5}"#).is_err());
+}
+
+/// Sensor noise, the true plant and the actuator lag stay within their ranges.
+#[test]
+fn sensor_plant_and_actuator_within_range() {
+    each_bad(
+        "sensor_noise.position",
+        &[(-0.1, "-0.1"), (11.0, "11")],
+        &["between 0 and 10"],
+        |c, v| c.sensor_noise.position = v,
+    );
+    each_bad(
+        "sensor_noise.angle",
+        &[(2.0, "2")],
+        &["between 0 and 1"],
+        |c, v| c.sensor_noise.angle = v,
+    );
+    each_bad("sensor_noise.rate", &NON_FINITE, &[], |c, v| {
+        c.sensor_noise.rate = v
+    });
+    rejects(
+        &over(r#"{"plant": {"m": 0}}"#).unwrap(),
+        "plant.m",
+        "0",
+        &["greater than 0"],
+    );
+    rejects(
+        &over(r#"{"plant": {"iz": -1}}"#).unwrap(),
+        "plant.iz",
+        "-1",
+        &["greater than 0"],
+    );
+    accepts(
+        &over(r#"{"plant": {"m": 0.78}}"#).unwrap(),
+        "a heavier plant",
+    );
+    assert!(over(r#"{"plant": {"mass": 1}}"#).is_err());
+    each_bad(
+        "actuator.time_constant",
+        &[(-0.01, "-0.01"), (11.0, "11")],
+        &["between 0 and 10"],
+        |c, v| c.actuator.time_constant = v,
+    );
+}
+
+/// Waypoints: at least one, the first at t = 0, times strictly increasing,
+/// values in range; only checked when the reference is of that kind.
+#[test]
+fn waypoints_ordered_from_zero() {
+    let wp = |pts: &str| {
+        over(&format!(
+            r#"{{"reference": {{"kind": "waypoints", "points": [{pts}]}}}}"#
+        ))
+        .unwrap()
+    };
+    let p = |t: f64, x: f64| format!(r#"{{"t": {t}, "x": {x}, "y": 0, "z": 2, "psi": 0}}"#);
+    accepts(&wp(&[p(0.0, 0.0), p(5.0, 1.0)].join(",")), "two points");
+    rejects(
+        &wp(""),
+        "reference.points",
+        "a list of 0",
+        &["1 to 1000 points"],
+    );
+    rejects(
+        &wp(&p(1.0, 0.0)),
+        "reference.points.0.t",
+        "1",
+        &["first point must be at t = 0"],
+    );
+    rejects(
+        &wp(&[p(0.0, 0.0), p(5.0, 1.0), p(5.0, 2.0)].join(",")),
+        "reference.points.2.t",
+        "5",
+        &["after the previous point's t = 5"],
+    );
+    rejects(
+        &wp(&[p(0.0, 0.0), p(1.0, 1e5)].join(",")),
+        "reference.points.1.x",
+        "100000",
+        &["between"],
+    );
+    // Sinusoid references ignore stale points.
+    accepts(
+        &over(r#"{"reference": {"kind": "sinusoid", "points": [{"t": 3, "x": 0, "y": 0, "z": 0, "psi": 0}]}}"#).unwrap(),
+        "points unused by a sinusoid",
+    );
+}
