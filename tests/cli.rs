@@ -109,7 +109,15 @@ fn scenarios_lists_catalogue() {
             .map(|x| x["id"].as_str().unwrap().to_string())
             .collect()
     };
-    assert_eq!(ids("scenarios"), ["A", "B", "C"]);
+    assert_eq!(ids("scenarios"), ["A", "B", "C", "D", "E", "F"]);
+    let beyond: Vec<bool> = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["beyond_paper"].as_bool().unwrap())
+        .collect();
+    assert_eq!(beyond, [false, false, false, true, true, true]);
+    assert!(text.contains("beyond the paper"));
     assert_eq!(ids("controllers").len(), 5);
 }
 
