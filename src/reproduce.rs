@@ -172,7 +172,7 @@ pub struct PaperNote {
 }
 
 /// The spec's section 7, which the CLI and the page both show.
-pub const PAPER_NOTES: [PaperNote; 9] = [
+pub const PAPER_NOTES: [PaperNote; 10] = [
     PaperNote {
         text: "Eq. 48's ±1.32 on Ux, Uy is twice what Eq. 47 implies (0.661). It never binds in these runs; rotorlab keeps 1.32 as printed.",
         option: "limits.uxy",
@@ -208,6 +208,10 @@ pub const PAPER_NOTES: [PaperNote; 9] = [
     PaperNote {
         text: "The paper's LQR column and Table 3's x and attitude values are not reproduced by any reading tried; its backstepping position numbers imply lower gains than Table 2. PD gains are inferred from the Table 4 − Table 3 offsets.",
         option: "controller.pd, controller.lqr, controller.backstepping",
+    },
+    PaperNote {
+        text: "Beyond the paper (scenario F): with 1 cm of position noise, the backward difference of φd, θd drives the proposed controller's tilt commands to their ±30° limit within a second and the flight breaks down, with or without the RBF; with the dirty derivative it holds, and PD holds either way.",
+        option: "cascade.attitude_ref_derivative",
     },
 ];
 
