@@ -261,6 +261,7 @@ fn dsc_axis_steps() {
     let opts = DscOptions {
         rbf: true,
         anti_saturation: true,
+        compensating: false,
         filter_start: FilterStart::Zero,
         lambda_jump: LambdaJump::DuOverB,
         epsilon: 1e-6,

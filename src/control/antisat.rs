@@ -1,4 +1,37 @@
-//! The anti-saturation auxiliary system of Eq. 27 and the remark after it.
+//! The anti-saturation auxiliary system of Eq. 27 and the remark after it,
+//! and the alternative that replaces it as an option: the compensating signal
+//! of command-filtered backstepping (Farrell, Polycarpou, Sharma, Dong,
+//! "Command filtered backstepping", IEEE TAC 54(6), 2009), see
+//! [`compensating_step`].
+
+/// Which anti-saturation scheme runs when `anti_saturation` is on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(rename_all = "snake_case")]
+pub enum AntiSaturationScheme {
+    /// The paper's auxiliary system λ of Eq. 27 (default).
+    #[default]
+    Eq27,
+    /// Beyond the paper: the compensating signal χ of command-filtered
+    /// backstepping, χ' = −k2 χ + bΔu, whose compensated error z2 − χ drives
+    /// the adaptation law (Eq. 24) in place of z2; u = u0, no λ.
+    CompensatingSignal,
+}
+
+/// One forward-Euler step of the compensating signal (Farrell et al. 2009,
+/// Eq. 19 of their paper for the last step, written for one subsystem here):
+///
+/// ```text
+/// χ' = −k2 χ + b Δu,   Δu = ū − u  (applied minus commanded)
+/// ```
+///
+/// χ is what the saturation did to z2: the state of the stable filter
+/// −k2 driven by the input deficit bΔu, so z2 − χ is the part of the error the
+/// control law (and the network) can still act on.
+#[inline]
+pub fn compensating_step(chi: f64, b: f64, du: f64, k2: f64, dt: f64) -> f64 {
+    chi + dt * (-k2 * chi + b * du)
+}
 
 /// How λ is initialised when saturation starts while λ is inactive.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -2,7 +2,9 @@
 //! first-order filter, the RBF disturbance estimate and the anti-saturation
 //! auxiliary system (Eqs. 11–28).
 
-use super::antisat::{lambda_step, lambda_trigger, LambdaJump};
+use super::antisat::{
+    compensating_step, lambda_step, lambda_trigger, AntiSaturationScheme, LambdaJump,
+};
 use super::rbf::{RbfBasis, RbfWeights, MAX_CENTRES};
 use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
 use crate::axes::PerAxis;
@@ -107,8 +109,11 @@ pub enum FilterStart {
 pub struct DscOptions {
     /// Use the RBF estimate Δ̂ (off: "proposed without RBF", Δ̂ ≡ 0).
     pub rbf: bool,
-    /// Use the anti-saturation auxiliary system λ.
+    /// Use the anti-saturation auxiliary system λ (Eq. 27).
     pub anti_saturation: bool,
+    /// Use the compensating signal χ instead (see [`AntiSaturationScheme`]);
+    /// never together with `anti_saturation`.
+    pub compensating: bool,
     /// Filter initial state.
     pub filter_start: FilterStart,
     /// λ jump at the trigger.
@@ -127,6 +132,8 @@ pub struct DscAxis {
     a: Option<f64>,
     theta: RbfWeights,
     lam: f64,
+    /// Compensating signal χ (0 unless `opts.compensating`).
+    chi: f64,
 }
 
 impl DscAxis {
@@ -139,6 +146,7 @@ impl DscAxis {
             theta: RbfWeights::zeros(&basis),
             basis,
             lam: 0.0,
+            chi: 0.0,
         }
     }
 
@@ -156,6 +164,37 @@ impl DscAxis {
     pub fn lambda(&self) -> f64 {
         self.lam
     }
+
+    /// Current compensating signal χ (0 unless that scheme runs).
+    pub fn compensating_signal(&self) -> f64 {
+        self.chi
+    }
+
+    /// The compensating-signal scheme's part of step k, after the output and
+    /// the Eq. 24 update with z2 are done (so the default scheme's path has no
+    /// extra work):
+    ///
+    /// ```text
+    /// v  = z2 − χ                       compensated error (Farrell et al. 2009)
+    /// θ̂' = Γ (ξ(e) v − η θ̂)             (24) with z2 → v: the step taken with z2
+    ///                                   is corrected by −Γ dt χ ξ(e)
+    /// χ' = −k2 χ + b Δu,  Δu = ū − u     forward Euler
+    /// ```
+    #[cold]
+    #[inline(never)]
+    fn compensate(&mut self, i: &AxisInput, du: f64, dt: f64) {
+        let gains = &self.gains;
+        // e as in step (recomputed here, so that step keeps nothing live for it).
+        let e = [i.x1 - i.xd, i.x2 - i.xd_dot];
+        let b = i.b;
+        if self.opts.rbf && self.chi != 0.0 {
+            let mut xi = [0.0; MAX_CENTRES * MAX_CENTRES];
+            let xi = &mut xi[..self.basis.len()];
+            self.basis.eval(e, xi);
+            self.theta.add_scaled(-gains.gamma * dt * self.chi, xi);
+        }
+        self.chi = compensating_step(self.chi, b, du, gains.k2, dt);
+    }
 }
 
 impl AxisLaw for DscAxis {
@@ -171,7 +210,8 @@ impl AxisLaw for DscAxis {
     /// λ' = −kλ − g/λ + Δu  (|λ| ≥ ε),  Δu = ū − u     (27)
     /// ```
     /// a, θ̂ and λ advance by forward Euler after the output is computed; ȧ in
-    /// (25) is the slope of that Euler step.
+    /// (25) is the slope of that Euler step. With the compensating-signal
+    /// scheme instead of Eq. 27, u = u0 and [`DscAxis::compensate`] runs last.
     #[inline]
     fn step(&mut self, i: &AxisInput, limit: &Range, dt: f64) -> AxisOutput {
         let gains = &self.gains;
@@ -209,6 +249,8 @@ impl AxisLaw for DscAxis {
         self.a = Some(a_next);
         if self.opts.anti_saturation {
             self.lam = lambda_step(lam, z2, i.b, u - u_cmd, gains.k, self.opts.epsilon, dt);
+        } else if self.opts.compensating {
+            self.compensate(i, u - u_cmd, dt);
         }
         AxisOutput {
             u_cmd,
@@ -223,6 +265,10 @@ impl AxisLaw for DscAxis {
         self.theta.norm()
     }
 
+    fn weights_into(&self, out: &mut Vec<f64>) {
+        out.extend(self.theta.values());
+    }
+
     fn estimates_disturbance(&self) -> bool {
         self.opts.rbf
     }
@@ -235,8 +281,12 @@ impl AxisLaw for DscAxis {
 pub struct ProposedConfig {
     /// Use the RBF disturbance estimate (off = "proposed without RBF").
     pub rbf: bool,
-    /// Use the anti-saturation auxiliary system.
+    /// Use anti-saturation (the scheme below; off: none).
     pub anti_saturation: bool,
+    /// Which anti-saturation scheme runs when it is on: the paper's Eq. 27
+    /// (default) or the compensating signal of command-filtered backstepping.
+    #[serde(default)]
+    pub anti_saturation_scheme: AntiSaturationScheme,
     /// Filter start a(0) of Eq. 16.
     pub filter_start: FilterStart,
     /// λ jump when saturation starts (Eq. 27 remark).
@@ -256,6 +306,7 @@ impl Default for ProposedConfig {
         Self {
             rbf: true,
             anti_saturation: true,
+            anti_saturation_scheme: AntiSaturationScheme::Eq27,
             filter_start: FilterStart::Xbar2,
             lambda_jump: LambdaJump::DuOverB,
             epsilon: 1e-6,
@@ -279,7 +330,10 @@ impl Controller for ProposedConfig {
     fn laws(&self) -> Result<PerAxis<DscAxis>, ConfigError> {
         let opts = DscOptions {
             rbf: self.rbf,
-            anti_saturation: self.anti_saturation,
+            anti_saturation: self.anti_saturation
+                && self.anti_saturation_scheme == AntiSaturationScheme::Eq27,
+            compensating: self.anti_saturation
+                && self.anti_saturation_scheme == AntiSaturationScheme::CompensatingSignal,
             filter_start: self.filter_start,
             lambda_jump: self.lambda_jump,
             epsilon: self.epsilon,

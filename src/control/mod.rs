@@ -134,6 +134,8 @@ pub trait AxisLaw {
     fn weight_norm(&self) -> f64 {
         0.0
     }
+    /// Appends θ̂ of the RBF weights in neuron order (nothing for laws without them).
+    fn weights_into(&self, _out: &mut Vec<f64>) {}
     /// True when the law estimates the disturbance (its Δ̂ is then scored
     /// against the true Δ in the metrics).
     fn estimates_disturbance(&self) -> bool {

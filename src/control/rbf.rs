@@ -337,6 +337,18 @@ impl RbfWeights {
             .collect()
     }
 
+    /// θ̂ ← θ̂ + c·ξ for ξ in neuron order (length N): for the compensated
+    /// update of the anti-saturation alternative (`dsc`), off the hot path.
+    pub fn add_scaled(&mut self, c: f64, xi: &[f64]) {
+        let (n, p) = (self.n, row_pairs(self.n));
+        let per_scale = c / self.scale;
+        for (row, xs) in self.m.chunks_exact_mut(p).zip(xi.chunks_exact(n)) {
+            for (m, x) in row.as_flattened_mut().iter_mut().zip(xs) {
+                *m += per_scale * x;
+            }
+        }
+    }
+
     /// ‖θ̂‖.
     pub fn norm(&self) -> f64 {
         self.scale.abs() * math::sqrt(self.m.iter().flatten().map(|t| t * t).sum())
