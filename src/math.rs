@@ -119,6 +119,16 @@ pub fn max(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The smaller of a and b, ignoring a NaN as [`f64::min`] does (inline, like [`max`]).
+#[inline(always)]
+pub fn min(a: f64, b: f64) -> f64 {
+    if b < a || a.is_nan() {
+        b
+    } else {
+        a
+    }
+}
+
 /// Degrees to radians.
 #[inline(always)]
 pub fn deg2rad(d: f64) -> f64 {

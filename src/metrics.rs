@@ -26,6 +26,10 @@ pub struct Metrics {
     /// RMS of the RBF estimate error Δ̂ − Δ per subsystem (proposed with RBF only).
     #[cfg_attr(feature = "typescript", tsify(type = "PerAxis<number> | null"))]
     pub rbf_error_rms: Option<PerAxis<f64>>,
+    /// Share of the steps with the error outside the RBF network's reach,
+    /// max_j ξj(e) < 0.01, per loop (proposed controller with `theory.record` only).
+    #[cfg_attr(feature = "typescript", tsify(type = "PerAxis<number> | null"))]
+    pub outside_reach: Option<PerAxis<f64>>,
     /// Steps simulated.
     pub steps: u64,
 }
@@ -84,6 +88,7 @@ impl Accumulator {
             peak_applied: inputs(&self.peak_applied),
             time_saturated: inputs(&self.sat_steps.map(|k| k as f64 * dt)),
             rbf_error_rms: with_rbf.then(|| axes(&self.est_sq, &|s| crate::math::sqrt(s / n))),
+            outside_reach: None,
             steps: self.steps,
         }
     }

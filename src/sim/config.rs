@@ -3,6 +3,7 @@
 //! fields take their defaults; [`SimConfig::default`] is the paper's Table 4 run
 //! (scenario B) with the proposed controller.
 
+pub use super::theory::TheoryConfig;
 pub use super::world::{Actuator, PlantOverride, SensorNoise};
 pub use crate::control::backstepping::BacksteppingConfig;
 use crate::control::cascade::CascadeOptions;
@@ -87,6 +88,10 @@ pub struct SimConfig {
     /// Actuator lag between the saturated commands and the plant (off by default).
     #[serde(default)]
     pub actuator: Actuator,
+    /// What the run records for the theory (Eq. 42 report, Lyapunov columns,
+    /// weight snapshots); all off by default.
+    #[serde(default)]
+    pub theory: TheoryConfig,
 }
 
 impl Default for SimConfig {
@@ -107,6 +112,7 @@ impl Default for SimConfig {
             sensor_noise: SensorNoise::default(),
             plant: None,
             actuator: Actuator::default(),
+            theory: TheoryConfig::default(),
         }
     }
 }

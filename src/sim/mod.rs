@@ -2,11 +2,13 @@
 
 pub mod config;
 pub mod runner;
+pub mod theory;
 pub mod trace;
 pub mod validate;
 pub mod world;
 
 pub use config::{ControllerKind, SimConfig};
 pub use runner::{simulate, Divergence, RunResult};
+pub use theory::{stability, Stability};
 pub use trace::Trace;
 pub use validate::validate;

@@ -1,6 +1,7 @@
 //! The step loop: sample, control, record, integrate, check.
 
 use super::config::SimConfig;
+use super::theory::{Observer, TheoryObservations, WeightSnapshots};
 use super::trace::{optional_row, row, Fnv64, Optional, StepRecord, Trace};
 use super::validate::validate;
 use super::world::{Lag, Sensor};
@@ -39,6 +40,12 @@ pub struct RunResult {
     pub final_state: State,
     /// Recorded columns.
     pub trace: Trace,
+    /// What `theory.record` measured at every step (for [`super::theory::stability`]).
+    #[serde(skip)]
+    pub theory: Option<TheoryObservations>,
+    /// The RBF weights every `theory.weights_every` steps (absent unless asked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weights: Option<WeightSnapshots>,
 }
 
 impl RunResult {
@@ -154,6 +161,8 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
     let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * width);
     let mut acc = Accumulator::default();
     let mut diverged = None;
+    // Only with theory.record or weight snapshots, else None: one test a step.
+    let mut observer = Observer::new(cfg, cascade.laws());
 
     for k in 0..n {
         let t = k as f64 * dt;
@@ -230,6 +239,9 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
                 optional_row(&rec(), optional, &mut rows);
             }
         }
+        if let Some(o) = observer.as_mut() {
+            o.after_step(k, &seen, &r, &out, &delta[0], cascade.laws());
+        }
 
         s = plant.rk4_step(&s, &trig, &actuated, &delta, t, dt);
         dist.advance();
@@ -246,10 +258,25 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         }
     }
 
+    let mut metrics = acc.finish(dt, with_rbf);
+    let mut trace = Trace::from_rows(&rows, optional);
+    let (theory, weights) = match observer {
+        Some(o) => {
+            let (obs, weights, columns) = o.finish(cfg, cascade.laws(), trace.len());
+            if let Some(rows) = columns {
+                trace.push_rows(super::trace::theory_column_names(), &rows);
+            }
+            metrics.outside_reach = Some(obs.outside_reach).filter(|_| cfg.theory.record);
+            (Some(obs).filter(|_| cfg.theory.record), weights)
+        }
+        None => (None, None),
+    };
     RunResult {
-        metrics: acc.finish(dt, with_rbf),
+        metrics,
         diverged,
         final_state: s,
-        trace: Trace::from_rows(&rows, optional),
+        trace,
+        theory,
+        weights,
     }
 }

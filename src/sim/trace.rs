@@ -42,6 +42,10 @@ pub enum When {
     SensorNoise,
     /// `actuator.time_constant` > 0.
     ActuatorLag,
+    /// `theory.record` is on (proposed controller). Its columns,
+    /// [`THEORY_GROUPS`], are filled after the run (V3 and the Eq. 44 envelope
+    /// need its end), so it is not among the per-step conditions of [`When::ALL`].
+    TheoryRecord,
 }
 
 impl When {
@@ -53,6 +57,9 @@ impl When {
         match self {
             When::SensorNoise => cfg.sensor_noise.is_on(),
             When::ActuatorLag => cfg.actuator.time_constant > 0.0,
+            When::TheoryRecord => {
+                cfg.theory.record && cfg.controller.kind == crate::control::ControllerKind::Proposed
+            }
         }
     }
 
@@ -61,6 +68,7 @@ impl When {
         match self {
             When::SensorNoise => "sensor_noise is on",
             When::ActuatorLag => "actuator.time_constant > 0",
+            When::TheoryRecord => "theory.record is on (proposed controller)",
         }
     }
 }
@@ -76,7 +84,10 @@ impl Optional {
     }
     /// Whether groups under `w` are recorded.
     pub fn has(&self, w: When) -> bool {
-        self.0[When::ALL.iter().position(|&x| x == w).unwrap_or(0)]
+        When::ALL
+            .iter()
+            .position(|&x| x == w)
+            .is_some_and(|i| self.0[i])
     }
     /// True when any optional group is recorded.
     pub fn any(&self) -> bool {
@@ -166,7 +177,49 @@ macro_rules! when_of {
 /// [`optional_row`] for the groups with a `when`, in the same order. Each
 /// entry's `read` gives its group's values as an array; the row is their
 /// concatenation, compiled straight into the step loop.
+///
+/// The `optional` form builds a table of columns that a config option adds
+/// after the run (`GROUPS`, a `row` function over the option's own record and
+/// the column count `N`), for columns that need the whole run (V3 needs the
+/// final weights): nothing of it runs, and no column of it appears, unless
+/// the option is on.
 macro_rules! column_table {
+    (optional $when:expr, $groups:ident, $row:ident, $n:ident, $lens:ident, $rec:ty, {
+        $({ names: $names:expr, unit: $unit:expr, meaning: $meaning:expr, read: |$r:ident| $read:expr $(,)? }),* $(,)?
+    }) => {
+        /// The columns filled after the run, in order.
+        pub const $groups: &[ColumnGroup] = &[$(ColumnGroup { when: Some($when), names: $names, unit: $unit, meaning: $meaning }),*];
+
+        /// Number of columns filled after the run.
+        pub const $n: usize = {
+            let (mut n, mut i) = (0, 0);
+            while i < $groups.len() {
+                n += $groups[i].names.len();
+                i += 1;
+            }
+            n
+        };
+
+        /// One row of these columns from their record, in table order.
+        pub(crate) fn $row(rec: &$rec) -> [f64; $n] {
+            let mut out = [0.0; $n];
+            let mut at = 0;
+            $({
+                let $r = rec;
+                let v = $read;
+                out[at..at + v.len()].copy_from_slice(&v);
+                at += v.len();
+            })*
+            debug_assert_eq!(at, $n);
+            out
+        }
+
+        /// How many values each group's `read` gives.
+        #[cfg(test)]
+        fn $lens(rec: &$rec) -> Vec<usize> {
+            vec![$({ let $r = rec; $read.len() }),*]
+        }
+    };
     ($({ $(when: $when:expr,)? names: $names:expr, unit: $unit:expr, meaning: $meaning:expr, read: |$r:ident| $read:expr $(,)? }),* $(,)?) => {
         /// Every trace column group, in order. Per-axis groups are in loop order x, y, z, φ, θ, ψ.
         pub const COLUMN_GROUPS: &[ColumnGroup] = &[$(ColumnGroup { when: when_of!($($when)?), names: $names, unit: $unit, meaning: $meaning }),*];
@@ -324,6 +377,55 @@ pub const COLUMNS: usize = {
     n
 };
 
+/// What the `theory.record` columns read, per trace row (filled after the run:
+/// V3 and the Eq. 44 bound need the final weights and the whole run).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct TheoryRecord {
+    /// z2 = x2 − a per loop (Eq. 17).
+    pub z2: PerAxis<f64>,
+    /// Filter error y = a − x̄2 per loop (Eq. 29).
+    pub y: PerAxis<f64>,
+    /// V1 + V2 + V4 per loop.
+    pub v_obs: PerAxis<f64>,
+    /// V3 with θ* ≈ θ̂(T) per loop.
+    pub v3: PerAxis<f64>,
+    /// The Eq. 44 bound per loop.
+    pub v_bound: PerAxis<f64>,
+}
+
+column_table!(optional When::TheoryRecord, THEORY_GROUPS, theory_row, THEORY_COLUMNS, theory_read_lens, TheoryRecord, {
+    {
+        names: Names::Axes("z2_{}"),
+        unit: Unit::ByAxis("m/s", "rad/s"),
+        meaning: "surface error z2 = x2 − a of the {} loop (Eq. 17)",
+        read: |r| r.z2.to_array(),
+    },
+    {
+        names: Names::Axes("filter_err_{}"),
+        unit: Unit::ByAxis("m/s", "rad/s"),
+        meaning: "filter error y = a − x̄2 of the {} loop (Eq. 29)",
+        read: |r| r.y.to_array(),
+    },
+    {
+        names: Names::Axes("v_obs_{}"),
+        unit: Unit::Fixed("1"),
+        meaning: "V1 + V2 + V4 = ½(z1² + z2² + y² + λ²) of the {} loop, the computable part of Eq. 31 (z1 = actual − desired, λ as in lam_*)",
+        read: |r| r.v_obs.to_array(),
+    },
+    {
+        names: Names::Axes("v3_{}"),
+        unit: Unit::Fixed("1"),
+        meaning: "V3 = ½ θ̃ᵀΓ⁻¹θ̃ of the {} loop with θ* taken as the final weights θ̂(T), an estimate (θ* is unknown; 0 at T by construction)",
+        read: |r| r.v3.to_array(),
+    },
+    {
+        names: Names::Axes("v_bound_{}"),
+        unit: Unit::Fixed("1"),
+        meaning: "Eq. 44 envelope Q/(2r*) + (V(0) − Q/(2r*))·exp(−2r*t) of the {} loop, V(0) = v_obs + v3 at t = 0, with the estimated Q of the stability report (NaN when r* ≤ 0)",
+        read: |r| r.v_bound.to_array(),
+    },
+});
+
 /// One trace column: its name, unit (`1` for dimensionless) and meaning.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
@@ -353,7 +455,8 @@ fn columns_where(keep: impl Fn(Option<When>) -> bool) -> Vec<ColumnInfo> {
     let mut out = Vec::with_capacity(COLUMNS);
     let always = COLUMN_GROUPS.iter().filter(|g| g.when.is_none());
     let optional = COLUMN_GROUPS.iter().filter(|g| g.when.is_some());
-    for g in always.chain(optional).filter(|g| keep(g.when)) {
+    let groups = always.chain(optional).chain(THEORY_GROUPS);
+    for g in groups.filter(|g| keep(g.when)) {
         let when = g.when.map(When::describe);
         let mut push = |name: String, unit, meaning: String| {
             out.push(ColumnInfo {
@@ -403,6 +506,14 @@ pub fn column_names() -> Vec<String> {
         .collect()
 }
 
+/// Names of the `theory.record` columns, in order.
+pub fn theory_column_names() -> Vec<String> {
+    columns_where(|w| w == Some(When::TheoryRecord))
+        .into_iter()
+        .map(|c| c.name)
+        .collect()
+}
+
 /// Named columns of equal length.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
@@ -421,6 +532,17 @@ impl Trace {
             .map(|c| rows.iter().skip(c).step_by(width).copied().collect())
             .collect();
         Self { names, cols }
+    }
+
+    /// Appends the columns of an after-the-run table from its row-major rows
+    /// (`names.len()` values per row, as many rows as the trace has).
+    pub(crate) fn push_rows(&mut self, names: Vec<String>, rows: &[f64]) {
+        let n = names.len();
+        let len = rows.len() / n.max(1);
+        for (c, name) in names.into_iter().enumerate() {
+            self.names.push(name);
+            self.cols.push((0..len).map(|r| rows[r * n + c]).collect());
+        }
     }
 
     /// Column names in order.
@@ -553,6 +675,8 @@ mod tests {
         };
         let names: Vec<usize> = super::COLUMN_GROUPS.iter().map(|g| g.names.len()).collect();
         assert_eq!(super::read_lens(&step), names);
+        let theory: Vec<usize> = super::THEORY_GROUPS.iter().map(|g| g.names.len()).collect();
+        assert_eq!(super::theory_read_lens(&Default::default()), theory);
         let cfg = crate::scenarios::config("B", "proposed").expect("catalogued");
         let run = crate::simulate(&cfg).expect("valid");
         assert_eq!(run.trace.names().len(), super::COLUMNS);

@@ -187,7 +187,8 @@ pub fn validate(c: &SimConfig) -> R {
         ));
     }
 
-    c.controller.validate(c.dt)
+    c.controller.validate(c.dt)?;
+    super::theory::validate(c)
 }
 
 /// An extra disturbance term: axes named, every field finite and in range.
