@@ -160,6 +160,118 @@ pub struct SaturationRow {
     pub u1_time_saturated: f64,
 }
 
+/// One anti-saturation scheme on scenario G (saturation that lasts; beyond the paper).
+#[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct AntiWindupRow {
+    /// Description of the scheme.
+    pub label: &'static str,
+    /// `eq27`, `none` or `compensating_signal`.
+    pub scheme: &'static str,
+    /// Peak U1 commanded, N.
+    pub u1_cmd_peak: f64,
+    /// The independent implementation's peak U1 commanded, where theory.md gives one.
+    #[cfg_attr(feature = "typescript", tsify(type = "number | null"))]
+    pub u1_cmd_peak_independent: Option<f64>,
+    /// Time U1 spent saturated, s (every step).
+    pub u1_time_saturated: f64,
+    /// z IAE beside the independent implementation's (theory.md §4; no paper value).
+    pub z_iae: Cell,
+    /// Largest z − zd, m (0 when z never passes the reference).
+    pub z_overshoot: f64,
+    /// First and last trace time at which U1 was saturated, s (`null` if never).
+    #[cfg_attr(feature = "typescript", tsify(type = "[number, number] | null"))]
+    pub saturated_span: Option<(f64, f64)>,
+    /// Time from the end of that span until |z − zd| stays within
+    /// [`RECOVERY_BAND`] for the rest of the run, s (`null` if it never does).
+    #[cfg_attr(feature = "typescript", tsify(type = "number | null"))]
+    pub recovery_time: Option<f64>,
+    /// Change of ‖θ̂_z‖ over the saturated span (trace rows).
+    pub weight_growth: f64,
+}
+
+/// |z − zd| band that counts as recovered after saturation, m: 5 cm, a
+/// twentieth of the 1-m-scale climb error and well above the settled error.
+pub const RECOVERY_BAND: f64 = 0.05;
+
+/// Scenario G with each anti-saturation scheme (Eq. 27, none, the compensating
+/// signal), measured from full runs.
+pub fn anti_windup_comparison() -> Result<Vec<AntiWindupRow>, ConfigError> {
+    use crate::control::antisat::AntiSaturationScheme;
+    let schemes: [(
+        &'static str,
+        &'static str,
+        bool,
+        AntiSaturationScheme,
+        f64,
+        Option<f64>,
+    ); 3] = [
+        (
+            "Eq. 27 (the paper's λ)",
+            "eq27",
+            true,
+            AntiSaturationScheme::Eq27,
+            18.17,
+            Some(138.8),
+        ),
+        (
+            "none",
+            "none",
+            false,
+            AntiSaturationScheme::Eq27,
+            18.17,
+            Some(366.5),
+        ),
+        (
+            "compensating signal (Farrell et al. 2009)",
+            "compensating_signal",
+            true,
+            AntiSaturationScheme::CompensatingSignal,
+            18.27,
+            None,
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (label, scheme, on, kind, ind_iae, ind_peak) in schemes {
+        let mut cfg = scenarios::config("G", "proposed")?;
+        cfg.controller.proposed.anti_saturation = on;
+        cfg.controller.proposed.anti_saturation_scheme = kind;
+        let run = simulate(&cfg)?;
+        let col = |n: &str| run.trace.column(n).unwrap_or(&[]);
+        let (t, z, zd) = (col("t"), col("z"), col("z_ref"));
+        let (cmd, app, norm) = (col("u1_cmd"), col("u1"), col("theta_norm_z"));
+        let saturated: Vec<usize> = (0..cmd.len()).filter(|&i| cmd[i] != app[i]).collect();
+        let span = saturated
+            .first()
+            .zip(saturated.last())
+            .map(|(&a, &b)| (a, b));
+        let err: Vec<f64> = z.iter().zip(zd).map(|(a, b)| a - b).collect();
+        let recovery_time = span.and_then(|(_, end)| {
+            let last_out = (end..err.len())
+                .rev()
+                .find(|&i| err[i].abs() > RECOVERY_BAND);
+            match last_out {
+                None => Some(0.0),
+                Some(i) if i + 1 < err.len() => Some(t[i + 1] - t[end]),
+                Some(_) => None,
+            }
+        });
+        rows.push(AntiWindupRow {
+            label,
+            scheme,
+            u1_cmd_peak: run.metrics.peak_cmd.u1,
+            u1_cmd_peak_independent: ind_peak,
+            u1_time_saturated: run.metrics.time_saturated.u1,
+            z_iae: Cell::new(run.metrics.iae.z, None, ind_iae),
+            z_overshoot: err.iter().copied().fold(0.0, crate::math::max),
+            saturated_span: span.map(|(a, b)| (t[a], t[b])),
+            recovery_time,
+            weight_growth: span.map_or(0.0, |(a, b)| norm[b] - norm[a]),
+        });
+    }
+    Ok(rows)
+}
+
 /// A point where the paper is wrong or leaves a choice open, and the config
 /// option that concerns it.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -231,6 +343,8 @@ pub struct Reproduction {
     pub table4: IaeTable,
     /// Scenario C, peak U1.
     pub saturation: Vec<SaturationRow>,
+    /// Scenario G (beyond the paper): the anti-saturation schemes side by side.
+    pub anti_windup: Vec<AntiWindupRow>,
     /// The paper's claims, checked.
     pub claims: Vec<Claim>,
     /// Spec section 7.
@@ -378,6 +492,7 @@ pub fn reproduce() -> Result<Reproduction, ConfigError> {
         table3,
         table4,
         saturation,
+        anti_windup: anti_windup_comparison()?,
         claims,
         notes: PAPER_NOTES.to_vec(),
     })

@@ -62,8 +62,8 @@ impl ControllerPreset {
     }
 }
 
-/// The paper's three experiments.
-pub const SCENARIOS: [Scenario; 3] = [
+/// The paper's three experiments, then those beyond the paper.
+pub const SCENARIOS: [Scenario; 4] = [
     Scenario {
         id: "A",
         title: "Tracking without disturbance",
@@ -89,7 +89,22 @@ pub const SCENARIOS: [Scenario; 3] = [
             c
         },
     },
+    Scenario {
+        id: "G",
+        title: "Saturation that lasts: climb to 9 m with U1 ≤ 8 N",
+        paper: "beyond the paper",
+        description: "Scenario C with the thrust limit at 8 N (hover needs 6.4 N), so U1 stays saturated for about 2 s while climbing; compare the anti-saturation schemes (Eq. 27, none, the compensating signal).",
+        build: || {
+            let mut c = (SCENARIOS[2].build)();
+            c.limits.u1.max = G_U1_MAX;
+            c
+        },
+    },
 ];
+
+/// Scenario G's thrust limit, N: above hover (m g = 6.38 N) but low enough that
+/// the climb to zd = 9 m keeps U1 saturated for about 2 s.
+pub const G_U1_MAX: f64 = 8.0;
 
 /// The five controllers the paper compares.
 pub const CONTROLLERS: [ControllerPreset; 5] = [
