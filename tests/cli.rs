@@ -109,7 +109,7 @@ fn scenarios_lists_catalogue() {
             .map(|x| x["id"].as_str().unwrap().to_string())
             .collect()
     };
-    assert_eq!(ids("scenarios"), ["A", "B", "C"]);
+    assert_eq!(ids("scenarios"), ["A", "B", "C", "G"]);
     assert_eq!(ids("controllers").len(), 5);
 }
 
@@ -362,7 +362,9 @@ fn reproduce_prints_tables_and_claims() {
     assert!(!claims.is_empty() && claims.iter().all(|c| c["holds"] == true));
 }
 
-/// `columns` lists the trace's columns in order, with units; the README's
+/// `columns` lists the trace's columns in order, with units, then the
+/// optional ones, each with its condition (`when`): a run with it on appends
+/// exactly those (sensor noise, actuator lag, theory.record); the README's
 /// table is its `--markdown` output, word for word.
 #[test]
 fn columns_list_matches_trace_and_readme() {
@@ -389,6 +391,16 @@ fn columns_list_matches_trace_and_readme() {
     want.extend(listed_where(Some("sensor_noise is on")));
     want.extend(listed_where(Some("actuator.time_constant > 0")));
     assert_eq!(want, run.trace.names());
+    // A proposed run with theory.record appends exactly the theory columns.
+    let mut cfg = scenarios::config("B", "proposed").unwrap();
+    cfg.duration = 1.0;
+    cfg.theory.record = true;
+    let recorded = simulate(&cfg).unwrap();
+    let mut want = listed_where(None);
+    want.extend(listed_where(Some(
+        "theory.record is on (proposed controller)",
+    )));
+    assert_eq!(want, recorded.trace.names());
     assert!(listed
         .as_array()
         .unwrap()

@@ -101,6 +101,11 @@ mod cli {
         /// Comma-separated trace columns to keep (default all; "none" for metrics only).
         #[arg(long)]
         columns: Option<String>,
+        /// Observe the run for the theory (sets theory.record = true): adds the
+        /// Eq. 42 stability report (JSON `stability`, a table in the summary),
+        /// the share outside the network's reach and the Lyapunov columns.
+        #[arg(long)]
+        theory: bool,
     }
 
     /// A failure with its exit status.
@@ -175,9 +180,12 @@ mod cli {
     }
 
     fn cmd_run(a: RunArgs) -> Result<(), Fail> {
-        let cfg = effective(&a.select)?;
+        let mut cfg = effective(&a.select)?;
+        cfg.theory.record |= a.theory;
         let mut run = simulate(&cfg)?;
         let digest = run.digest();
+        // The Eq. 42 report, for the proposed controller with theory.record on.
+        let stability = rotorlab::sim::stability(&cfg, &run).ok();
         if let Some(cols) = &a.columns {
             let keep: Vec<&str> = cols
                 .split(',')
@@ -209,6 +217,12 @@ mod cli {
                     m.insert("scenario".into(), a.select.scenario.clone().into());
                     m.insert("controller".into(), a.select.controller.clone().into());
                     m.insert("digest".into(), digest.into());
+                    if let Some(st) = &stability {
+                        m.insert(
+                            "stability".into(),
+                            serde_json::to_value(st).unwrap_or_default(),
+                        );
+                    }
                 }
                 pretty(&v)
             }
@@ -216,7 +230,7 @@ mod cli {
                 eprintln!("{}", summary_line(&run));
                 run.trace.to_csv()
             }
-            Format::Summary => summary(&a.select, &run),
+            Format::Summary => summary(&a.select, &run, stability.as_ref()),
         };
         emit(a.out.as_deref(), &text)
     }
@@ -229,7 +243,51 @@ mod cli {
         )
     }
 
-    fn summary(s: &Select, run: &rotorlab::RunResult) -> String {
+    fn opt(v: Option<f64>, prec: usize) -> String {
+        v.map_or("—".into(), |v| format!("{v:.prec$}"))
+    }
+
+    /// The Eq. 42 report as a short table: one row per loop.
+    fn stability_table(st: &rotorlab::sim::Stability) -> String {
+        let mut o = format!(
+            "\nEq. 42 guarantee (ε {}; Q, bound: estimates with θ* ≈ θ̂(T), σM = max |Δ − Δ̂| over t ≥ T/2)\n",
+            match st.epsilon_mode {
+                rotorlab::sim::theory::Epsilon::Auto => "auto".to_string(),
+                rotorlab::sim::theory::Epsilon::Set(e) => format!("= {e}"),
+            }
+        );
+        o += &format!(
+            "{:<6} {:>10} {:>8} {:>11} {:>10} {:>10} {:>11} {:>11} {:>9}\n",
+            "loop", "r*", "binds", "1/(2r*) s", "M", "ε", "Q", "|z1| ≤", "outside"
+        );
+        for (name, l) in st.loops.iter() {
+            o += &format!(
+                "{name:<6} {:>10.4} {:>8} {:>11} {:>10.4} {:>10} {:>11} {:>11} {:>8.1}%\n",
+                l.r_star,
+                l.binding,
+                opt(l.time_constant, 1),
+                l.m,
+                opt(l.epsilon, 4),
+                opt(l.q_estimate, 4),
+                opt(l.z1_bound_estimate, 4),
+                100.0 * l.outside_reach
+            );
+        }
+        for (name, l) in st.loops.iter().filter(|(_, l)| !l.guaranteed) {
+            o += &format!(
+                "No guarantee on {name}: r* ≤ 0, the theorem says nothing for these gains (the {} condition fails).\n",
+                l.binding
+            );
+        }
+        o += "Note: k > ½ + r is the printed condition; bounding z2·λ in Eq. 41 would need k > 1 + r.\n";
+        o
+    }
+
+    fn summary(
+        s: &Select,
+        run: &rotorlab::RunResult,
+        stability: Option<&rotorlab::sim::Stability>,
+    ) -> String {
         let m = &run.metrics;
         let mut o = format!(
             "scenario {} · controller {} · {} steps · digest {}\n\n",
@@ -272,6 +330,9 @@ mod cli {
                 o += &format!(" {n} {v:.4}");
             }
             o += "\n";
+        }
+        if let Some(st) = stability {
+            o += &stability_table(st);
         }
         match &run.diverged {
             Some(d) => {
@@ -351,6 +412,36 @@ mod cli {
             );
         }
         o += "The paper gives no number here, only that U1 exceeds 107 N without the module (Fig. 9) and stays within it with it (Fig. 10).\n\n";
+        o += "Saturation that lasts (scenario G, beyond the paper: C with U1 ≤ 8 N) — rotorlab (independent, theory.md §4)\n";
+        o += &format!(
+            "{:<42} {:>18} {:>10} {:>16} {:>10} {:>10} {:>12}\n",
+            "anti-saturation",
+            "peak U1 cmd, N",
+            "sat., s",
+            "z IAE",
+            "overshoot",
+            "recovery",
+            "Δ‖θ̂z‖ sat."
+        );
+        for w in &r.anti_windup {
+            o += &format!(
+                "{:<42} {:>18} {:>10.3} {:>16} {:>9.4}m {:>10} {:>12.4}\n",
+                w.label,
+                format!(
+                    "{:.1} ({})",
+                    w.u1_cmd_peak,
+                    w.u1_cmd_peak_independent
+                        .map_or("—".to_string(), |v| v.to_string())
+                ),
+                w.u1_time_saturated,
+                format!("{:.4} ({})", w.z_iae.rotorlab, w.z_iae.independent),
+                w.z_overshoot,
+                w.recovery_time
+                    .map_or("never".to_string(), |v| format!("{v:.2}s")),
+                w.weight_growth
+            );
+        }
+        o += "The law has no integrator to wind up (DSC's filter is a first-order lag, θ̂ leaks): the three fly alike; Eq. 27 changes mainly the commanded peak.\n\n";
         o += "The paper's claims, checked:\n";
         for c in &r.claims {
             o += &format!(
