@@ -194,18 +194,21 @@ pub struct AntiWindupRow {
 /// twentieth of the 1-m-scale climb error and well above the settled error.
 pub const RECOVERY_BAND: f64 = 0.05;
 
+/// (label, id, anti_saturation, scheme, independent z IAE, independent peak U1).
+type Scheme = (
+    &'static str,
+    &'static str,
+    bool,
+    crate::control::antisat::AntiSaturationScheme,
+    f64,
+    Option<f64>,
+);
+
 /// Scenario G with each anti-saturation scheme (Eq. 27, none, the compensating
 /// signal), measured from full runs.
 pub fn anti_windup_comparison() -> Result<Vec<AntiWindupRow>, ConfigError> {
     use crate::control::antisat::AntiSaturationScheme;
-    let schemes: [(
-        &'static str,
-        &'static str,
-        bool,
-        AntiSaturationScheme,
-        f64,
-        Option<f64>,
-    ); 3] = [
+    let schemes: [Scheme; 3] = [
         (
             "Eq. 27 (the paper's λ)",
             "eq27",

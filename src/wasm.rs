@@ -4,8 +4,10 @@
 //! trace columns as `Float64Array`s, one copy per column, never one call per
 //! sample. Every error is a JS `Error` with the same text the CLI prints.
 
+use crate::axes::Axis;
 use crate::reproduce::PAPER_NOTES;
 use crate::scenarios::{self, CONTROLLERS, SCENARIOS};
+use crate::sim::theory::{GridAxis, WeightSnapshots};
 use crate::sim::trace::ColumnInfo;
 use crate::sim::{self, RunResult, SimConfig};
 use crate::ConfigError;
@@ -97,6 +99,24 @@ fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> 
 #[wasm_bindgen]
 pub struct Run {
     inner: RunResult,
+    /// The config it ran (for the stability report).
+    cfg: SimConfig,
+}
+
+/// An axis by its id (`x`, `y`, `z`, `phi`, `theta`, `psi`).
+fn axis(id: &str) -> Result<Axis, JsError> {
+    Axis::ALL.into_iter().find(|a| a.id() == id).ok_or_else(|| {
+        JsError::new(&format!(
+            "unknown axis '{id}'; known: x, y, z, phi, theta, psi"
+        ))
+    })
+}
+
+/// The weight snapshots, or the error that says how to get them.
+fn snapshots(run: &RunResult) -> Result<&WeightSnapshots, JsError> {
+    run.weights.as_ref().ok_or_else(|| {
+        JsError::new("theory.weights_every = 0: no weight snapshots were kept (set it to n > 0 to keep θ̂ every n steps)")
+    })
 }
 
 #[wasm_bindgen]
@@ -185,6 +205,94 @@ impl Run {
     pub fn to_csv(&self) -> String {
         self.inner.trace.to_csv()
     }
+
+    /// The Eq. 42 report (`rotorlab run --theory --format json`'s `stability`,
+    /// bit for bit): per loop the r each condition allows, r*, the binding
+    /// condition, M, ε, the time constant 1/(2r*), the estimated Q and bound on
+    /// |z1|. Throws unless the run was of the proposed controller with
+    /// `theory.record: true`.
+    #[wasm_bindgen(unchecked_return_type = "Stability")]
+    pub fn stability(&self) -> Result<JsValue, JsError> {
+        to_js(&sim::stability(&self.cfg, &self.inner).map_err(js_err)?)
+    }
+
+    /// Times of the weight snapshots, s (`theory.weights_every` > 0; throws otherwise).
+    #[wasm_bindgen(js_name = weightTimes)]
+    pub fn weight_times(&self) -> Result<js_sys::Float64Array, JsError> {
+        Ok(js_sys::Float64Array::from(
+            snapshots(&self.inner)?.t.as_slice(),
+        ))
+    }
+
+    /// The RBF grid the snapshots are on: `{ every, neurons, centres: [[e1, e2], …], width }`.
+    #[wasm_bindgen(js_name = rbfGrid, unchecked_return_type = "{ every: number; neurons: number; centres: [number, number][]; width: number }")]
+    pub fn rbf_grid(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Grid<'a> {
+            every: u32,
+            neurons: usize,
+            centres: &'a [[f64; 2]],
+            width: f64,
+        }
+        let w = snapshots(&self.inner)?;
+        to_js(&Grid {
+            every: w.every,
+            neurons: w.neurons,
+            centres: &w.centres,
+            width: w.width,
+        })
+    }
+
+    /// Every snapshot of one loop's weights, snapshot-major: element
+    /// `s·neurons + j` is θ̂_j at `weightTimes()[s]`.
+    pub fn weights(&self, axis_id: &str) -> Result<js_sys::Float64Array, JsError> {
+        let w = snapshots(&self.inner)?;
+        Ok(js_sys::Float64Array::from(
+            w.weights[axis(axis_id)?].as_slice(),
+        ))
+    }
+
+    /// Index of the snapshot in force at time `t` (the last taken at or before it).
+    #[wasm_bindgen(js_name = snapshotAt)]
+    pub fn snapshot_at(&self, t: f64) -> Result<usize, JsError> {
+        Ok(snapshots(&self.inner)?.index_at(t))
+    }
+
+    /// Δ̂(e) = θ̂ᵀξ(e) of loop `axis_id` at snapshot `snapshot` over an
+    /// `n1 × n2` grid of the (e1, e2) plane from (e1_lo, e2_lo) to (e1_hi,
+    /// e2_hi), row-major with e1 the fast index: element `i2·n1 + i1`.
+    #[allow(clippy::too_many_arguments)]
+    #[wasm_bindgen(js_name = rbfMap)]
+    pub fn rbf_map(
+        &self,
+        axis_id: &str,
+        snapshot: usize,
+        e1_lo: f64,
+        e1_hi: f64,
+        n1: usize,
+        e2_lo: f64,
+        e2_hi: f64,
+        n2: usize,
+    ) -> Result<js_sys::Float64Array, JsError> {
+        let w = snapshots(&self.inner)?;
+        let map = w
+            .map(
+                axis(axis_id)?,
+                snapshot,
+                GridAxis {
+                    lo: e1_lo,
+                    hi: e1_hi,
+                    n: n1,
+                },
+                GridAxis {
+                    lo: e2_lo,
+                    hi: e2_hi,
+                    n: n2,
+                },
+            )
+            .map_err(js_err)?;
+        Ok(js_sys::Float64Array::from(map.as_slice()))
+    }
 }
 
 /// Runs one simulation. `config` is any part of a config (see `defaultConfig`);
@@ -197,7 +305,7 @@ pub fn simulate(
     let cfg = read_config(&SimConfig::default(), config)?;
     // A run that diverged is a result, not an error: `run.diverged` says when and why.
     let inner = sim::simulate(&cfg).map_err(js_err)?;
-    Ok(Run { inner })
+    Ok(Run { inner, cfg })
 }
 
 /// The full config of a catalogued run, every default filled in.
@@ -280,6 +388,14 @@ pub fn reproduce() -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = referenceTable, unchecked_return_type = "ReferenceTable | null")]
 pub fn reference_table(scenario: &str) -> Result<JsValue, JsError> {
     to_js(&crate::reproduce::reference_table(scenario))
+}
+
+/// Scenario G (saturation that lasts, beyond the paper) with each
+/// anti-saturation scheme: Eq. 27, none, the compensating signal; as
+/// `reproduce().anti_windup`, without the IAE tables.
+#[wasm_bindgen(js_name = antiWindupComparison, unchecked_return_type = "AntiWindupRow[]")]
+pub fn anti_windup_comparison() -> Result<JsValue, JsError> {
+    to_js(&crate::reproduce::anti_windup_comparison().map_err(js_err)?)
 }
 
 /// Where the paper is wrong or silent: `[{ text, option }]`.

@@ -416,3 +416,25 @@ fn columns_list_matches_trace_and_readme() {
     );
     assert!(ok(&["columns"]).lines().count() == names.len());
 }
+
+/// `run --theory --format json` carries the Eq. 42 report, bit for bit the
+/// one stored in tests/vectors/stability_B.json (which the Wasm tests check
+/// too), and the outside-reach share; without --theory there is no report.
+#[test]
+fn run_theory_has_the_stability_section() {
+    let v = json(&words(
+        "run -s B -c proposed --theory --format json --columns none",
+    ));
+    let stored: Value =
+        serde_json::from_str(include_str!("vectors/stability_B.json")).expect("stored");
+    assert_eq!(v["stability"], stored["stability"]);
+    assert_eq!(v["digest"], stored["digest"]);
+    assert_eq!(v["outside_reach"]["phi"], 0.0);
+    let plain = json(&words("run -s B -c proposed --format json --columns none"));
+    assert!(plain.get("stability").is_none());
+    let text = ok(&words("run -s B -c proposed --theory"));
+    assert!(
+        text.contains("Eq. 42 guarantee") && text.contains("eta"),
+        "{text}"
+    );
+}

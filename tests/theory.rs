@@ -11,6 +11,7 @@ use rotorlab::control::antisat::AntiSaturationScheme;
 use rotorlab::control::dsc::{DscAxis, DscGains, DscOptions, FilterStart};
 use rotorlab::control::rbf::RbfBasis;
 use rotorlab::control::{AxisInput, AxisLaw};
+use rotorlab::math::{exp, sqrt};
 use rotorlab::model::Range;
 use rotorlab::reference::ReferenceEval;
 use rotorlab::scenarios;
@@ -31,7 +32,7 @@ fn b() -> SimConfig {
     scenarios::config("B", "proposed").unwrap()
 }
 
-fn r_of<'a>(st: &'a Stability, a: Axis, id: &str) -> Option<f64> {
+fn r_of(st: &Stability, a: Axis, id: &str) -> Option<f64> {
     st.loops[a]
         .conditions
         .iter()
@@ -63,7 +64,7 @@ fn paper_gains_are_bound_by_eta() {
         // ε auto makes the τ condition tie with the others (r_τ = r_o).
         assert_eq!(r_of(&st, a, "tau"), Some(l.r_star), "{a}");
         let q = l.q_estimate.unwrap();
-        assert!((l.z1_bound_estimate.unwrap() - (q / l.r_star).sqrt()).abs() < 1e-9 * q);
+        assert!((l.z1_bound_estimate.unwrap() - sqrt(q / l.r_star)).abs() < 1e-9 * q);
         assert_eq!(l.conditions.iter().filter(|c| c.binds).count(), 1);
     }
     assert_eq!(st.epsilon_mode, Epsilon::Auto);
@@ -302,7 +303,7 @@ fn weight_snapshots() {
     for s in 0..w.len() - 1 {
         let row = (w.t[s] / 0.01).round() as usize;
         let theta = w.at(Axis::Z, s).unwrap();
-        let n = theta.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let n = sqrt(theta.iter().map(|v| v * v).sum::<f64>());
         assert!(
             (n - norms[row]).abs() <= 1e-12 * norms[row].max(1e-300),
             "{s}"
@@ -317,7 +318,7 @@ fn weight_snapshots() {
         .centres
         .iter()
         .zip(theta)
-        .map(|(d, t)| t * (-((1.0 - d[0]).powi(2) + (-2.0 - d[1]).powi(2)) / 8.0).exp())
+        .map(|(d, t)| t * exp(-((1.0 - d[0]).powi(2) + (-2.0 - d[1]).powi(2)) / 8.0))
         .sum();
     assert!((map[0] - want).abs() <= 1e-12 * want.abs());
     assert!(w.map(Axis::Z, w.len(), g(0.0), g(0.0)).is_err());
@@ -371,7 +372,7 @@ fn compensating_signal_by_hand() {
     // u0 = (−0.2 + 36 − 0 + 0.6 + 0.9)/2 = 18.65, ū = 1, Δu = −17.65.
     assert!((o.u_cmd - 18.65).abs() < 1e-12 && o.u == 1.0);
     // θ̂(2) = 0 + 0.01·4·(ξ·(−0.2 − (−0.488)) − 0) = 0.04·0.288·ξ.
-    let xi = (-0.425f64).exp();
+    let xi = exp(-0.425);
     let w = law.weights()[0];
     assert!((w - 0.04 * 0.288 * xi).abs() < 1e-14, "{w}");
     // χ(2) = −0.488 + 0.01·(3·0.488 + 2·(−17.65)) = −0.488 + 0.01·(1.464 − 35.3).
@@ -380,7 +381,7 @@ fn compensating_signal_by_hand() {
     // Step 2 uses θ̂(2): Δ̂ = θ̂ ξ(e) at the new e.
     let o = law.step(&inp(0.2, 0.5), &limit, dt);
     let e = [0.2 - 1.0, 0.5 - 0.5];
-    let xi2 = (-(e[0] * e[0] + e[1] * e[1]) / 2.0f64).exp();
+    let xi2 = exp(-(e[0] * e[0] + e[1] * e[1]) / 2.0);
     assert!((o.dhat - w * xi2).abs() < 1e-14);
 }
 

@@ -464,3 +464,37 @@ fn closed_loop_b_proposed() {
         "proposed",
     );
 }
+
+/// The Eq. 42 report of scenario B (proposed, `theory.record`) and the digest
+/// of that run's trace, theory columns included, equal the stored file
+/// (rotorlab's own output, not an independent one) bit for bit, natively and
+/// under Wasm; `tests/cli.rs` checks the CLI's `run --theory --format json`
+/// against the same file, so the CLI and Wasm give the same numbers.
+/// Regenerate after an intended change: `ROTORLAB_BLESS=1 cargo test --release --test vectors`.
+#[wasm_bindgen_test(unsupported = test)]
+fn stability_report_b() {
+    let mut cfg = scenarios::config("B", "proposed").unwrap();
+    cfg.theory.record = true;
+    let run = rotorlab::simulate(&cfg).unwrap();
+    let st = rotorlab::sim::stability(&cfg, &run).unwrap();
+    let got = serde_json::json!({
+        "doc": "rotorlab's Eq. 42 report of scenario B, proposed, theory.record (tests/vectors.rs stability_report_b); regenerate with ROTORLAB_BLESS=1 cargo test --release --test vectors",
+        "digest": run.digest(),
+        "stability": serde_json::to_value(&st).unwrap(),
+    });
+    #[cfg(not(target_arch = "wasm32"))]
+    if std::env::var_os("ROTORLAB_BLESS").is_some() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/vectors/stability_B.json"
+        );
+        std::fs::write(path, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
+        return;
+    }
+    let stored = json(include_str!("vectors/stability_B.json"));
+    assert_eq!(
+        got["digest"], stored["digest"],
+        "digest of the recorded run"
+    );
+    assert_eq!(got["stability"], stored["stability"]);
+}

@@ -226,7 +226,7 @@ impl WeightSnapshots {
                 format!("must be below the number of snapshots, {}", self.len()),
             )
         })?;
-        let points = e1.n.checked_mul(e2.n).unwrap_or(usize::MAX);
+        let points = e1.n.saturating_mul(e2.n);
         if e1.n == 0 || e2.n == 0 || points > MAX_MAP_POINTS {
             return Err(ConfigError::invalid(
                 "map size",
@@ -431,7 +431,9 @@ impl Observer {
                     .fold(f64::INFINITY, math::min)
             };
             let max_xi = math::exp((nearest(z1) + nearest(ez)) * self.neg_k);
-            self.outside[ax] += u64::from(!(max_xi >= REACH_THRESHOLD));
+            // A NaN error counts as outside.
+            let inside = max_xi >= REACH_THRESHOLD;
+            self.outside[ax] += u64::from(!inside);
         }
         self.steps += 1;
         if self.record && self.until_row == 0 {
