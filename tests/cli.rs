@@ -109,14 +109,14 @@ fn scenarios_lists_catalogue() {
             .map(|x| x["id"].as_str().unwrap().to_string())
             .collect()
     };
-    assert_eq!(ids("scenarios"), ["A", "B", "C", "D", "E", "F"]);
+    assert_eq!(ids("scenarios"), ["A", "B", "C", "D", "E", "F", "G"]);
     let beyond: Vec<bool> = v["scenarios"]
         .as_array()
         .unwrap()
         .iter()
         .map(|s| s["beyond_paper"].as_bool().unwrap())
         .collect();
-    assert_eq!(beyond, [false, false, false, true, true, true]);
+    assert_eq!(beyond, [false, false, false, true, true, true, true]);
     assert!(text.contains("beyond the paper"));
     assert_eq!(ids("controllers").len(), 5);
 }
@@ -370,7 +370,9 @@ fn reproduce_prints_tables_and_claims() {
     assert!(!claims.is_empty() && claims.iter().all(|c| c["holds"] == true));
 }
 
-/// `columns` lists the trace's columns in order, with units; the README's
+/// `columns` lists the trace's columns in order, with units, then the
+/// optional ones, each with its condition (`when`): a run with it on appends
+/// exactly those (sensor noise, actuator lag, theory.record); the README's
 /// table is its `--markdown` output, word for word.
 #[test]
 fn columns_list_matches_trace_and_readme() {
@@ -397,6 +399,16 @@ fn columns_list_matches_trace_and_readme() {
     want.extend(listed_where(Some("sensor_noise is on")));
     want.extend(listed_where(Some("actuator.time_constant > 0")));
     assert_eq!(want, run.trace.names());
+    // A proposed run with theory.record appends exactly the theory columns.
+    let mut cfg = scenarios::config("B", "proposed").unwrap();
+    cfg.duration = 1.0;
+    cfg.theory.record = true;
+    let recorded = simulate(&cfg).unwrap();
+    let mut want = listed_where(None);
+    want.extend(listed_where(Some(
+        "theory.record is on (proposed controller)",
+    )));
+    assert_eq!(want, recorded.trace.names());
     assert!(listed
         .as_array()
         .unwrap()
@@ -411,4 +423,26 @@ fn columns_list_matches_trace_and_readme() {
         "README's column table differs from `rotorlab columns --markdown`"
     );
     assert!(ok(&["columns"]).lines().count() == names.len());
+}
+
+/// `run --theory --format json` carries the Eq. 42 report, bit for bit the
+/// one stored in tests/vectors/stability_B.json (which the Wasm tests check
+/// too), and the outside-reach share; without --theory there is no report.
+#[test]
+fn run_theory_has_the_stability_section() {
+    let v = json(&words(
+        "run -s B -c proposed --theory --format json --columns none",
+    ));
+    let stored: Value =
+        serde_json::from_str(include_str!("vectors/stability_B.json")).expect("stored");
+    assert_eq!(v["stability"], stored["stability"]);
+    assert_eq!(v["digest"], stored["digest"]);
+    assert_eq!(v["outside_reach"]["phi"], 0.0);
+    let plain = json(&words("run -s B -c proposed --format json --columns none"));
+    assert!(plain.get("stability").is_none());
+    let text = ok(&words("run -s B -c proposed --theory"));
+    assert!(
+        text.contains("Eq. 42 guarantee") && text.contains("eta"),
+        "{text}"
+    );
 }

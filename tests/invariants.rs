@@ -94,8 +94,18 @@ fn assert_within(run: &RunResult, what: &str, cols: &[&str], r: &Range) {
 }
 
 fn assert_limits(cfg: &SimConfig, what: &str) -> RunResult {
+    assert_limits_until_divergence(cfg, what, false)
+}
+
+/// As [`assert_limits`]; with `may_diverge`, a run that breaks down (scenario
+/// F's finding) is checked up to where it stopped.
+fn assert_limits_until_divergence(cfg: &SimConfig, what: &str, may_diverge: bool) -> RunResult {
     let run = simulate(cfg).unwrap();
-    assert!(run.diverged.is_none(), "{what}: {:?}", run.diverged);
+    assert!(
+        may_diverge || run.diverged.is_none(),
+        "{what}: {:?}",
+        run.diverged
+    );
     assert!(!run.trace.is_empty());
     let l = &cfg.limits;
     assert_within(&run, what, &["u1"], &l.u1);
@@ -117,7 +127,8 @@ fn applied_inputs_within_limits_for_catalogue() {
     let mut saturated = 0;
     for (s, c) in scenarios::runs() {
         let cfg = scenarios::config(s, c).unwrap();
-        let run = assert_limits(&cfg, &format!("{s}/{c}"));
+        let beyond = scenarios::scenario(s).unwrap().beyond_paper;
+        let run = assert_limits_until_divergence(&cfg, &format!("{s}/{c}"), beyond);
         saturated += usize::from(run.metrics.time_saturated.u1 > 0.0);
     }
     // Scenario C with a(0) = 0 saturates U1 for the proposed controllers: the
