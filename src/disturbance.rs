@@ -35,119 +35,320 @@ pub struct Disturbance {
 /// Most extra disturbance terms in one config.
 pub const MAX_TERMS: usize = 64;
 
-/// One extra disturbance term (spec/studies.md §2), on the axes it names. t is
-/// simulation time, s; values are accelerations in Δ's units.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The kind of an extra disturbance term.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Term {
-    /// `bias + amp·sin(omega·t + phase)`.
-    Sine {
-        /// Axes it acts on.
-        axes: AxisSet,
-        /// Constant part.
-        bias: f64,
-        /// Amplitude.
-        amp: f64,
-        /// Angular frequency, rad/s.
-        omega: f64,
-        /// Phase, rad.
-        phase: f64,
-    },
+#[serde(rename_all = "snake_case")]
+pub enum TermKind {
+    /// `bias + amp·sin(omega·t + phase)` (bias and phase default to 0).
+    #[default]
+    Sine,
     /// `value` for t ≥ t0, else 0.
-    Step {
-        /// Axes it acts on.
-        axes: AxisSet,
-        /// Start, s.
-        t0: f64,
-        /// Value from t0 on.
-        value: f64,
-    },
+    Step,
     /// `value` for t0 ≤ t < t0 + width, else 0.
-    Pulse {
-        /// Axes it acts on.
-        axes: AxisSet,
-        /// Start, s.
-        t0: f64,
-        /// Duration, s.
-        width: f64,
-        /// Value while on.
-        value: f64,
-    },
-    /// The "1 − cosine" discrete gust: `(peak/2)(1 − cos(2π(t − t0)/length))`
-    /// for t0 ≤ t ≤ t0 + length, else 0. It peaks at t0 + length/2.
-    Gust {
-        /// Axes it acts on.
-        axes: AxisSet,
-        /// Start, s.
-        t0: f64,
-        /// Duration, s.
-        length: f64,
-        /// Peak value.
-        peak: f64,
-    },
+    Pulse,
+    /// The "1 − cosine" discrete gust, `(peak/2)(1 − cos(2π(t − t0)/length))`
+    /// for t0 ≤ t ≤ t0 + length, else 0; it peaks at t0 + length/2.
+    Gust,
     /// Coloured (Ornstein–Uhlenbeck) noise of standard deviation `sigma` and
     /// correlation time `corr_time` (s), held over each step and advanced once
     /// per step by its exact discretisation, from the axis's random stream.
+    Noise,
+}
+
+impl TermKind {
+    /// The id written in configs.
+    pub const fn id(self) -> &'static str {
+        match self {
+            TermKind::Sine => "sine",
+            TermKind::Step => "step",
+            TermKind::Pulse => "pulse",
+            TermKind::Gust => "gust",
+            TermKind::Noise => "noise",
+        }
+    }
+
+    /// The kind's fields, each with whether it may be left out (as 0).
+    pub const fn fields(self) -> &'static [(&'static str, bool)] {
+        match self {
+            TermKind::Sine => &[
+                ("bias", true),
+                ("amp", false),
+                ("omega", false),
+                ("phase", true),
+            ],
+            TermKind::Step => &[("t0", false), ("value", false)],
+            TermKind::Pulse => &[("t0", false), ("width", false), ("value", false)],
+            TermKind::Gust => &[("t0", false), ("length", false), ("peak", false)],
+            TermKind::Noise => &[("sigma", false), ("corr_time", false)],
+        }
+    }
+}
+
+/// One extra disturbance term as a config writes it (spec/studies.md §2):
+/// its `kind`, the `axes` it acts on, and that kind's fields (see
+/// [`TermKind::fields`]); t is simulation time, s, and values are
+/// accelerations in Δ's units. A flat record rather than a tagged enum: it
+/// parses in a fraction of the code, and a missing or foreign field is
+/// reported by its own path. [`Term::shape`] reads it as a [`Shape`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Term {
+    /// Which term.
+    pub kind: TermKind,
+    /// Axes it acts on.
+    pub axes: AxisSet,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amp: Option<f64>,
+    /// rad/s
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// rad
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+    /// s
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// s
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// s
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
+    /// s
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corr_time: Option<f64>,
+}
+
+/// Every optional field of a [`Term`], by name.
+const TERM_FIELDS: [&str; 11] = [
+    "bias",
+    "amp",
+    "omega",
+    "phase",
+    "t0",
+    "value",
+    "width",
+    "length",
+    "peak",
+    "sigma",
+    "corr_time",
+];
+
+/// A term's field that does not fit its kind.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TermFieldError {
+    /// A field the kind needs is absent.
+    Missing(&'static str),
+    /// A field of another kind is present (with its value).
+    Foreign(&'static str, f64),
+}
+
+/// An extra term read for evaluation (see [`TermKind`] for each formula).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)]
+pub enum Shape {
+    Sine {
+        bias: f64,
+        amp: f64,
+        omega: f64,
+        phase: f64,
+    },
+    Step {
+        t0: f64,
+        value: f64,
+    },
+    Pulse {
+        t0: f64,
+        width: f64,
+        value: f64,
+    },
+    Gust {
+        t0: f64,
+        length: f64,
+        peak: f64,
+    },
     Noise {
-        /// Axes it acts on.
-        axes: AxisSet,
-        /// Stationary standard deviation.
         sigma: f64,
-        /// Correlation time T, s.
         corr_time: f64,
     },
 }
 
 impl Term {
-    /// The axes the term acts on.
-    pub fn axes(&self) -> &AxisSet {
-        match self {
-            Term::Sine { axes, .. }
-            | Term::Step { axes, .. }
-            | Term::Pulse { axes, .. }
-            | Term::Gust { axes, .. }
-            | Term::Noise { axes, .. } => axes,
+    fn of(kind: TermKind, axes: AxisSet, set: &[(&str, f64)]) -> Self {
+        let mut t = Term {
+            kind,
+            axes,
+            ..Term::default()
+        };
+        for &(name, v) in set {
+            if let Some(slot) = t.field_mut(name) {
+                *slot = Some(v);
+            }
+        }
+        t
+    }
+    /// A sine term.
+    pub fn sine(axes: AxisSet, bias: f64, amp: f64, omega: f64, phase: f64) -> Self {
+        let f = [
+            ("bias", bias),
+            ("amp", amp),
+            ("omega", omega),
+            ("phase", phase),
+        ];
+        Self::of(TermKind::Sine, axes, &f)
+    }
+    /// A step term.
+    pub fn step(axes: AxisSet, t0: f64, value: f64) -> Self {
+        Self::of(TermKind::Step, axes, &[("t0", t0), ("value", value)])
+    }
+    /// A pulse term.
+    pub fn pulse(axes: AxisSet, t0: f64, width: f64, value: f64) -> Self {
+        let f = [("t0", t0), ("width", width), ("value", value)];
+        Self::of(TermKind::Pulse, axes, &f)
+    }
+    /// A 1 − cos gust.
+    pub fn gust(axes: AxisSet, t0: f64, length: f64, peak: f64) -> Self {
+        let f = [("t0", t0), ("length", length), ("peak", peak)];
+        Self::of(TermKind::Gust, axes, &f)
+    }
+    /// Coloured noise.
+    pub fn noise(axes: AxisSet, sigma: f64, corr_time: f64) -> Self {
+        Self::of(
+            TermKind::Noise,
+            axes,
+            &[("sigma", sigma), ("corr_time", corr_time)],
+        )
+    }
+
+    /// A field by name.
+    pub fn field(&self, name: &str) -> Option<f64> {
+        let t = self;
+        match name {
+            "bias" => t.bias,
+            "amp" => t.amp,
+            "omega" => t.omega,
+            "phase" => t.phase,
+            "t0" => t.t0,
+            "value" => t.value,
+            "width" => t.width,
+            "length" => t.length,
+            "peak" => t.peak,
+            "sigma" => t.sigma,
+            "corr_time" => t.corr_time,
+            _ => None,
         }
     }
 
+    fn field_mut(&mut self, name: &str) -> Option<&mut Option<f64>> {
+        let t = self;
+        Some(match name {
+            "bias" => &mut t.bias,
+            "amp" => &mut t.amp,
+            "omega" => &mut t.omega,
+            "phase" => &mut t.phase,
+            "t0" => &mut t.t0,
+            "value" => &mut t.value,
+            "width" => &mut t.width,
+            "length" => &mut t.length,
+            "peak" => &mut t.peak,
+            "sigma" => &mut t.sigma,
+            "corr_time" => &mut t.corr_time,
+            _ => return None,
+        })
+    }
+
+    /// The term as its kind reads it: every field the kind needs present (the
+    /// ones it may leave out as 0) and no field of another kind.
+    pub fn shape(&self) -> Result<Shape, TermFieldError> {
+        let fields = self.kind.fields();
+        for name in TERM_FIELDS {
+            if let Some(v) = self.field(name) {
+                if !fields.iter().any(|(f, _)| *f == name) {
+                    return Err(TermFieldError::Foreign(name, v));
+                }
+            }
+        }
+        let get = |name: &'static str| -> Result<f64, TermFieldError> {
+            let optional = fields.iter().any(|&(f, o)| f == name && o);
+            match self.field(name) {
+                Some(v) => Ok(v),
+                None if optional => Ok(0.0),
+                None => Err(TermFieldError::Missing(name)),
+            }
+        };
+        Ok(match self.kind {
+            TermKind::Sine => Shape::Sine {
+                bias: get("bias")?,
+                amp: get("amp")?,
+                omega: get("omega")?,
+                phase: get("phase")?,
+            },
+            TermKind::Step => Shape::Step {
+                t0: get("t0")?,
+                value: get("value")?,
+            },
+            TermKind::Pulse => Shape::Pulse {
+                t0: get("t0")?,
+                width: get("width")?,
+                value: get("value")?,
+            },
+            TermKind::Gust => Shape::Gust {
+                t0: get("t0")?,
+                length: get("length")?,
+                peak: get("peak")?,
+            },
+            TermKind::Noise => Shape::Noise {
+                sigma: get("sigma")?,
+                corr_time: get("corr_time")?,
+            },
+        })
+    }
+}
+
+impl Shape {
     /// The term's value at t (noise: 0, it is a state; see [`DisturbanceEval`]).
     #[inline]
     fn at(&self, t: f64) -> f64 {
         match *self {
-            Term::Sine {
+            Shape::Sine {
                 bias,
                 amp,
                 omega,
                 phase,
-                ..
             } => bias + amp * math::sin(omega * t + phase),
-            Term::Step { t0, value, .. } => {
+            Shape::Step { t0, value } => {
                 if t >= t0 {
                     value
                 } else {
                     0.0
                 }
             }
-            Term::Pulse {
-                t0, width, value, ..
-            } => {
+            Shape::Pulse { t0, width, value } => {
                 if t >= t0 && t < t0 + width {
                     value
                 } else {
                     0.0
                 }
             }
-            Term::Gust {
-                t0, length, peak, ..
-            } => {
+            Shape::Gust { t0, length, peak } => {
                 if t >= t0 && t <= t0 + length {
                     0.5 * peak * (1.0 - math::cos(2.0 * core::f64::consts::PI * (t - t0) / length))
                 } else {
                     0.0
                 }
             }
-            Term::Noise { .. } => 0.0,
+            Shape::Noise { .. } => 0.0,
         }
     }
 }
@@ -306,8 +507,8 @@ pub struct DisturbanceEval {
     scale: f64,
     /// Whether there are extra terms or noise at all.
     extra: bool,
-    /// The continuous extra terms (empty in the paper's runs).
-    terms: Vec<Term>,
+    /// The continuous extra terms with their axes (empty in the paper's runs).
+    terms: Vec<(AxisSet, Shape)>,
     /// The noise terms, one state per (term, axis), list order.
     noise: Vec<NoiseState>,
     /// Per-axis random streams of the noise terms (index: [`Axis::index`]).
@@ -337,12 +538,12 @@ impl DisturbanceEval {
             return eval;
         }
         for term in &d.terms {
-            match *term {
-                Term::Noise {
-                    axes,
-                    sigma,
-                    corr_time,
-                } => {
+            // Validation has checked every term's fields; a term that still
+            // does not read is left out rather than guessed at.
+            let Ok(shape) = term.shape() else { continue };
+            let axes = term.axes;
+            match shape {
+                Shape::Noise { sigma, corr_time } => {
                     let decay = math::exp(-dt / corr_time);
                     let kick = d.scale * sigma * math::sqrt(1.0 - decay * decay);
                     for axis in axes.iter() {
@@ -356,7 +557,7 @@ impl DisturbanceEval {
                         });
                     }
                 }
-                _ => eval.terms.push(term.clone()),
+                _ => eval.terms.push((axes, shape)),
             }
         }
         eval.extra = !(eval.terms.is_empty() && eval.noise.is_empty());
@@ -395,9 +596,9 @@ impl DisturbanceEval {
 
     /// Adds scale·(the extra terms at t) and the held noise to `d`.
     fn add_terms(&self, d: &mut PerAxis<f64>, t: f64) {
-        for term in &self.terms {
-            let v = self.scale * term.at(t);
-            for a in term.axes().iter() {
+        for (axes, shape) in &self.terms {
+            let v = self.scale * shape.at(t);
+            for a in axes.iter() {
                 d[a] += v;
             }
         }

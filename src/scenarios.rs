@@ -126,12 +126,7 @@ pub const SCENARIOS: [Scenario; 7] = [
                     .map(|(t, x, y)| Waypoint { t, x, y, z: 2.0, psi: 0.0 })
                     .to_vec(),
             ),
-            disturbance: Disturbance::only(vec![Term::Gust {
-                axes: AxisSet::of(&[Axis::X]),
-                t0: 8.0,
-                length: 2.0,
-                peak: 2.0,
-            }]),
+            disturbance: Disturbance::only(vec![Term::gust(AxisSet::of(&[Axis::X]), 8.0, 2.0, 2.0)]),
             ..SimConfig::default()
         },
     },

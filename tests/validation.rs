@@ -958,8 +958,7 @@ fn disturbance_terms_checked() {
     );
     let e =
         term(r#"{"kind": "gust", "axes": ["w"], "t0": 1, "length": 2, "peak": 1}"#).unwrap_err();
-    // Serde reads a tagged term whole, so the path stops at the term.
-    assert_eq!(e.path(), "disturbance.terms.0", "{e}");
+    assert_eq!(e.path(), "disturbance.terms.0.axes", "{e}");
     assert!(e.to_string().contains("unknown axis `w`"), "{e}");
     let e = term(r#"{"kind": "gust", "axes": ["x", "x"], "t0": 1, "length": 2, "peak": 1}"#)
         .unwrap_err();
@@ -968,6 +967,24 @@ fn disturbance_terms_checked() {
     assert!(e.to_string().contains("breeze"), "{e}");
     let e = gust(r#", "extra": 1"#).unwrap_err();
     assert!(e.to_string().contains("extra"), "{e}");
+    // A field of another kind, or one the kind needs left out, by its own path.
+    rejects(
+        &gust(r#", "sigma": 0.5"#).unwrap(),
+        "disturbance.terms.0.sigma",
+        "0.5",
+        &["not a field of a gust term", "t0, length, peak"],
+    );
+    rejects(
+        &term(r#"{"kind": "noise", "axes": "all", "sigma": 1}"#).unwrap(),
+        "disturbance.terms.0.corr_time",
+        "missing",
+        &["a noise term needs corr_time"],
+    );
+    // A sine's bias and phase may be left out.
+    accepts(
+        &term(r#"{"kind": "sine", "axes": ["x"], "amp": 1, "omega": 2}"#).unwrap(),
+        "a bare sine",
+    );
     // A term's field by --set path.
     let c = gust("")
         .unwrap()

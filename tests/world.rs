@@ -20,12 +20,7 @@ fn mean(v: &[f64]) -> f64 {
 /// `disturbance.scale`. In scenario E the trace's Δx shows the same.
 #[test]
 fn gust_peaks_at_its_middle() {
-    let gust = Term::Gust {
-        axes: AxisSet::of(&[Axis::X, Axis::Psi]),
-        t0: 8.0,
-        length: 2.0,
-        peak: 2.0,
-    };
+    let gust = Term::gust(AxisSet::of(&[Axis::X, Axis::Psi]), 8.0, 2.0, 2.0);
     let d = DisturbanceEval::new(&Disturbance::only(vec![gust.clone()]), 1e-3, 0);
     assert_eq!(d.at(7.999).x, 0.0);
     assert_eq!(d.at(8.0).x, 0.0);
@@ -63,24 +58,9 @@ fn gust_peaks_at_its_middle() {
 #[test]
 fn step_pulse_and_sine_terms() {
     let terms = vec![
-        Term::Step {
-            axes: AxisSet::all(),
-            t0: 1.0,
-            value: 0.3,
-        },
-        Term::Pulse {
-            axes: AxisSet::of(&[Axis::Z]),
-            t0: 2.0,
-            width: 0.5,
-            value: -1.0,
-        },
-        Term::Sine {
-            axes: AxisSet::of(&[Axis::Y]),
-            bias: 0.1,
-            amp: 0.2,
-            omega: 2.0,
-            phase: 0.5,
-        },
+        Term::step(AxisSet::all(), 1.0, 0.3),
+        Term::pulse(AxisSet::of(&[Axis::Z]), 2.0, 0.5, -1.0),
+        Term::sine(AxisSet::of(&[Axis::Y]), 0.1, 0.2, 2.0, 0.5),
     ];
     let d = DisturbanceEval::new(&Disturbance::only(terms), 1e-3, 0);
     assert_eq!(d.at(0.999).x, 0.0);
@@ -93,11 +73,7 @@ fn step_pulse_and_sine_terms() {
     // disturbance.enabled = false turns the terms off too.
     let off = Disturbance {
         enabled: false,
-        ..Disturbance::only(vec![Term::Step {
-            axes: AxisSet::all(),
-            t0: 0.0,
-            value: 1.0,
-        }])
+        ..Disturbance::only(vec![Term::step(AxisSet::all(), 0.0, 1.0)])
     };
     assert_eq!(
         DisturbanceEval::new(&off, 1e-3, 0).at(5.0),
@@ -113,11 +89,7 @@ fn step_pulse_and_sine_terms() {
 #[test]
 fn coloured_noise_has_its_variance_and_correlation() {
     let (dt, tc, sigma) = (1e-3, 0.02, 0.5);
-    let noise = Term::Noise {
-        axes: AxisSet::of(&[Axis::X, Axis::Z]),
-        sigma,
-        corr_time: tc,
-    };
+    let noise = Term::noise(AxisSet::of(&[Axis::X, Axis::Z]), sigma, tc);
     let mut d = DisturbanceEval::new(&Disturbance::only(vec![noise]), dt, 7);
     let n = 400_000;
     let (mut x, mut z) = (Vec::with_capacity(n), Vec::with_capacity(n));
