@@ -246,8 +246,9 @@ impl Input {
 }
 
 /// One value per control input.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct PerInput<T> {
     pub u1: T,

@@ -3,10 +3,10 @@
 //! the outer-loop command φd, θd of the same step.
 
 use crate::axes::{Axis, Input, PerAxis, PerInput};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Metrics of one run (over the steps actually simulated, if it diverged).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Metrics {
     /// IAE per DoF: Σ_{k<N} |e(t_k)| dt (left Riemann sum, spec §6).

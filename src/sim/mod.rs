@@ -8,7 +8,7 @@ pub mod validate;
 pub mod world;
 
 pub use config::{ControllerKind, SimConfig};
-pub use runner::{simulate, Divergence, RunResult};
+pub use runner::{simulate, simulate_metrics, Divergence, RunMetrics, RunResult};
 pub use theory::{stability, Stability};
 pub use trace::Trace;
 pub use validate::validate;

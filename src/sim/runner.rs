@@ -14,10 +14,10 @@ use crate::math;
 use crate::metrics::{Accumulator, Metrics};
 use crate::model::{Plant, State};
 use crate::reference::ReferenceEval;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Why and when a run stopped early.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Divergence {
     /// Time at which the bad value appeared, s.
@@ -62,19 +62,46 @@ impl RunResult {
     }
 }
 
+/// What a run without a trace produces ([`simulate_metrics`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunMetrics {
+    /// Tracking and effort metrics, the same bits as [`simulate`]'s.
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// `None`, or when and why the run stopped.
+    pub diverged: Option<Divergence>,
+    /// State after the last simulated step.
+    pub final_state: State,
+}
+
 /// Validates `cfg` and runs it.
 pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
     validate(cfg)?;
-    cfg.controller.with_laws(Runner(cfg))
+    cfg.controller.with_laws(Runner::<true>(cfg))
 }
 
-/// The step loop, for the laws of whichever controller runs.
-struct Runner<'a>(&'a SimConfig);
+/// Validates `cfg` and runs it without recording a trace: the same step loop,
+/// the same metrics, divergence and final state to the bit as [`simulate`],
+/// but no row is built or stored (for studies, which keep only metrics).
+pub fn simulate_metrics(cfg: &SimConfig) -> Result<RunMetrics, ConfigError> {
+    validate(cfg)?;
+    let r = cfg.controller.with_laws(Runner::<false>(cfg))?;
+    Ok(RunMetrics {
+        metrics: r.metrics,
+        diverged: r.diverged,
+        final_state: r.final_state,
+    })
+}
 
-impl WithLaws for Runner<'_> {
+/// The step loop, for the laws of whichever controller runs; `RECORD` says
+/// whether it records the trace (a constant, so each form compiles on its own
+/// and the recording run's code is what it was).
+struct Runner<'a, const RECORD: bool>(&'a SimConfig);
+
+impl<const RECORD: bool> WithLaws for Runner<'_, RECORD> {
     type Output = RunResult;
     fn with<L: AxisLaw>(self, laws: PerAxis<L>) -> RunResult {
-        run(self.0, laws)
+        run::<L, RECORD>(self.0, laws)
     }
 }
 
@@ -136,7 +163,7 @@ fn divergence_reason(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
     None
 }
 
-fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
+fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
     let with_rbf = laws.x.estimates_disturbance();
     let mut cascade = Cascade::new(laws, &cfg.cascade, &cfg.limits);
     let n = cfg.steps();
@@ -158,7 +185,11 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
 
     let mut s = cfg.initial_state;
     let width = super::trace::columns_of(optional).len();
-    let mut rows = Vec::with_capacity(cfg.trace_rows() as usize * width);
+    let mut rows = Vec::with_capacity(if RECORD {
+        cfg.trace_rows() as usize * width
+    } else {
+        0
+    });
     let mut acc = Accumulator::default();
     let mut diverged = None;
     // Only with theory.record or weight snapshots, else None: one test a step.
@@ -168,12 +199,14 @@ fn run<L: AxisLaw>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
         let t = k as f64 * dt;
         let trig = plant.trig(&s);
         let r = refs.at(t);
-        let record_now = until_record == 0;
-        until_record = if record_now {
-            every - 1
-        } else {
-            until_record - 1
-        };
+        let record_now = RECORD && until_record == 0;
+        if RECORD {
+            until_record = if record_now {
+                every - 1
+            } else {
+                until_record - 1
+            };
+        }
         let weight_norms = if record_now {
             cascade.weight_norms()
         } else {
