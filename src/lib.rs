@@ -32,6 +32,7 @@ pub mod reference;
 pub mod reproduce;
 pub mod scenarios;
 pub mod sim;
+pub mod study;
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

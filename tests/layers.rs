@@ -22,6 +22,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("sim", 3),
     ("scenarios", 4),
     ("reproduce", 5),
+    ("study", 5),
     ("wasm", 6),
 ];
 

@@ -497,4 +497,98 @@ fn stability_report_b() {
         "digest of the recorded run"
     );
     assert_eq!(got["stability"], stored["stability"]);
+/// The random streams of spec/studies.md §1 against `vectors/random.json`,
+/// computed by `vectors/random_ref.py` from the published SplitMix64 and
+/// xoshiro256++ algorithms: the raw u64 outputs of `seed_from_u64` exactly,
+/// the stream seeds and uniforms exactly, the Box–Muller normals to 1e-15
+/// (Python's libm against the libm crate), and the draws of a small study.
+#[wasm_bindgen_test(unsupported = test)]
+fn random_streams_match_reference() {
+    use rotorlab::random::{study_stream, Stream};
+    let v = json(include_str!("vectors/random.json"));
+    let u64s = |v: &Value| -> Vec<u64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap().parse().unwrap())
+            .collect()
+    };
+    for case in v["raw"].as_array().unwrap() {
+        let seed: u64 = case["seed_from_u64"].as_str().unwrap().parse().unwrap();
+        let mut g = Stream::from_seed_u64(seed);
+        let got: Vec<u64> = (0..5).map(|_| g.next_u64()).collect();
+        assert_eq!(got, u64s(&case["next_u64"]), "seed_from_u64({seed})");
+    }
+    for case in v["streams"].as_array().unwrap() {
+        let (seed, stream) = (
+            case["seed"].as_u64().unwrap(),
+            case["stream"].as_u64().unwrap(),
+        );
+        let mut g = Stream::new(seed, stream);
+        for (i, u) in fs(&case["uniform"]).into_iter().enumerate() {
+            assert_eq!(
+                g.uniform().to_bits(),
+                u.to_bits(),
+                "seed {seed} stream {stream} u{i}"
+            );
+        }
+        for (i, n) in fs(&case["normal_after"]).into_iter().enumerate() {
+            close(
+                &format!("seed {seed} stream {stream} n{i}"),
+                g.normal(),
+                n,
+                1e-15,
+                1e-300,
+            );
+        }
+    }
+    // The study of the reference: seed 1, sweep of 3 values (cells 0..2),
+    // random = [uniform params.m [0.55, 0.75], normal disturbance.scale
+    // [1, 0.2], scale duration [0.1] over 30 s], then a `seed` draw.
+    let spec = r#"{
+        "scenario": "B", "controllers": ["proposed", "pd"], "set": {"duration": 30},
+        "sweep": [{"path": "controller.proposed.gains.z.k1", "values": [1, 2, 3]}],
+        "random": [
+            {"path": "params.m", "uniform": [0.55, 0.75]},
+            {"path": "disturbance.scale", "normal": [1.0, 0.2]},
+            {"path": "duration", "scale": [0.1]}
+        ],
+        "runs": 4, "seed": 1
+    }"#;
+    let plan = rotorlab::study::Study::from_json(spec)
+        .and_then(|s| s.plan(rotorlab::study::PAGE_MAX_RUNS))
+        .unwrap();
+    for case in v["study_draws"].as_array().unwrap() {
+        let (c, k) = (
+            case["cell"].as_u64().unwrap(),
+            case["draw"].as_u64().unwrap(),
+        );
+        for j in 0..2 {
+            let at = plan.locate(plan.index_of(c, k, j)).unwrap();
+            assert_eq!((at.cell, at.draw, at.controller), (c, k, j));
+            let drawn = plan.drawn(at);
+            for (path, rel) in [
+                ("params.m", 0.0),
+                ("disturbance.scale", 1e-15),
+                ("duration", 0.0),
+            ] {
+                let (got, want) = (f(&drawn[path]), f(&case[path]));
+                if rel == 0.0 {
+                    assert_eq!(got.to_bits(), want.to_bits(), "cell {c} draw {k} {path}");
+                } else {
+                    close(&format!("cell {c} draw {k} {path}"), got, want, rel, 1e-300);
+                }
+            }
+        }
+        // The seed draw comes after the 4 u64s those three consume.
+        let mut g = Stream::new(1, study_stream(c, k));
+        (0..4).for_each(|_| {
+            g.next_u64();
+        });
+        assert_eq!(
+            g.seed53(),
+            case["random_seed"].as_u64().unwrap(),
+            "cell {c} draw {k} seed"
+        );
+    }
 }
