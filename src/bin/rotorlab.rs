@@ -1,5 +1,6 @@
 //! `rotorlab`: the command line for researchers. Reproduces the paper's tables,
-//! runs one configured simulation, prints effective configs and the catalogue.
+//! runs one configured simulation or a whole study (sweeps, Monte Carlo),
+//! prints effective configs and the catalogue.
 //! Bad input exits with status 2 and a message naming the field, the value and
 //! what is allowed.
 
@@ -14,11 +15,13 @@ fn main() -> std::process::ExitCode {
 #[cfg(not(target_arch = "wasm32"))]
 mod cli {
     use clap::{Args, Parser, Subcommand, ValueEnum};
+    use rayon::prelude::*;
     use rotorlab::reproduce::{reproduce, Cell, IaeTable, Reproduction};
     use rotorlab::scenarios::{self, CONTROLLERS, SCENARIOS};
     use rotorlab::sim::config::{DT_RANGE, MAX_DURATION, MAX_STEPS, MAX_TRACE_ROWS};
+    use rotorlab::study::{merge, Row, Shard, Study, StudyOutput, CLI_MAX_RUNS};
     use rotorlab::{simulate, SimConfig};
-    use std::io::Write;
+    use std::io::{IsTerminal, Write};
     use std::process::ExitCode;
 
     #[derive(Parser)]
@@ -51,6 +54,9 @@ mod cli {
             #[arg(long)]
             json: bool,
         },
+        /// Run a study (a sweep and/or Monte Carlo, spec/studies.md §6) from a JSON spec,
+        /// metrics only, on a thread pool; `study merge` joins the outputs of its shards.
+        Study(StudyCmd),
         /// List the trace columns: name, unit and meaning.
         Columns {
             /// Print a Markdown table (as in the README).
@@ -108,6 +114,62 @@ mod cli {
         theory: bool,
     }
 
+    #[derive(Clone, Copy, ValueEnum)]
+    enum StudyFormat {
+        /// The spec, the expansion, every row and the summary.
+        Json,
+        /// One line per run: position, drawn values and every metric.
+        Csv,
+    }
+
+    #[derive(Args)]
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    struct StudyCmd {
+        #[command(subcommand)]
+        merge: Option<StudySub>,
+        #[command(flatten)]
+        run: StudyArgs,
+    }
+
+    #[derive(Subcommand)]
+    enum StudySub {
+        /// Join the JSON outputs of every shard of one study (`--shard I/N`, each I once)
+        /// into the output of the whole study, summary included.
+        Merge(MergeArgs),
+    }
+
+    #[derive(Args)]
+    struct StudyArgs {
+        /// The study spec (JSON).
+        #[arg(required = true, value_name = "SPEC.json")]
+        spec: Option<std::path::PathBuf>,
+        /// Output format (a shard to merge later must be JSON).
+        #[arg(long, value_enum, default_value = "json")]
+        format: StudyFormat,
+        /// Write to this file instead of stdout.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Threads to run on (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only the indices with index mod N = I (e.g. 0/4), for a job array; merge the outputs.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+    }
+
+    #[derive(Args)]
+    struct MergeArgs {
+        /// The JSON outputs of the shards.
+        #[arg(required = true, value_name = "FILES")]
+        files: Vec<std::path::PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "json")]
+        format: StudyFormat,
+        /// Write to this file instead of stdout.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    }
+
     /// A failure with its exit status.
     struct Fail(u8, String);
 
@@ -128,6 +190,11 @@ mod cli {
             }),
             Cmd::Scenarios { json } => cmd_scenarios(json),
             Cmd::Columns { markdown, json } => cmd_columns(markdown, json),
+            Cmd::Study(StudyCmd {
+                merge: Some(StudySub::Merge(m)),
+                ..
+            }) => cmd_study_merge(m),
+            Cmd::Study(StudyCmd { run, .. }) => cmd_study(run),
         };
         match r {
             Ok(()) => ExitCode::SUCCESS,
@@ -233,6 +300,95 @@ mod cli {
             Format::Summary => summary(&a.select, &run, stability.as_ref()),
         };
         emit(a.out.as_deref(), &text)
+    }
+
+    fn study_text(out: &StudyOutput, format: StudyFormat) -> String {
+        match format {
+            StudyFormat::Json => pretty(out),
+            StudyFormat::Csv => out.rows_csv(),
+        }
+    }
+
+    fn cmd_study(a: StudyArgs) -> Result<(), Fail> {
+        let Some(path) = a.spec else {
+            return Err(Fail(
+                2,
+                "study: give a SPEC.json (or `study merge FILES…`)".into(),
+            ));
+        };
+        let shown = path.display();
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| Fail(2, format!("{shown}: cannot read: {e}")))?;
+        let in_spec = |e: rotorlab::ConfigError| Fail(2, format!("{shown}: {e}"));
+        let plan = Study::from_json(&text)
+            .and_then(|s| s.plan(CLI_MAX_RUNS))
+            .map_err(in_spec)?;
+        let shard = a
+            .shard
+            .as_deref()
+            .map(Shard::parse)
+            .transpose()?
+            .filter(|s| s.count > 1);
+        let threads = match a.threads {
+            Some(0) => return Err(Fail(2, "--threads = 0: must be at least 1".into())),
+            Some(n) => n,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        let indices: Vec<u64> = shard
+            .unwrap_or(Shard { index: 0, count: 1 })
+            .indices(plan.len())
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Fail(1, format!("cannot start {threads} threads: {e}")))?;
+        let bar = if std::io::stderr().is_terminal() {
+            let style = indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs, {elapsed} elapsed, about {eta} to go",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+            indicatif::ProgressBar::new(indices.len() as u64).with_style(style)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        let rows: Result<Vec<Row>, _> = pool.install(|| {
+            indices
+                .par_iter()
+                .map(|&i| {
+                    let r = plan.run(i);
+                    bar.inc(1);
+                    r
+                })
+                .collect()
+        });
+        bar.finish_and_clear();
+        let out = plan.output(rows.map_err(in_spec)?, shard)?;
+        let diverged = out.rows.iter().filter(|r| r.diverged.is_some()).count();
+        if diverged > 0 {
+            eprintln!(
+                "warning: {diverged} of {} runs diverged (their rows say when and why)",
+                out.rows.len()
+            );
+        }
+        emit(a.out.as_deref(), &study_text(&out, a.format))
+    }
+
+    fn cmd_study_merge(a: MergeArgs) -> Result<(), Fail> {
+        let mut parts = Vec::new();
+        for path in &a.files {
+            let shown = path.display();
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Fail(2, format!("{shown}: cannot read: {e}")))?;
+            let part: StudyOutput = serde_json::from_str(&text).map_err(|e| {
+                Fail(
+                    2,
+                    format!("{shown}: not the JSON output of `rotorlab study`: {e}"),
+                )
+            })?;
+            parts.push(part);
+        }
+        let out = merge(parts, CLI_MAX_RUNS).map_err(|e| Fail(2, format!("merge: {e}")))?;
+        emit(a.out.as_deref(), &study_text(&out, a.format))
     }
 
     fn summary_line(run: &rotorlab::RunResult) -> String {
