@@ -10,6 +10,7 @@ use crate::scenarios::{self, CONTROLLERS, SCENARIOS};
 use crate::sim::theory::{GridAxis, WeightSnapshots};
 use crate::sim::trace::ColumnInfo;
 use crate::sim::{self, RunResult, SimConfig};
+use crate::study::{Plan, Row, Study, CLI_MAX_RUNS, MAX_AXES, PAGE_MAX_RUNS};
 use crate::ConfigError;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -74,7 +75,14 @@ fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> 
     if config.is_undefined() || config.is_null() {
         return Ok(base.clone());
     }
-    let not_config = |why: String| JsError::new(&format!("(root): not a config object: {why}"));
+    let overlay = read_json(config, "a config object")?;
+    SimConfig::from_value_over(base, overlay).map_err(js_err)
+}
+
+/// A JS value as plain JSON, normalised as `JSON.parse(JSON.stringify(v))`
+/// (see [`read_config`]); `what` names it in errors.
+fn read_json(config: JsValue, what: &str) -> Result<serde_json::Value, JsError> {
+    let not_config = |why: String| JsError::new(&format!("(root): not {what}: {why}"));
     let js_msg = |e: JsValue| {
         e.dyn_ref::<js_sys::Error>()
             .map(|e| String::from(e.message()))
@@ -90,9 +98,7 @@ fn read_config(base: &SimConfig, config: JsValue) -> Result<SimConfig, JsError> 
         )));
     }
     let plain = js_sys::JSON::parse(&text).map_err(|e| not_config(js_msg(e)))?;
-    let overlay: serde_json::Value =
-        serde_wasm_bindgen::from_value(plain).map_err(|e| not_config(e.to_string()))?;
-    SimConfig::from_value_over(base, overlay).map_err(js_err)
+    serde_wasm_bindgen::from_value(plain).map_err(|e| not_config(e.to_string()))
 }
 
 /// One finished simulation: metrics, divergence and the trace columns.
@@ -402,6 +408,157 @@ pub fn anti_windup_comparison() -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = paperNotes, unchecked_return_type = "PaperNote[]")]
 pub fn paper_notes() -> Result<JsValue, JsError> {
     to_js(&PAPER_NOTES)
+}
+
+thread_local! {
+    /// The last study planned, by its JSON text: a worker that runs chunk
+    /// after chunk of one study checks it once, not once per chunk.
+    static LAST_PLAN: std::cell::RefCell<Option<(String, std::rc::Rc<Plan>)>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Reads and plans a study spec (checked against the page's cap, [`PAGE_MAX_RUNS`]).
+fn plan_of(spec: JsValue) -> Result<std::rc::Rc<Plan>, JsError> {
+    if spec.is_undefined() || spec.is_null() {
+        return Err(JsError::new(
+            "(root): expected a study object {scenario, controllers, …}",
+        ));
+    }
+    let study = Study::from_value(read_json(spec, "a study object")?).map_err(js_err)?;
+    let key = serde_json::to_string(&study).unwrap_or_default();
+    if let Some(plan) = LAST_PLAN.with_borrow(|last| {
+        last.as_ref()
+            .filter(|(k, _)| *k == key)
+            .map(|(_, p)| p.clone())
+    }) {
+        return Ok(plan);
+    }
+    let plan = std::rc::Rc::new(study.plan(PAGE_MAX_RUNS).map_err(js_err)?);
+    LAST_PLAN.set(Some((key, plan.clone())));
+    Ok(plan)
+}
+
+/// A run index given as a JS number: a whole number from 0 to `max`.
+fn run_number(name: &str, v: f64, max: u64) -> Result<u64, JsError> {
+    if v.is_finite() && v.fract() == 0.0 && v >= 0.0 && v <= max as f64 {
+        Ok(v as u64)
+    } else {
+        Err(JsError::new(&format!(
+            "{name} = {v}: must be a whole number from 0 to {max}"
+        )))
+    }
+}
+
+fn read_rows(rows: JsValue) -> Result<Vec<Row>, JsError> {
+    let v = read_json(rows, "an array of study rows")?;
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string().replace('[', ".").replace(']', "");
+        let path = path.trim_start_matches('.');
+        let at = if path.is_empty() {
+            "rows".to_string()
+        } else {
+            format!("rows.{path}")
+        };
+        JsError::new(&format!("{at}: {}", e.inner()))
+    })
+}
+
+/// Checks a study spec (every path and value, the page's cap of 5 000 runs)
+/// and says what it expands to: `{ runs, cells, draws, shape, axes, random,
+/// controllers, max_runs }`. Throws an `Error` naming the field, the value and
+/// what is allowed, with the CLI's text.
+#[wasm_bindgen(js_name = expandStudy, unchecked_return_type = "StudyInfo")]
+pub fn expand_study(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+) -> Result<JsValue, JsError> {
+    to_js(&plan_of(spec)?.info(PAGE_MAX_RUNS))
+}
+
+/// Runs the study's indices `from` (included) to `to` (excluded), metrics
+/// only: `[{ index, cell, draw, controller, drawn, metrics, diverged }]`, the
+/// same rows, to the bit, as `rotorlab study` gives for those indices.
+#[wasm_bindgen(js_name = runStudyIndices, unchecked_return_type = "Row[]")]
+pub fn run_study_indices(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    from: f64,
+    to: f64,
+) -> Result<JsValue, JsError> {
+    let plan = plan_of(spec)?;
+    let from = run_number("from", from, plan.len())?;
+    let to = run_number("to", to, plan.len())?;
+    to_js(&plan.run_range(from, to).map_err(js_err)?)
+}
+
+/// Summary per cell and controller of `rows` (any of the study's rows, in
+/// any order; cells with no row are left out): statistics of each IAE, peak
+/// commanded U1 and time saturated U1, diverged count and paired win rates.
+#[wasm_bindgen(js_name = summariseStudy, unchecked_return_type = "CellSummary[]")]
+pub fn summarise_study(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+) -> Result<JsValue, JsError> {
+    let plan = plan_of(spec)?;
+    to_js(&plan.summarise(&read_rows(rows)?).map_err(js_err)?)
+}
+
+/// The full config of run `index` (what `simulate` runs for it, with its
+/// trace): a clicked cell loads into the main figures with this.
+#[wasm_bindgen(js_name = studyRunConfig, unchecked_return_type = "SimConfig")]
+pub fn study_run_config(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    index: f64,
+) -> Result<JsValue, JsError> {
+    let plan = plan_of(spec)?;
+    let index = run_number("index", index, plan.len().saturating_sub(1))?;
+    to_js(&plan.config(index).map_err(js_err)?)
+}
+
+/// The whole study's output document from every row (any order): the same
+/// JSON as `rotorlab study SPEC.json` prints, summary included.
+#[wasm_bindgen(js_name = studyOutput, unchecked_return_type = "StudyOutput")]
+pub fn study_output(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+) -> Result<JsValue, JsError> {
+    let plan = plan_of(spec)?;
+    to_js(&plan.output(read_rows(rows)?, None).map_err(js_err)?)
+}
+
+/// The rows as CSV, as `rotorlab study --format csv` writes them (rows in index order).
+#[wasm_bindgen(js_name = studyRowsCsv)]
+pub fn study_rows_csv(
+    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+) -> Result<String, JsError> {
+    let plan = plan_of(spec)?;
+    let rows = plan.order_rows(read_rows(rows)?).map_err(js_err)?;
+    Ok(crate::study::rows_csv(
+        &plan.axes(),
+        &plan.study().random,
+        &rows,
+    ))
+}
+
+#[derive(Serialize)]
+struct StudyLimits {
+    max_runs: u64,
+    max_runs_cli: u64,
+    max_axes: usize,
+    max_draws_per_cell: u64,
+}
+
+/// The study caps: `{ max_runs (the page's, 5 000), max_runs_cli, max_axes, max_draws_per_cell }`.
+#[wasm_bindgen(
+    js_name = studyLimits,
+    unchecked_return_type = "{ max_runs: number; max_runs_cli: number; max_axes: number; max_draws_per_cell: number }"
+)]
+pub fn study_limits() -> Result<JsValue, JsError> {
+    to_js(&StudyLimits {
+        max_runs: PAGE_MAX_RUNS,
+        max_runs_cli: CLI_MAX_RUNS,
+        max_axes: MAX_AXES,
+        max_draws_per_cell: crate::random::STUDY_STREAMS_PER_CELL,
+    })
 }
 
 /// The crate version.
