@@ -35,7 +35,7 @@ use crate::axes::{Axis, PerAxis};
 use crate::error::rules::fmt;
 use crate::error::ConfigError;
 use crate::metrics::Metrics;
-use crate::random::{study_stream, Stream, MAX_SEED, STUDY_STREAMS_PER_CELL};
+use crate::random::{draw_stream, Stream, SEED_LIMIT};
 use crate::scenarios::{self, ControllerPreset};
 use crate::sim::{simulate_metrics, Divergence, SimConfig};
 use serde::{Deserialize, Serialize};
@@ -48,6 +48,11 @@ pub const CLI_MAX_RUNS: u64 = 100_000;
 pub const PAGE_MAX_RUNS: u64 = 5_000;
 /// Most sweep axes.
 pub const MAX_AXES: usize = 2;
+/// Most draws per cell: draw k of cell c uses stream 1000 + c·65536 + k, so a
+/// cell's streams end where the next cell's begin.
+pub const MAX_DRAWS_PER_CELL: u64 = 65_536;
+/// Largest study seed (and largest `seed` draw): 2⁵³ − 1.
+const MAX_SEED: u64 = SEED_LIMIT - 1;
 
 /// A study, as JSON (spec/studies.md §6).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -646,7 +651,7 @@ fn draw_kind(i: usize, r: &RandomDraw) -> Result<Kind, ConfigError> {
 
 /// The values of draw k of cell c, in `random`'s order, for controller j.
 fn draw_values(draws: &[DrawPlan], seed: u64, cell: u64, k: u64, j: usize) -> Vec<Drawn> {
-    let mut g = Stream::new(seed, study_stream(cell, k));
+    let mut g = Stream::new(seed, draw_stream(cell, k));
     draws
         .iter()
         .map(|d| match d.kind {
@@ -709,11 +714,11 @@ impl Plan {
                 format!("must be a whole number from 0 to 2^53 − 1 = {MAX_SEED}"),
             ));
         }
-        if study.runs < 1 || study.runs > STUDY_STREAMS_PER_CELL {
+        if study.runs < 1 || study.runs > MAX_DRAWS_PER_CELL {
             return Err(ConfigError::invalid(
                 "runs",
                 study.runs,
-                format!("must be between 1 and {STUDY_STREAMS_PER_CELL} draws per cell"),
+                format!("must be between 1 and {MAX_DRAWS_PER_CELL} draws per cell"),
             ));
         }
         if study.runs > 1 && study.random.is_empty() {

@@ -557,7 +557,7 @@ pub fn study_limits() -> Result<JsValue, JsError> {
         max_runs: PAGE_MAX_RUNS,
         max_runs_cli: CLI_MAX_RUNS,
         max_axes: MAX_AXES,
-        max_draws_per_cell: crate::random::STUDY_STREAMS_PER_CELL,
+        max_draws_per_cell: crate::study::MAX_DRAWS_PER_CELL,
     })
 }
 

@@ -504,7 +504,8 @@ fn stability_report_b() {
 /// (Python's libm against the libm crate), and the draws of a small study.
 #[wasm_bindgen_test(unsupported = test)]
 fn random_streams_match_reference() {
-    use rotorlab::random::{study_stream, Stream};
+    use rand_core::{Rng, SeedableRng};
+    use rotorlab::random::{draw_stream, Stream};
     let v = json(include_str!("vectors/random.json"));
     let u64s = |v: &Value| -> Vec<u64> {
         v.as_array()
@@ -515,7 +516,7 @@ fn random_streams_match_reference() {
     };
     for case in v["raw"].as_array().unwrap() {
         let seed: u64 = case["seed_from_u64"].as_str().unwrap().parse().unwrap();
-        let mut g = Stream::from_seed_u64(seed);
+        let mut g = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
         let got: Vec<u64> = (0..5).map(|_| g.next_u64()).collect();
         assert_eq!(got, u64s(&case["next_u64"]), "seed_from_u64({seed})");
     }
@@ -581,7 +582,7 @@ fn random_streams_match_reference() {
             }
         }
         // The seed draw comes after the 4 u64s those three consume.
-        let mut g = Stream::new(1, study_stream(c, k));
+        let mut g = Stream::new(1, draw_stream(c, k));
         (0..4).for_each(|_| {
             g.next_u64();
         });
