@@ -182,3 +182,60 @@ fn same_bits(what: &str, digest: &str, iae: &serde_json::Value, row: &serde_json
         "{what} digest"
     );
 }
+
+const STUDY_STORED: &str = include_str!("vectors/study_digests.json");
+
+/// A small study (2 cells × 3 draws × 2 controllers, 2-s runs, uniform and
+/// normal draws) gives the same rows natively and in Node: an FNV-1a-64
+/// digest of the rows' JSON text (shortest round-trip numbers, so equal text
+/// means equal bits) and each row's z IAE equal the stored ones, which
+/// `ROTORLAB_BLESS=1 cargo test --release --test digests` writes.
+#[wasm_bindgen_test(unsupported = test)]
+fn study_rows_digest_matches_stored() {
+    let stored = json(STUDY_STORED);
+    let study = rotorlab::study::Study::from_value(stored["spec"].clone()).expect("spec parses");
+    let plan = study
+        .plan(rotorlab::study::PAGE_MAX_RUNS)
+        .expect("spec is valid");
+    let rows = plan.run_range(0, plan.len()).expect("runs");
+    let text = serde_json::to_string(&rows).expect("rows serialise");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let digest = format!("{h:016x}");
+    let iae_z: Vec<serde_json::Value> = rows.iter().map(|r| r.metrics.iae.z.into()).collect();
+    #[cfg(not(target_arch = "wasm32"))]
+    if std::env::var_os("ROTORLAB_BLESS").is_some() {
+        let doc = serde_json::json!({
+            "doc": stored["doc"],
+            "spec": stored["spec"],
+            "rows": rows.len(),
+            "digest": digest,
+            "iae_z": iae_z,
+        });
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/vectors/study_digests.json"
+        );
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(&doc).expect("json") + "\n",
+        )
+        .expect("write study_digests.json");
+        return;
+    }
+    assert_eq!(rows.len() as u64, stored["rows"].as_u64().unwrap_or(0));
+    for (i, (got, want)) in iae_z
+        .iter()
+        .zip(stored["iae_z"].as_array().expect("iae_z"))
+        .enumerate()
+    {
+        assert_eq!(f(got).to_bits(), f(want).to_bits(), "row {i} iae z");
+    }
+    assert_eq!(
+        digest,
+        stored["digest"].as_str().unwrap_or(""),
+        "rows digest"
+    );
+}
