@@ -95,10 +95,7 @@ pub struct SweepAxis {
     pub path: String,
     /// The values themselves (numbers, strings or booleans).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[cfg_attr(
-        feature = "typescript",
-        tsify(optional, type = "(number | string | boolean)[]")
-    )]
+    #[cfg_attr(feature = "typescript", tsify(optional, type = "StudyValue[]"))]
     pub values: Option<Vec<Value>>,
     /// `[lo, hi, n]`: n evenly spaced values from lo to hi (both included).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -266,7 +263,7 @@ pub struct AxisValues {
     /// Dotted config path.
     pub path: String,
     /// Its values, in cell order.
-    #[cfg_attr(feature = "typescript", tsify(type = "(number | string | boolean)[]"))]
+    #[cfg_attr(feature = "typescript", tsify(type = "StudyValue[]"))]
     pub values: Vec<Value>,
 }
 
@@ -310,7 +307,7 @@ pub struct Row {
     /// The run index.
     pub index: u64,
     /// The cell's value on each sweep axis.
-    #[cfg_attr(feature = "typescript", tsify(type = "(number | string | boolean)[]"))]
+    #[cfg_attr(feature = "typescript", tsify(type = "StudyValue[]"))]
     pub cell: Vec<Value>,
     /// Draw number k within the cell.
     pub draw: u64,
@@ -386,7 +383,7 @@ pub struct CellSummary {
     /// Cell number.
     pub cell_index: u64,
     /// The cell's value on each sweep axis.
-    #[cfg_attr(feature = "typescript", tsify(type = "(number | string | boolean)[]"))]
+    #[cfg_attr(feature = "typescript", tsify(type = "StudyValue[]"))]
     pub cell: Vec<Value>,
     /// Controller id.
     pub controller: String,

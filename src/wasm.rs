@@ -20,6 +20,8 @@ use wasm_bindgen::JsCast;
 const TS_TYPES: &'static str = r#"
 /** Any subset of a config; omitted fields take the defaults of the base (scenario B, proposed). */
 export type DeepPartial<T> = T extends (infer U)[] ? U[] : T extends object ? { [K in keyof T]?: DeepPartial<T[K]> } : T;
+/** A value on a study's sweep axis. */
+export type StudyValue = number | string | boolean;
 /** The run's stop, when it diverged. */
 export interface DivergenceInfo { t: number; step: number; reason: string }
 "#;
