@@ -196,52 +196,75 @@ impl SimConfig {
         let mut v = self.to_value();
         let parsed: Value =
             serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
-        // Walk immutably first, to say exactly where a path goes wrong.
-        let mut here = &v;
-        let mut walked = String::new();
-        for key in path.split('.') {
-            if !walked.is_empty() {
-                walked.push('.');
-            }
-            walked.push_str(key);
-            here = match here {
-                Value::Object(map) => map.get(key).ok_or_else(|| ConfigError::Parse {
-                    path: walked.clone(),
-                    message: format!(
-                        "no such field; known here: {}",
-                        map.keys().cloned().collect::<Vec<_>>().join(", ")
-                    ),
-                })?,
-                Value::Array(items) => {
-                    index(key)
-                        .and_then(|i| items.get(i))
-                        .ok_or_else(|| ConfigError::Parse {
-                            path: walked.clone(),
-                            message: format!("index out of range 0..{}", items.len()),
-                        })?
-                }
-                _ => {
-                    return Err(ConfigError::Parse {
-                        path: walked,
-                        message: "not an object".into(),
-                    })
-                }
-            };
-        }
-        let pointer: String = path
-            .split('.')
-            .map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1")))
-            .collect();
-        let Some(slot) = v.pointer_mut(&pointer) else {
-            return Err(ConfigError::Parse {
-                path: path.into(),
-                message: "no such field".into(),
-            });
-        };
-        // An object merges into the field, as `--config` does; anything else replaces it.
-        merge(slot, parsed);
-        Self::from_full_value(v)
+        let unknown = set_path(&mut v, path, parsed)?;
+        Self::from_full_value(v).map_err(|e| match unknown {
+            // A field the config leaves out (an optional one, or under a
+            // `null`) that the parser does not know either: say so as for
+            // any unknown path.
+            Some(not_found) if e.to_string().contains("unknown field") => not_found,
+            _ => e,
+        })
     }
+}
+
+/// Sets the field at a dotted path of a config's JSON value, as
+/// [`SimConfig::with_set`] does: an object value merges into the field, any
+/// other replaces it. A path through a `null` (an optional part left out,
+/// e.g. `plant` in `plant.m`) or to a key the value leaves out (an optional
+/// field) is created, for the parser to accept or refuse: the `Ok` then holds
+/// the error to report if the parser says the field does not exist. A path
+/// into a number or a string, or a list index out of range, is an error.
+pub fn set_path(
+    v: &mut Value,
+    path: &str,
+    value: Value,
+) -> Result<Option<ConfigError>, ConfigError> {
+    let mut here = v;
+    let mut walked = String::new();
+    let mut created = None;
+    for key in path.split('.') {
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(key);
+        if here.is_null() {
+            *here = Value::Object(Default::default());
+        }
+        here = match here {
+            Value::Object(map) => {
+                // (Under a former `null` nothing is known here: the parser's
+                // own message lists the fields.)
+                if !map.is_empty() && !map.contains_key(key) {
+                    created.get_or_insert_with(|| ConfigError::Parse {
+                        path: walked.clone(),
+                        message: format!(
+                            "no such field; known here: {}",
+                            map.keys().cloned().collect::<Vec<_>>().join(", ")
+                        ),
+                    });
+                }
+                map.entry(key.to_string()).or_insert(Value::Null)
+            }
+            Value::Array(items) => {
+                let n = items.len();
+                index(key)
+                    .and_then(|i| items.get_mut(i))
+                    .ok_or_else(|| ConfigError::Parse {
+                        path: walked.clone(),
+                        message: format!("index out of range 0..{n}"),
+                    })?
+            }
+            _ => {
+                return Err(ConfigError::Parse {
+                    path: walked,
+                    message: "not an object".into(),
+                })
+            }
+        };
+    }
+    // An object merges into the field, as `--config` does; anything else replaces it.
+    merge(here, value);
+    Ok(created)
 }
 
 fn type_name(v: &Value) -> &'static str {
