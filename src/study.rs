@@ -37,6 +37,7 @@ use crate::error::ConfigError;
 use crate::metrics::Metrics;
 use crate::random::{draw_stream, Stream, SEED_LIMIT};
 use crate::scenarios::{self, ControllerPreset};
+use crate::sim::config::set_path;
 use crate::sim::{simulate_metrics, Divergence, SimConfig};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -216,14 +217,12 @@ impl Drawn {
 #[derive(Clone, Debug)]
 struct AxisPlan {
     path: String,
-    pointer: String,
     values: Vec<Value>,
 }
 
 #[derive(Clone, Debug)]
 struct DrawPlan {
     path: String,
-    pointer: String,
     kind: Kind,
     /// The field's value before the draw, per controller (what `scale` multiplies).
     base: Vec<f64>,
@@ -660,23 +659,21 @@ fn draw_values(draws: &[DrawPlan], seed: u64, cell: u64, k: u64, j: usize) -> Ve
         .collect()
 }
 
-/// `v` with each (pointer, value) set (the paths were walked when planning).
+/// `v` with each (path, value) set, as `--set` sets them, then parsed.
 fn with_values<'a>(
     mut v: Value,
     items: impl IntoIterator<Item = (&'a str, Value)>,
 ) -> Result<SimConfig, ConfigError> {
-    for (ptr, value) in items {
-        match v.pointer_mut(ptr) {
-            Some(slot) => *slot = value,
-            None => {
-                return Err(ConfigError::Parse {
-                    path: ptr.trim_start_matches('/').replace('/', "."),
-                    message: "no such field".into(),
-                })
-            }
+    let mut unknown = None;
+    for (path, value) in items {
+        if let Some(e) = set_path(&mut v, path, value)? {
+            unknown.get_or_insert(e);
         }
     }
-    SimConfig::from_full_value(v)
+    SimConfig::from_full_value(v).map_err(|e| match unknown {
+        Some(not_found) if e.to_string().contains("unknown field") => not_found,
+        _ => e,
+    })
 }
 
 impl Plan {
@@ -845,7 +842,6 @@ impl Plan {
             }
             draws.push(DrawPlan {
                 path: r.path.clone(),
-                pointer: ptr,
                 kind: *kind,
                 base,
             });
@@ -856,7 +852,6 @@ impl Plan {
             .zip(values)
             .map(|(a, values)| AxisPlan {
                 path: a.path.clone(),
-                pointer: pointer(&a.path),
                 values,
             })
             .collect();
@@ -892,9 +887,9 @@ impl Plan {
                         .axes
                         .iter()
                         .zip(&cell)
-                        .map(|(a, v)| (a.pointer.as_str(), v.clone()))
+                        .map(|(a, v)| (a.path.as_str(), v.clone()))
                         .chain(self.draws.iter().zip(&ends[j]).map(|(d, (lo, hi))| {
-                            (d.pointer.as_str(), if high { *hi } else { *lo }.to_value())
+                            (d.path.as_str(), if high { *hi } else { *lo }.to_value())
                         }));
                     let cfg = with_values(base.clone(), items)
                         .and_then(|cfg| crate::sim::validate(&cfg).map(|_| cfg));
@@ -1105,12 +1100,12 @@ impl Plan {
             .axes
             .iter()
             .zip(cell)
-            .map(|(a, v)| (a.pointer.as_str(), v))
+            .map(|(a, v)| (a.path.as_str(), v))
             .chain(
                 self.draws
                     .iter()
                     .zip(drawn)
-                    .map(|(d, v)| (d.pointer.as_str(), v.to_value())),
+                    .map(|(d, v)| (d.path.as_str(), v.to_value())),
             );
         let cfg = with_values(self.bases[at_.controller].clone(), items)
             .and_then(|c| crate::sim::validate(&c).map(|_| c))

@@ -417,3 +417,60 @@ fn bad_specs_name_path_value_and_range() {
         "{e}"
     );
 }
+
+/// The world models of main through a study: `plant.m` (under a `null`
+/// `plant`) drawn uniform, `random_seed` drawn with `seed: true` into a
+/// scenario with sensor noise (F): each row's config has the drawn mass as the
+/// true plant's and the drawn seed as its `random_seed`, equal to the `--set`
+/// route, and different seeds give different noisy runs.
+#[test]
+fn world_model_paths_draw() {
+    let p = plan(json!({
+        "scenario": "F", "controllers": ["pd"], "set": {"duration": 0.5},
+        "random": [
+            { "path": "plant.m", "uniform": [0.7, 0.9] },
+            { "path": "random_seed", "seed": true }
+        ],
+        "runs": 3, "seed": 1
+    }));
+    let mut seeds = Vec::new();
+    for i in 0..p.len() {
+        let at = p.locate(i).unwrap();
+        let drawn = p.drawn(at);
+        let m = drawn["plant.m"].as_f64().unwrap();
+        let seed = drawn["random_seed"].as_u64().unwrap();
+        assert!((0.7..0.9).contains(&m) && seed < 1 << 53);
+        let cfg = p.config(i).unwrap();
+        assert_eq!(cfg.random_seed, seed);
+        assert_eq!(cfg.plant.as_ref().and_then(|pl| pl.m), Some(m));
+        let by_set = scenarios::config("F", "pd")
+            .unwrap()
+            .with_set("duration", "0.5")
+            .and_then(|c| c.with_set("plant.m", &drawn["plant.m"].to_string()))
+            .and_then(|c| c.with_set("random_seed", &seed.to_string()))
+            .unwrap();
+        assert_eq!(cfg, by_set);
+        seeds.push((seed, p.run(i).unwrap().metrics.iae.z));
+    }
+    assert!(seeds[0].0 != seeds[1].0 && seeds[0].1 != seeds[1].1);
+    // The same paths refuse bad values with the usual message.
+    let e = Study::from_value(json!({
+        "scenario": "F", "controllers": ["pd"],
+        "random": [{ "path": "plant.m", "uniform": [-1, 0.9] }]
+    }))
+    .and_then(|s| s.plan(CLI_MAX_RUNS))
+    .unwrap_err()
+    .to_string();
+    assert!(e.starts_with("random.0.uniform: plant.m = -1:"), "{e}");
+    let e = Study::from_value(json!({
+        "scenario": "B", "controllers": ["pd"],
+        "random": [{ "path": "plant.mass", "uniform": [0.5, 0.9] }]
+    }))
+    .and_then(|s| s.plan(CLI_MAX_RUNS))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("random.0: plant.mass: unknown field `mass`, expected one of `m`"),
+        "{e}"
+    );
+}
