@@ -100,7 +100,8 @@ test('the module keeps working after every error', () => {
 
 test('catalogue, notes, reference tables and version are exposed', () => {
   const cat = rl.scenarios();
-  assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C']);
+  assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C', 'D', 'E', 'F', 'G']);
+  assert.deepEqual(cat.scenarios.map((s) => s.beyond_paper), [false, false, false, true, true, true, true]);
   assert.deepEqual(cat.controllers.map((c) => c.id), ['pd', 'lqr', 'backstepping', 'proposed-no-rbf', 'proposed']);
   assert.ok(rl.paperNotes().length >= 5);
   assert.equal(rl.referenceTable('B').name, 'Table 4');
@@ -130,7 +131,10 @@ test('catalogue, columns and controllerConfig come from the core', () => {
   assert.deepEqual(cat.axes.map((a) => a.id), ['x', 'y', 'z', 'phi', 'theta', 'psi']);
   assert.equal(cat.caps.max_rbf_centres, 15);
   const run = rl.simulate({ duration: 0.1 });
-  assert.deepEqual(cat.columns.map((c) => c.name), run.columnNames);
+  // A default run records exactly the columns without a condition; the rest
+  // (sensor noise, actuator lag, theory.record) say when they are recorded.
+  assert.deepEqual(cat.columns.filter((c) => c.when == null).map((c) => c.name), run.columnNames);
+  assert.ok(cat.columns.filter((c) => c.when != null).every((c) => typeof c.when === 'string'));
   assert.deepEqual(rl.columns(), cat.columns);
   assert.equal(cat.columns.find((c) => c.name === 'u1').unit, 'N');
   run.free();
