@@ -15,9 +15,10 @@ import { PathView } from './path3d.js';
 import { Controls, el } from './controls.js';
 import { METRICS, renderMetrics, renderNotes } from './metrics.js';
 import { SimPool } from './sim.js';
-import { buildEmbedBar, buildSidebar, follow } from './sidebar.js';
+import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js';
 import { primaryRun, summarize } from './readable.js';
 import { builtInState } from './offline.js';
+import { buildStudy } from './study.js';
 
 const $ = (id) => document.getElementById(id);
 const pool = new SimPool({ workers: boot.workers, makeWorker: boot.makeWorker });
@@ -38,6 +39,8 @@ const actions = (ids) => ({
   config: (s, { config }) => ({ config }), // validated by the caller (apply)
   controllers: (s, { ctl }) => ({ ctl: ids.filter((id) => ctl.includes(id)) }),
   metric: (s, { metric }) => ({ metric }),
+  // A run of the Study panel (study.js): its scenario, config and controllers.
+  load: (s, { preset, config, ctl }) => ({ preset, config, ctl: ids.filter((id) => ctl.includes(id)) }),
   dismiss: (s) => ({ messages: { ...s.messages, url: [] } }),
   link: (s, { text }) => ({ messages: { ...s.messages, link: [text] } }),
   // A batch finished (scheduler.js): its messages, and its runs when they are drawn.
@@ -110,7 +113,7 @@ async function start() {
   const cat = rl.catalogue();
   const FIGURES = figureRegistry(cat);
   const ids = cat.controllers.map((c) => c.id);
-  const { messages, ...parsed } = parseQuery(location.search || builtInState(), {
+  const { messages, study: studyText, smetric, ...parsed } = parseQuery(location.search || builtInState(), {
     presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate,
   });
   const act = actions(ids);
@@ -124,6 +127,8 @@ async function start() {
   const s0 = store.get();
   scheduler.request(s0.config, s0.ctl); // the workers start on it while the page is built
 
+  let study = null; // the Study panel (study.js)
+  const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric() });
   const query = (extra = {}) => {
     const s = store.get();
     return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, presetDefaults(s.preset)), ...extra });
@@ -132,7 +137,7 @@ async function start() {
   const shareQuery = () => {
     const s = store.get();
     const r = s.shown && s.shown.gen === scheduler.gen ? primaryRun(s.shown.runs) : null;
-    return query(r ? { version: rl.version(), digest: r.digest } : {});
+    return query({ ...(r && { version: rl.version(), digest: r.digest }), ...studyQuery() });
   };
   const controls = new Controls({ config: () => store.get().config, apply: (write) => apply(store, write), axes: cat.axes, caps: cat.caps });
   const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: rl.version() };
@@ -170,7 +175,7 @@ async function start() {
 
   const dismiss = () => store.dispatch({ type: 'dismiss' });
   const writeUrl = () => {
-    const q = query({ embed: s0.embed, fig: s0.fig });
+    const q = query({ embed: s0.embed, fig: s0.fig, ...(!s0.embed && studyQuery()) });
     if (q === location.search || location.protocol === 'file:') return; // the single file keeps its address
     history.replaceState(null, '', location.pathname + q + location.hash);
   };
@@ -191,6 +196,12 @@ async function start() {
   });
   if (window.parent !== window) listen({ store, scheduler, validate });
   follow(page);
+  if (!s0.embed) {
+    study = buildStudy($('study-panel'), {
+      cat, store, module: boot.module, makeWorker: boot.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
+      writeUrl: () => { writeUrl(); refreshShare(page); },
+    });
+  } else $('study-panel').hidden = true;
   renderMessages(s0.messages, dismiss);
   writeUrl();
 }

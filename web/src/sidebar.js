@@ -54,7 +54,7 @@ export function follow(page) {
   refreshShare(page);
   let shareTimer = null; // the share panel follows the address, a moment after the last change
   page.store.subscribe((s, prev, action) => {
-    if (action.type === 'preset') sync(s);
+    if (action.type === 'preset' || action.type === 'load') sync(s);
     if (s.ctl !== prev.ctl) for (const box of document.querySelectorAll('input[data-ctl]')) box.checked = s.ctl.includes(box.dataset.ctl);
     if (s.shown !== prev.shown) {
       refreshExport(s.shown.runs);
@@ -172,7 +172,7 @@ function refreshExport(runs) {
   if (runs.some((r) => r.ctl === keep)) sel.value = keep;
 }
 
-function refreshShare({ query, shareQuery }) {
+export function refreshShare({ query, shareQuery }) {
   const link = $('share-url');
   if (!link) return;
   const s = window.location;

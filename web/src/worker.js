@@ -4,6 +4,9 @@
 //        {type:'export', id, config, format:'csv'}
 //   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
+//        {type:'study', id, op, spec, from, to, rows}  (the Study panel's pool, study.js):
+//          op 'rows': runStudyIndices(spec, from, to), metrics only → {type:'study', id, result: rows, ms}
+//          op 'summary' | 'output' | 'csv': summariseStudy | studyOutput | studyRowsCsv(spec, rows) → {type:'study', id, result}
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
 
@@ -18,6 +21,7 @@ self.onmessage = async ({ data: msg }) => {
     return;
   }
   await ready;
+  if (msg.type === 'study') return study(msg);
   let run;
   try {
     const t0 = performance.now();
@@ -43,3 +47,15 @@ self.onmessage = async ({ data: msg }) => {
     try { run?.free(); } catch { /* after a trap the instance may be unusable; the worker is replaced */ }
   }
 };
+
+const STUDY = { rows: (m) => rl.runStudyIndices(m.spec, m.from, m.to), summary: (m) => rl.summariseStudy(m.spec, m.rows), output: (m) => rl.studyOutput(m.spec, m.rows), csv: (m) => rl.studyRowsCsv(m.spec, m.rows) };
+function study(msg) {
+  try {
+    const t0 = performance.now();
+    const result = STUDY[msg.op](msg);
+    self.postMessage({ type: 'study', id: msg.id, result, ms: performance.now() - t0 });
+  } catch (e) {
+    const trap = e instanceof WebAssembly.RuntimeError;
+    self.postMessage({ type: 'error', id: msg.id, trap, message: trap ? `RuntimeError: ${e.message}` : String(e?.message ?? e) });
+  }
+}

@@ -1,0 +1,162 @@
+// The Study panel's own pool of workers (worker.js, its `study` messages), apart from
+// the main figures' pool (sim.js): a study never queues the main re-simulation behind
+// its chunks. One worker per core (navigator.hardwareConcurrency); each takes chunks of
+// run indices and answers with their rows (metrics only). Chunks start small (the first
+// cells come back at once) and grow to about `chunkMs` of work each. While the main
+// figures re-simulate (`yieldTo()` true) no new chunk is handed out, so the page's own
+// runs get the cores first. cancel() terminates the workers: nothing more arrives, and
+// fresh workers are started for the next study.
+export class StudyPool {
+  /** makeWorker() → a Worker running worker.js; module: Promise of the compiled Wasm module. */
+  constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false }) {
+    Object.assign(this, { makeWorker, module, chunkMs, yieldTo });
+    this.size = Math.max(1, Math.min(16, size));
+    this.slots = [];
+    this.nextId = 1;
+    this.job = null; // the study being run
+  }
+
+  /** Starts (or returns) the workers; resolves when all are ready. */
+  async warm() {
+    if (!this.slots.length) {
+      const module = await this.module;
+      this.slots = Array.from({ length: this.size }, () => this.spawn(module));
+    }
+    return Promise.all(this.slots.map((s) => s.ready));
+  }
+
+  spawn(module) {
+    const w = this.makeWorker();
+    const slot = { w, busy: null };
+    slot.ready = new Promise((ok, fail) => {
+      w.onmessage = ({ data }) => {
+        if (data.type === 'ready') return ok();
+        if (data.id === -1) return fail(new Error(data.message));
+        this.receive(slot, data);
+      };
+      w.onerror = (e) => {
+        e.preventDefault?.();
+        fail(new Error(`study worker failed: ${e.message || 'could not start'}`));
+        this.failed(slot, `study worker failed: ${e.message || 'could not start'}`);
+      };
+    });
+    slot.ready.catch(() => {});
+    w.postMessage({ type: 'init', module });
+    return slot;
+  }
+
+  /** Ends every worker now (pending and running chunks are dropped). */
+  terminate() {
+    for (const s of this.slots) {
+      s.w.onmessage = s.w.onerror = null;
+      s.w.terminate();
+    }
+    this.slots = [];
+    for (const c of this.calls?.values() ?? []) c.fail(new Error('cancelled'));
+    this.calls?.clear();
+  }
+
+  /**
+   * Runs every index of `spec` (`total` runs): onRows(rows) per chunk, in any order;
+   * resolves when all are in, rejects on the first error. One study at a time.
+   */
+  run(spec, total, onRows) {
+    this.cancel();
+    return new Promise((done, fail) => {
+      const job = { spec, total, next: 0, left: total, onRows, done, fail, msPerRun: null, first: true };
+      this.job = job;
+      this.warm().then(() => this.job === job && this.pump(), (e) => this.job === job && this.finish(e));
+    });
+  }
+
+  /** Stops the running study at once: its workers end (a fresh set is started for the next). */
+  cancel() {
+    const job = this.job;
+    if (!job) return false;
+    this.job = null;
+    clearTimeout(this.retry);
+    const busy = this.slots.some((s) => s.busy);
+    if (busy) this.terminate();
+    else for (const s of this.slots) s.busy = null;
+    job.fail(Object.assign(new Error('cancelled'), { cancelled: true }));
+    if (busy) this.warm().catch(() => {}); // warm again in the background
+    return true;
+  }
+
+  finish(err) {
+    const job = this.job;
+    if (!job) return;
+    this.job = null;
+    if (err) job.fail(err);
+    else job.done();
+  }
+
+  chunkSize(job) {
+    if (job.msPerRun === null) return 2; // the first chunks: small, so that cells appear at once
+    return Math.max(1, Math.min(64, Math.round(this.chunkMs / Math.max(0.05, job.msPerRun))));
+  }
+
+  pump() {
+    const job = this.job;
+    if (!job) return;
+    if (job.next < job.total && this.yieldTo()) {
+      clearTimeout(this.retry);
+      this.retry = setTimeout(() => this.pump(), 15);
+      return;
+    }
+    for (const s of this.slots) {
+      if (s.busy || job.next >= job.total) continue;
+      const from = job.next;
+      const to = Math.min(job.total, from + this.chunkSize(job));
+      job.next = to;
+      s.busy = { id: this.nextId++, from, to, job };
+      s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, spec: job.spec, from, to });
+    }
+  }
+
+  receive(slot, data) {
+    const chunk = slot.busy;
+    if (chunk?.id !== data.id) {
+      const call = this.calls?.get(data.id);
+      if (call) {
+        this.calls.delete(data.id);
+        slot.call = null;
+        if (data.type === 'error') call.fail(new Error(data.message));
+        else call.done(data.result);
+      }
+      return;
+    }
+    slot.busy = null;
+    const job = chunk.job;
+    if (job !== this.job) return;
+    if (data.type === 'error') return this.finish(new Error(data.message));
+    const n = chunk.to - chunk.from;
+    const per = data.ms / n;
+    job.msPerRun = job.msPerRun === null ? per : 0.7 * job.msPerRun + 0.3 * per;
+    job.left -= n;
+    job.onRows(data.result);
+    if (job.left === 0) return this.finish(null);
+    this.pump();
+  }
+
+  failed(slot, why) {
+    const job = slot.busy?.job;
+    if (job && job === this.job) {
+      this.terminate();
+      this.finish(new Error(why));
+    }
+  }
+
+  /** One call on an idle worker (op 'summary' | 'output' | 'csv'); resolves to its result. */
+  async call(op, spec, rows) {
+    await this.warm();
+    this.calls ??= new Map();
+    const slot = this.slots.find((s) => !s.busy && !s.call) ?? this.slots[0];
+    const id = this.nextId++;
+    return new Promise((done, fail) => {
+      this.calls.set(id, { done, fail });
+      slot.call = id;
+      slot.w.postMessage({ type: 'study', op, id, spec, rows });
+    });
+  }
+}
