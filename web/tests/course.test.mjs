@@ -302,6 +302,9 @@ test('the lesson page: three figures in one group, two controls, a live check', 
 test('axe-core: no serious or critical violations on the main page, the embed, the lesson and a page of custom elements', async () => {
   const cases = [
     ['main page', `${dist.url}`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
+    // The Study panel with a Monte Carlo's strip plot and win rates, opened from its link.
+    ['main page, Study panel with results', `${dist.url}?study=${encodeURIComponent(JSON.stringify({ scenario: 'B', controllers: ['pd', 'proposed'], set: { duration: 3 }, random: [{ path: 'plant.m', uniform: [0.6, 0.8] }], runs: 4 }))}`,
+      async (page) => page.waitForSelector('#study-wins li', { timeout: 30000 })],
     ['embed mode', `${dist.url}?embed=1&fig=thrust&ctl=pd,proposed`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
     ['lesson', `${dist.url}examples/saturation-lesson.html`, async (page) => page.waitForFunction(() => window.__test.runs.length >= 1, null, { timeout: 20000 })],
     ['custom elements', figuresUrl(), async (page) => {

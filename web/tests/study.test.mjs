@@ -1,0 +1,189 @@
+// The Study panel in Chromium (Playwright), against web/dist: a small sweep and a
+// small Monte Carlo, a cell loaded into the main figures with the CLI's IAE, cancel,
+// the address round trip, bad input beside its control. Screenshots of both views go
+// to $STUDY_SHOTS (default test-artifacts/). The page is read through its DOM and its
+// documented `rotorlab:study` and `rotorlab:drawn` events (inject.mjs records the latter).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { build } from '../build.mjs';
+import { startServer } from '../serve.mjs';
+import { instrument } from './inject.mjs';
+
+const web = join(dirname(fileURLToPath(import.meta.url)), '..');
+const repo = join(web, '..');
+const shots = process.env.STUDY_SHOTS || join(repo, 'test-artifacts');
+const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
+const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+const SWEEP = {
+  scenario: 'B', controllers: ['proposed'], set: { duration: 5 },
+  sweep: [{ path: 'controller.proposed.gains.z.k1', linspace: [1, 3, 2] }, { path: 'controller.proposed.gains.z.k2', values: [1, 2, 4] }],
+};
+const MC = {
+  scenario: 'B', controllers: ['pd', 'proposed'], set: { duration: 5 },
+  random: [{ path: 'plant.m', uniform: [0.6, 0.8] }, { path: 'disturbance.scale', normal: [1, 0.2] }], runs: 6, seed: 3,
+};
+const BIG = { scenario: 'B', controllers: ['proposed'], set: { duration: 30 }, sweep: [{ path: 'controller.proposed.gains.z.k1', linspace: [0.5, 5, 21] }, { path: 'controller.proposed.gains.z.k2', linspace: [0.5, 5, 21] }] };
+
+let server, browser;
+before(async () => {
+  mkdirSync(shots, { recursive: true });
+  await build({ quiet: true });
+  server = await startServer({ root: join(web, 'dist'), port: 0 });
+  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function open(query = '') {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  await page.addInitScript(() => {
+    window.__study = [];
+    addEventListener('rotorlab:study', (e) => window.__study.push({ ...e.detail, at: performance.now() }));
+  });
+  await instrument(page, { wrap: false });
+  await page.goto(server.url + query);
+  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
+  return { page, problems, close: () => context.close() };
+}
+
+const until = (page, state, n = 1) => page.waitForFunction(([s, k]) => window.__study.filter((e) => e.state === s).length >= k, [state, n], { timeout: 60000 });
+const events = (page) => page.evaluate(() => window.__study);
+
+/** Puts `spec` in the panel's JSON field and presses Run. */
+async function runSpec(page, spec) {
+  await page.fill('#study-json', JSON.stringify(spec));
+  await page.dispatchEvent('#study-json', 'change');
+  await page.click('#study-run');
+}
+
+function cliIae(scenario, controller, sets) {
+  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
+  const out = execFileSync(cli, ['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none', ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8' });
+  return JSON.parse(out).iae;
+}
+
+test('a small sweep: heat map, a cell (keyboard) loads that run with the CLI\'s IAE, the address reopens it', async () => {
+  const { page, problems, close } = await open();
+  await runSpec(page, SWEEP);
+  await until(page, 'done');
+  const done = (await events(page)).find((e) => e.state === 'done');
+  assert.equal(done.runs, 6);
+  assert.equal(await page.locator('.study-maps canvas').count(), 1);
+  assert.match(await page.textContent('#study-status'), /^Done: 6 runs/);
+  await page.locator('.study-maps canvas').screenshot({ path: join(shots, 'study-sweep-small.png') });
+
+  // The mouse: the cell k1 = 3 (second row from the bottom), k2 = 2 (second column);
+  // cells are 48 px (300 px / 3 columns, at most 48) from x = 58, y = 8 px.
+  const draws = await page.evaluate(() => window.__test.drawn.length);
+  await page.locator('.study-maps canvas').click({ position: { x: 58 + 1.5 * 48, y: 8 + 0.5 * 48 } });
+  assert.match(await page.textContent('#study-readout'), /^Run 4: Proposed, controller\.proposed\.gains\.z\.k1 = 3, controller\.proposed\.gains\.z\.k2 = 2: IAE z = /);
+  await page.waitForFunction((d) => window.__test.drawn.length > d && window.__test.drawn.at(-1).runs.length === 1, draws, { timeout: 15000 });
+  const iae = await page.evaluate(() => window.__test.iae());
+  assert.deepEqual(Object.keys(iae), ['proposed']);
+  assert.deepEqual(iae.proposed, cliIae('B', 'proposed', ['duration=5', 'controller.proposed.gains.z.k1=3', 'controller.proposed.gains.z.k2=2']));
+
+  // The address holds the study; opening it runs the same study again.
+  await page.waitForFunction(() => new URLSearchParams(location.search).has('study'));
+  const search = await page.evaluate(() => location.search);
+  assert.deepEqual(JSON.parse(new URLSearchParams(search).get('study')), SWEEP);
+  const b = await open(search);
+  await until(b.page, 'done');
+  assert.deepEqual(JSON.parse(await b.page.inputValue('#study-json')), SWEEP);
+  assert.equal((await events(b.page)).find((e) => e.state === 'done').runs, 6);
+  assert.deepEqual([...problems, ...b.problems], []);
+  await b.close();
+  await close();
+});
+
+test('a small Monte Carlo: the distributions, the paired win rates, a clicked point loads its run', async () => {
+  const { page, problems, close } = await open('?smetric=iae.x');
+  assert.equal(await page.inputValue('#study-metric'), 'iae.x');
+  await runSpec(page, MC);
+  await until(page, 'summary');
+  assert.equal(await page.locator('.study-strip canvas').count(), 1);
+  const sentences = await page.locator('#study-wins li').allTextContents();
+  assert.ok(sentences.some((s) => /^Proposed beats PD on x IAE in [\d.]+ % of 6 runs\.$/.test(s)), sentences.join('\n'));
+  assert.ok(sentences.some((s) => /^PD beats Proposed on x IAE in [\d.]+ % of 6 runs\.$/.test(s)));
+  await page.selectOption('#study-metric', 'iae.z');
+  await page.locator('#study-panel').screenshot({ path: join(shots, 'study-montecarlo.png') });
+  // The keyboard: focus the plot (PD, draw 0), up to draw 1, Enter.
+  const draws = await page.evaluate(() => window.__test.drawn.length);
+  await page.focus('.study-strip canvas');
+  await page.keyboard.press('ArrowUp');
+  await page.keyboard.press('Enter');
+  await until(page, 'loaded');
+  const loaded = (await events(page)).find((e) => e.state === 'loaded');
+  assert.equal(loaded.controller, 'pd');
+  assert.deepEqual(loaded.ctl, ['pd', 'proposed']); // the same draw, both controllers
+  await page.waitForFunction((d) => window.__test.drawn.length > d, draws, { timeout: 15000 });
+  assert.equal(loaded.index, 2);
+  assert.match(await page.textContent('#study-readout'), /^Run 2: PD, draw 1 \(disturbance\.scale = [\d.]+, plant\.m = [\d.]+\): IAE z = [\d.]+\./);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('cancel stops a running study within 0.1 s; bad input shows the core\'s message beside its control and keeps the plots', async () => {
+  const { page, problems, close } = await open();
+  await runSpec(page, SWEEP);
+  await until(page, 'done');
+  await runSpec(page, BIG);
+  await until(page, 'progress', 2);
+  const clicked = await page.evaluate(() => { document.getElementById('study-cancel').click(); return performance.now(); });
+  await until(page, 'cancelled');
+  const ev = await events(page);
+  const cancelled = ev.find((e) => e.state === 'cancelled');
+  assert.ok(cancelled.at - clicked < 100, `cancelled after ${cancelled.at - clicked} ms`);
+  await page.waitForTimeout(400);
+  const later = (await events(page)).filter((e) => e.at > cancelled.at && e.state === 'progress');
+  assert.deepEqual(later, [], 'no chunk arrives after cancel');
+  assert.ok(cancelled.done < 441);
+  assert.match(await page.textContent('#study-status'), /^Cancelled after \d+ of 441 runs/);
+
+  // Bad input: an unknown field, a value out of range, too many runs.
+  const cases = [
+    [{ ...SWEEP, sweep: [{ path: 'controller.proposed.gains.z.k9', linspace: [1, 2, 3] }] }, '#study-sweep-0-err', /^sweep\.0: controller\.proposed\.gains\.z\.k9: no such field; known here: /],
+    [{ ...SWEEP, sweep: [SWEEP.sweep[0], { path: 'duration', values: [5, -1] }] }, '#study-sweep-1-err', /^sweep\.1: duration = -1: must be greater than 0/],
+    [{ ...SWEEP, sweep: [{ path: 'duration', linspace: [1, 2, 5001] }] }, '#study-sweep-0-err', /5000/],
+    [{ ...MC, random: [{ path: 'plant.m', uniform: [-1, 1] }] }, '#study-random-0-err', /^random\.0\.uniform: plant\.m = -1: must be greater than 0/],
+    [{ ...MC, runs: 3000, controllers: ['pd', 'proposed'] }, '#study-runs-err', /^runs = 1 cells × 3000 draws × 2 controllers = 6000 runs: at most 5000 runs a study$/],
+  ];
+  const shown = await page.locator('.study-maps canvas').count();
+  for (const [spec, where, msg] of cases) {
+    const n = (await events(page)).length;
+    await runSpec(page, spec);
+    await page.waitForFunction((k) => window.__study.length > k, n);
+    const last = (await events(page)).at(-1);
+    assert.equal(last.state, 'invalid', JSON.stringify(spec));
+    const text = await page.locator(where).textContent();
+    assert.match(text, msg);
+    assert.equal(text, last.message);
+    assert.equal(await page.locator('.study-maps canvas').count(), shown, 'the plots shown stay');
+  }
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('screenshots: the gain map of the z loop (a 21 × 21 sweep) and "RBF under a gust" (a line chart)', async () => {
+  const { page, close } = await open();
+  await page.selectOption('#study-preset', 'rbf-gust');
+  await page.click('#study-run');
+  await until(page, 'done');
+  await page.locator('#study-plots').screenshot({ path: join(shots, 'study-rbf-gust-line.png') });
+  await page.selectOption('#study-preset', 'gain-map-z');
+  await page.click('#study-run');
+  await until(page, 'done', 2);
+  await page.locator('#study-plots').screenshot({ path: join(shots, 'study-gain-map-z.png') });
+  await close();
+});
