@@ -224,7 +224,11 @@ impl<L: AxisLaw> Cascade<L> {
     /// 2. x, y loops (f = 0, b = max(U1, 1e−6)/m) → Ux, Uy;
     /// 3. Eq. 7 → φd, θd;
     /// 4. φ, θ, ψ loops (f1..f3 of Eq. 5, b = 1/I) → U2, U3, U4.
-    #[inline]
+    ///
+    /// Always inlined: the step loop is compiled twice per controller (with
+    /// and without the trace), and out of line its output goes through memory
+    /// (measured: +4 % of a PD run natively).
+    #[inline(always)]
     pub fn step(
         &mut self,
         s: &State,
