@@ -184,7 +184,7 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
     let max_pos = cfg.divergence.max_position;
 
     let mut s = cfg.initial_state;
-    let width = super::trace::columns_of(optional).len();
+    let width = super::trace::width_of(optional);
     let mut rows = Vec::with_capacity(if RECORD {
         cfg.trace_rows() as usize * width
     } else {

@@ -451,6 +451,15 @@ pub fn columns_of(on: Optional) -> Vec<ColumnInfo> {
     columns_where(|w| w.is_none_or(|w| on.has(w)))
 }
 
+/// How many columns a run of `on` records (the row width), without forming names.
+pub fn width_of(on: Optional) -> usize {
+    COLUMN_GROUPS
+        .iter()
+        .filter(|g| g.when.is_none_or(|w| on.has(w)))
+        .map(|g| g.names.len())
+        .sum()
+}
+
 fn columns_where(keep: impl Fn(Option<When>) -> bool) -> Vec<ColumnInfo> {
     let mut out = Vec::with_capacity(COLUMNS);
     let always = COLUMN_GROUPS.iter().filter(|g| g.when.is_none());
