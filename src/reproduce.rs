@@ -287,7 +287,7 @@ pub struct PaperNote {
 }
 
 /// The spec's section 7, which the CLI and the page both show.
-pub const PAPER_NOTES: [PaperNote; 10] = [
+pub const PAPER_NOTES: [PaperNote; 11] = [
     PaperNote {
         text: "Eq. 48's ±1.32 on Ux, Uy is twice what Eq. 47 implies (0.661). It never binds in these runs; rotorlab keeps 1.32 as printed.",
         option: "limits.uxy",
@@ -327,6 +327,10 @@ pub const PAPER_NOTES: [PaperNote; 10] = [
     PaperNote {
         text: "Beyond the paper (scenario F): with 1 cm of position noise, the backward difference of φd, θd drives the proposed controller's tilt commands to their ±30° limit within a second and the flight breaks down, with or without the RBF; with the dirty derivative it holds, and PD holds either way.",
         option: "cascade.attitude_ref_derivative",
+    },
+    PaperNote {
+        text: "Beyond the paper (scenario G, U1 limit 8 N: about 2 s saturated): Eq. 27, no anti-saturation and the compensating signal of command-filtered backstepping (Farrell et al. 2009) fly within about 1 % of each other on z IAE, because the law has no integrator to wind up (DSC's filter is a first-order lag, θ̂ leaks). Eq. 27 changes mainly the commanded peak (366.5 → 138.8 N), not the flight.",
+        option: "controller.proposed.anti_saturation_scheme",
     },
 ];
 
