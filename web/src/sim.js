@@ -91,6 +91,11 @@ export class SimPool {
     return this.job({ type: 'run', ctl, config });
   }
 
+  /** Scenario G with each anti-saturation scheme (rl.antiWindupComparison()). */
+  antiWindup() {
+    return this.job({ type: 'antiwindup' }).then((r) => r.rows);
+  }
+
   /** The trace as CSV (run.toCsv()). */
   csv(config) {
     return this.job({ type: 'export', format: 'csv', config }).then((r) => r.text);

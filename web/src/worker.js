@@ -2,7 +2,9 @@
 //   in:  {type:'init', module}  (a compiled WebAssembly.Module, shared with the page)
 //        {type:'run', id, ctl, config}
 //        {type:'export', id, config, format:'csv'}
-//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns}
+//        {type:'antiwindup', id}  (scenario G with each anti-saturation scheme)
+//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns, theory}
+//        (theory: null, or with theory.record { stability, weights: { t, grid, loops: { axis: Float64Array } } | null })
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
 //        {type:'study', id, op, spec, from, to, rows}  (the Study panel's pool, study.js):
 //          op 'rows': runStudyIndices(spec, from, to), metrics only → {type:'study', id, result: rows, ms}
@@ -24,6 +26,10 @@ self.onmessage = async ({ data: msg }) => {
   if (msg.type === 'study') return study(msg);
   let run;
   try {
+    if (msg.type === 'antiwindup') {
+      self.postMessage({ type: 'antiwindup', id: msg.id, rows: rl.antiWindupComparison() });
+      return;
+    }
     const t0 = performance.now();
     run = rl.simulate(msg.config);
     if (msg.type === 'export') {
@@ -31,12 +37,13 @@ self.onmessage = async ({ data: msg }) => {
       return;
     }
     const columns = run.columns();
+    const theory = theoryOf(run, msg.config);
     const ms = performance.now() - t0;
-    const buffers = [...new Set(Object.values(columns).map((a) => a.buffer))];
+    const buffers = [...new Set([...Object.values(columns), ...Object.values(theory?.weights?.loops ?? {})].map((a) => a.buffer))];
     self.postMessage(
       {
         type: 'result', id: msg.id, ctl: msg.ctl, ms, rows: run.rows,
-        metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), columns,
+        metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), columns, theory,
       },
       buffers,
     );
@@ -58,4 +65,20 @@ function study(msg) {
     const trap = e instanceof WebAssembly.RuntimeError;
     self.postMessage({ type: 'error', id: msg.id, trap, message: trap ? `RuntimeError: ${e.message}` : String(e?.message ?? e) });
   }
+}
+
+// What the theory panels read (theory.js, rbfmap.js): the Eq. 42 report and the weight snapshots.
+function theoryOf(run, config) {
+  if (!config.theory?.record) return null;
+  let stability;
+  try {
+    stability = run.stability();
+  } catch (e) {
+    return { error: String(e?.message ?? e), stability: null, weights: null };
+  }
+  const grid = config.theory.weights_every > 0 ? run.rbfGrid() : null;
+  const weights = grid && {
+    t: run.weightTimes(), grid, loops: Object.fromEntries(['x', 'y', 'z', 'phi', 'theta', 'psi'].map((a) => [a, run.weights(a)])),
+  };
+  return { stability, weights };
 }
