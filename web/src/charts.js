@@ -332,6 +332,7 @@ export class Figure {
       const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
       // Runs cut short by divergence are padded with gaps.
       const data = [t, ...list.map((ser) => (ser.data.length === rows ? ser.data : pad(ser.data, rows)))];
+      s.list = list;
       const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
       if (s.plot && s.sig === sig) {
         s.plot.setData(data);
@@ -369,10 +370,11 @@ export class Figure {
       height,
       legend: { show: false },
       cursor: { sync: { key: fig.sync }, drag: { x: true, y: false }, points: { size: 7 } },
-      scales: { x: { time: false } },
+      focus: { alpha: 0.25 }, // highlight() dims the other lines
+      scales: { x: { time: false }, ...(def.log && { y: { distr: 3 } }) },
       axes: [
         { ...axisStyle, label: last ? 't (s)' : undefined, labelSize: last ? 24 : 0, size: last ? 40 : 30 },
-        { ...axisStyle, label: def.y, labelSize: 22, size: axisSize },
+        { ...axisStyle, label: def.y, labelSize: 22, size: axisSize, ...(def.log && { values: (u, splits) => splits.map(logTick) }) },
       ],
       series: [{ label: 't' }, ...list.map((ser) => ({ label: ser.label, stroke: ser.stroke, width: ser.width, dash: ser.dash, points: { show: false } }))],
       hooks: {
@@ -390,6 +392,20 @@ export class Figure {
         draw: [(u) => drawMarkers(u, list)],
       },
     };
+  }
+
+  /** Highlights the lines that read column `col` of the run `run` (null: none); returns how many. */
+  highlight(col, run = null) {
+    this.flush();
+    let n = 0;
+    for (const s of this.slots) {
+      if (!s.plot) continue;
+      const k = col == null ? -1 : (s.list ?? []).findIndex((ser) => ser.col === col && (!run || ser.run?.ctl === run));
+      s.plot.setSeries(k < 0 ? null : k + 1, { focus: true });
+      if (k < 0) delete s.box.dataset.highlight;
+      else { s.box.dataset.highlight = col; n++; }
+    }
+    return n;
   }
 
   /** Scales the time window by `f` about its middle (Infinity: the whole run), within the run. */
@@ -456,6 +472,21 @@ export class Figure {
     return blob;
   }
 }
+
+/** Puts the shared cursor of the charts under `sync` at sample `idx`; false if none is drawn. */
+export function moveCursor(idx, sync = 'rotorlab') {
+  const u = [...group(sync)].find((p) => p.root.isConnected && p.data[0]?.length > idx);
+  if (!u) return false;
+  const t = u.data[0][idx];
+  const { min, max } = u.scales.x;
+  if (t < min || t > max) u.setScale('x', { min: Math.max(u.data[0][0], t - (max - min) / 2), max: Math.max(u.data[0][0], t - (max - min) / 2) + (max - min) });
+  const y = u.data.slice(1).find((a) => a[idx] != null);
+  u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
+  return true;
+}
+
+// Log-axis ticks: 10, 1, 0.1, then 1e-3 and below.
+const logTick = (v) => (v == null ? '' : v >= 0.01 && v < 1e4 ? String(Number(v.toPrecision(2))) : v.toExponential(0).replace('-', '−'));
 
 function pad(a, n) {
   const out = new Array(n).fill(null);
