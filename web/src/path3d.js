@@ -1,5 +1,8 @@
 // The 3-D path against the reference: an orthographic projection on a 2-D canvas,
 // rotated by dragging or with the arrow keys. Each axis is scaled to the box.
+// At the shared cursor's time each controller's quadrotor is drawn (an X-frame with
+// four rotors, turned by φ, θ, ψ); Play moves that cursor (1×, 5×, 20×) for every
+// chart. Nothing plays by itself (prefers-reduced-motion or not).
 import { downloadBlob, makeLazy } from './charts.js';
 import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
 import { dataTable, drawMarker, swatch } from './readable.js';
@@ -8,7 +11,8 @@ const DEG = Math.PI / 180;
 
 export class PathView {
   /** def: the figures.js entry ('path'); describe(runs) → its summary. */
-  constructor(def, parent, { describe } = {}) {
+  constructor(def, parent, { describe, seek } = {}) {
+    this.seek = seek ?? ((i) => this.setMarker(i)); // puts the shared cursor at a sample
     this.def = def;
     this.describe = describe;
     this.el = document.createElement('section');
@@ -59,8 +63,35 @@ export class PathView {
     this.canvas.setAttribute('aria-label', '3-D path of each controller and the reference. Drag, or focus and use the arrow keys, to rotate; 0 resets the view.');
     const hint = document.createElement('p');
     hint.className = 'fig-note';
-    hint.textContent = 'Drag to rotate (or focus it and use the arrow keys; 0 resets). Each axis is scaled to fit the box.';
-    this.el.append(head, this.legend, this.summary, this.canvas, hint, this.table);
+    hint.textContent = 'Drag to rotate (or focus it and use the arrow keys; 0 resets; Space plays or pauses). Each axis is scaled to fit the box; the quadrotors are drawn to the box’s own scale, at the cursor time, tilted by φ, θ, ψ (front rotors filled).';
+    this.playButton = document.createElement('button');
+    this.playButton.type = 'button';
+    this.playButton.id = 'path-play';
+    this.playButton.className = 'small';
+    this.playButton.textContent = 'Play';
+    this.playButton.setAttribute('aria-pressed', 'false');
+    this.playButton.setAttribute('aria-label', 'Play: fly the run (moves the cursor of every chart)');
+    this.playButton.addEventListener('click', () => this.togglePlay());
+    this.speed = document.createElement('select');
+    this.speed.id = 'path-speed';
+    for (const v of [1, 5, 20]) {
+      const o = document.createElement('option');
+      o.value = String(v);
+      o.textContent = `${v}×`;
+      this.speed.append(o);
+    }
+    const speedLabel = document.createElement('label');
+    speedLabel.htmlFor = 'path-speed';
+    speedLabel.textContent = 'Speed';
+    this.clock = document.createElement('span');
+    this.clock.className = 'desc';
+    this.clock.id = 'path-clock';
+    this.clock.setAttribute('aria-live', 'off');
+    const player = document.createElement('div');
+    player.className = 'buttons player';
+    player.append(this.playButton, speedLabel, this.speed, this.clock);
+    this.el.append(head, this.legend, this.summary, player, this.canvas, hint, this.table);
+    this.quad = 0; // the sample the quadrotors are drawn at (the last cursor position)
     parent.append(this.el);
     this.yaw = -50 * DEG;
     this.pitch = 25 * DEG;
@@ -96,6 +127,7 @@ export class PathView {
       const moves = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] };
       if (moves[e.key]) this.rotate(...moves[e.key]);
       else if (e.key === '0') { this.yaw = -50 * DEG; this.pitch = 25 * DEG; this.draw(); }
+      else if (e.key === ' ') this.togglePlay();
       else return;
       e.preventDefault();
     });
@@ -122,7 +154,11 @@ export class PathView {
       const r = runs[0].columns;
       this.series.push({ label: 'reference', colour: '#111', dash: [7, 5], x: r.x_ref, y: r.y_ref, z: r.z_ref });
     }
-    for (const run of runs) this.series.push({ label: run.label, colour: CTL_COLOURS[run.ctl], marker: CTL_MARKERS[run.ctl], x: run.columns.x, y: run.columns.y, z: run.columns.z });
+    for (const run of runs) {
+      const c = run.columns;
+      this.series.push({ label: run.label, colour: CTL_COLOURS[run.ctl], marker: CTL_MARKERS[run.ctl], x: c.x, y: c.y, z: c.z, att: [c.phi, c.theta, c.psi] });
+    }
+    this.t = runs.length ? runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t) : null;
     this.legend.replaceChildren(...this.series.map((s) => {
       const li = document.createElement('li');
       li.append(swatch({ stroke: s.colour, dash: s.dash, marker: s.marker }), document.createTextNode(s.label));
@@ -154,7 +190,43 @@ export class PathView {
   setMarker(idx) {
     if (idx === this.marker) return;
     this.marker = idx;
+    if (idx != null) this.quad = idx;
     this.draw();
+  }
+
+  togglePlay() {
+    if (this.playing) return this.pause();
+    const t = this.t;
+    if (!t?.length) return;
+    if (this.quad >= t.length - 1) this.quad = 0; // from the start again
+    this.playing = true;
+    this.playButton.textContent = 'Pause';
+    this.playButton.setAttribute('aria-pressed', 'true');
+    this.playButton.setAttribute('aria-label', 'Pause the flight');
+    let at = t[this.quad];
+    let last = performance.now();
+    const frame = (now) => {
+      if (!this.playing) return;
+      const sp = Number(this.speed.value);
+      at += ((now - last) / 1000) * ([1, 5, 20].includes(sp) ? sp : 1);
+      last = now;
+      const tt = this.t;
+      let i = this.quad;
+      while (i < tt.length - 1 && tt[i + 1] <= at) i++;
+      if (i !== this.quad) this.seek(i);
+      this.quad = i; // even when the seek went nowhere
+      if (i >= tt.length - 1) return this.pause();
+      this.raf = requestAnimationFrame(frame);
+    };
+    this.raf = requestAnimationFrame(frame);
+  }
+
+  pause() {
+    this.playing = false;
+    cancelAnimationFrame(this.raf);
+    this.playButton.textContent = 'Play';
+    this.playButton.setAttribute('aria-pressed', 'false');
+    this.playButton.setAttribute('aria-label', 'Play: fly the run (moves the cursor of every chart)');
   }
 
   draw() {
@@ -268,6 +340,7 @@ export class PathView {
       }
     }
     g.setLineDash([]);
+    this.drawQuads(g, project, norm, scale);
     if (this.marker != null) {
       for (const s of this.series) {
         const i = this.marker;
@@ -279,6 +352,49 @@ export class PathView {
         g.fill();
       }
     }
+  }
+
+  /** Each controller's quadrotor at sample this.quad: arms along body ±x ± y, rotors, and body z. */
+  drawQuads(g, project, norm, scale) {
+    const i = this.quad;
+    const L = 0.17; // arm length, in box units (the box is 2 wide)
+    let drawn = 0;
+    for (const s of this.series) {
+      if (!s.att || i < 0 || i >= s.x.length) continue;
+      const [phi, th, psi] = s.att.map((a) => a?.[i] ?? 0);
+      const [cf, sf, ct, st, cs, ss] = [Math.cos(phi), Math.sin(phi), Math.cos(th), Math.sin(th), Math.cos(psi), Math.sin(psi)];
+      // R = Rz(ψ) Ry(θ) Rx(φ), body → world.
+      const R = [
+        [cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
+        [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
+        [-st, ct * sf, ct * cf],
+      ];
+      const c = [norm(s.x[i], 0), norm(s.y[i], 1), norm(s.z[i], 2)];
+      const at = (b) => project(...[0, 1, 2].map((k) => c[k] + L * (R[k][0] * b[0] + R[k][1] * b[1] + R[k][2] * b[2])));
+      const hub = project(...c);
+      const arms = [[1, 1], [1, -1], [-1, -1], [-1, 1]].map(([a, b]) => [a / Math.SQRT2, b / Math.SQRT2, 0]);
+      g.lineWidth = 3;
+      g.strokeStyle = s.colour;
+      g.fillStyle = s.colour;
+      for (const b of arms) {
+        const p = at(b);
+        g.beginPath(); g.moveTo(hub[0], hub[1]); g.lineTo(p[0], p[1]); g.stroke();
+        g.beginPath(); g.arc(p[0], p[1], Math.max(3, scale * L * 0.35), 0, 2 * Math.PI);
+        g.lineWidth = 1.5;
+        if (b[0] > 0) g.fill(); else g.stroke(); // front rotors filled: the heading
+        g.lineWidth = 3;
+      }
+      const up = at([0, 0, 0.6]);
+      g.lineWidth = 1.5;
+      g.beginPath(); g.moveTo(hub[0], hub[1]); g.lineTo(up[0], up[1]); g.stroke();
+      drawn++;
+    }
+    if (this.t) {
+      const t = this.t[Math.min(i, this.t.length - 1)];
+      this.clock.textContent = `t = ${t.toFixed(2)} s`;
+      this.canvas.dataset.quadT = String(t);
+    }
+    this.canvas.dataset.quads = String(drawn);
   }
 
   async savePng(download = true) {
