@@ -61,7 +61,7 @@ class App {
   constructor(pool) {
     this.pool = pool;
     this.cat = rl.catalogue();
-    this.figures = figureRegistry(this.cat);
+    this.figures = figureRegistry(this.cat).filter((f) => !f.page); // the theory figures need the page's theory run
     this.groups = new Map();
     this.runs = new Map(); // JSON of a run's config → Promise of its result
     this.anon = 0;

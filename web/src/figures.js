@@ -1,6 +1,10 @@
 // Every figure of the page, one entry each: adding a figure is adding an entry.
 //   { id, title, view, columns, note?, charts? }
-// view: 'time' (uPlot charts, charts.js), 'path' (path3d.js) or 'metrics' (metrics.js);
+// view: 'time' (uPlot charts, charts.js), 'path' (path3d.js), 'metrics' (metrics.js) or
+// one of the theory views (theory.js: 'stability', 'antiwindup'; rbfmap.js; law.js);
+// theory: it reads the theory.record columns or report (the page records them for the
+// primary proposed run only while such a figure is shown); page: the playground page
+// only (not a <rotorlab-figure>, whose runs do not record the theory);
 // columns: the trace columns it reads (a test checks them against the core's and
 // against what its series read); charts (time views): [{ id, y, series(runs) → lines, empty }].
 // Symbols and units come from the core's catalogue; the colours are the page's.
@@ -42,6 +46,10 @@ const cmdApplied = (runs, c) => [
   ...ctlSeries(runs, `${c}_cmd`, { dash: DASH, width: 1.5, label: (r) => `${r.label} commanded` }),
   ...ctlSeries(runs, c, { label: (r) => `${r.label} applied` }),
 ];
+// The run the theory figures read: the proposed one recorded with theory.record (main.js).
+export const theoryRun = (runs) => runs.find((r) => r.theory?.stability);
+// A log axis shows only positive values; the rest become gaps.
+const positive = (a) => Array.from(a, (v) => (v > 0 ? v : null));
 const time = (id, title, charts, note) => ({ id, title, note, view: 'time', charts, columns: [...new Set(charts.flatMap((c) => c.columns))] });
 
 /** The figures for a catalogue (rotorlab's `catalogue()`: axes, inputs, columns). */
@@ -101,7 +109,49 @@ export function figureRegistry({ axes, inputs, columns }) {
         return r ? axes.map((a) => ({ label: `‖θ̂‖ ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `theta_norm_${a.id}` })) : [];
       },
     }]),
-    { id: 'path', title: '3-D path against the reference', view: 'path', columns: [...pos.map((a) => a.id), ...pos.map((a) => `${a.id}_ref`)] },
+    { id: 'path', title: '3-D path against the reference, and the quadrotor at the cursor', view: 'path', columns: [...pos.map((a) => a.id), ...pos.map((a) => `${a.id}_ref`), ...att.map((a) => a.id)] },
     { id: 'metrics', title: 'Metrics', view: 'metrics', columns: [] },
+    // The theory beside the flight (shared/spec/theory.md): only the primary proposed run records it.
+    {
+      id: 'stability', title: 'What the proof guarantees (Eq. 42), beside what the run does', view: 'stability', theory: true, page: true,
+      columns: [...axes.map((a) => a.id), ...axes.map((a) => `${a.id}_ref`)],
+    },
+    {
+      ...time('lyapunov', 'Lyapunov function per loop: V_obs = V1 + V2 + V4 (solid), V3 with θ* taken as the final weights (dotted), the Eq. 44 envelope (dashed)', [pos, att].map((group, i) => ({
+        id: `lyap-${i ? 'att' : 'pos'}`, y: 'V (log scale)', log: true,
+        columns: group.flatMap((a) => [`v_obs_${a.id}`, `v3_${a.id}`, `v_bound_${a.id}`]),
+        empty: 'The Lyapunov function is recorded for “Proposed” only: select it.',
+        series: (runs) => {
+          const r = theoryRun(runs);
+          return !r ? [] : group.flatMap((a) => [
+            { label: `V_obs ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `v_obs_${a.id}`, data: positive(r.columns[`v_obs_${a.id}`]) },
+            { label: `V3 ${a.symbol} (θ* taken as the final weights)`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DOT, run: r, col: `v3_${a.id}`, data: positive(r.columns[`v3_${a.id}`]) },
+            { label: `Eq. 44 envelope ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `v_bound_${a.id}`, data: positive(r.columns[`v_bound_${a.id}`]) },
+          ]);
+        },
+      })), 'V3 needs the ideal weights θ*, which nobody knows: it is taken as the final weights θ̂(T), so it is 0 at the end by construction. The envelope uses the estimated Q (see the panel above); with r* ≤ 0 there is none.'),
+      theory: true, page: true,
+    },
+    {
+      id: 'rbfmap', title: 'What the RBF network can reach: Δ̂(e) over the (e1, e2) plane at the cursor time', view: 'rbfmap', theory: true, page: true,
+      columns: axes.flatMap((a) => [a.id, `${a.id}_ref`, `z2_${a.id}`, `filter_err_${a.id}`, `dhat_${a.id}`, `delta_${a.id}`]),
+    },
+    { id: 'law', title: 'The proposed law (Eqs. 15–28), term by term', view: 'law', theory: true, page: true, columns: [] },
+    {
+      ...time('dsc', 'The law’s inner signals: surface error z2 = x2 − a (solid) and filter error y = a − x̄2 (dashed)', [pos, att].map((group, i) => ({
+        id: `dsc-${i ? 'att' : 'pos'}`, y: `z2, y (${unit(`z2_${group[0].id}`)})`,
+        columns: group.flatMap((a) => [`z2_${a.id}`, `filter_err_${a.id}`]),
+        empty: 'These signals are recorded for “Proposed” only: select it.',
+        series: (runs) => {
+          const r = theoryRun(runs);
+          return !r ? [] : group.flatMap((a) => [
+            { label: `z2 ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `z2_${a.id}` },
+            { label: `y ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `filter_err_${a.id}` },
+          ]);
+        },
+      }))),
+      theory: true, page: true,
+    },
+    { id: 'antiwindup', title: 'Saturation that lasts (scenario G): Eq. 27, none, and a compensating signal', view: 'antiwindup', page: true, columns: [] },
   ];
 }

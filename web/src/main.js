@@ -19,6 +19,7 @@ import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js'
 import { primaryRun, summarize } from './readable.js';
 import { builtInState } from './offline.js';
 import { buildStudy } from './study.js';
+import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
 const pool = new SimPool({ workers: boot.workers, makeWorker: boot.makeWorker });
@@ -145,9 +146,11 @@ async function start() {
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };
   const describe = (f) => (runs) => summarize(f.id, runs, cat);
+  const theory = theoryViews({ page, root, onCursor, views: () => views, busy: () => scheduler.busy });
   const VIEWS = {
     time: (f) => new Figure(f, root, { onCursor, describe: describe(f), ...(s0.embed && { height: 150 }) }),
-    path: (f) => new PathView(f, root, { describe: describe(f) }),
+    path: (f) => new PathView(f, root, { describe: describe(f), seek: theory.seek }),
+    ...theory.VIEWS,
     metrics: () => makeLazy({
       el: $('metrics-panel'),
       update: (runs) => {
@@ -158,6 +161,7 @@ async function start() {
   };
   const shown = s0.embed ? FIGURES.filter((f) => f.id === s0.fig) : FIGURES;
   const views = shown.map((f) => VIEWS[f.view](f));
+  theory.start(shown, views);
   const metricsView = views[shown.findIndex((f) => f.view === 'metrics')];
   if (s0.embed) {
     document.body.classList.add('embed');
@@ -189,10 +193,12 @@ async function start() {
     }
     if (s.messages.url !== prev.messages.url || s.messages.link !== prev.messages.link || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages(s.messages, dismiss);
     if (s.shown !== prev.shown) {
-      draw(views, s.shown, s0.embed);
+      draw(views.filter((v) => !theory.owns(v)), s.shown, s0.embed);
+      theory.shown(s.shown.runs);
       flushIdle();
       if (s0.made && s.shown.gen === 1) store.dispatch({ type: 'link', text: linkCheck(s0.made, primaryRun(s.shown.runs), page.version) });
     } else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
+    if (s.config !== prev.config) theory.sync(s.config);
   });
   if (window.parent !== window) listen({ store, scheduler, validate });
   follow(page);

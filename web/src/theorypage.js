@@ -1,0 +1,59 @@
+// The theory figures on the playground page (issue 11), wired in with a few hooks
+// from main.js: their views, the extra run that records the theory (theory.js's
+// theoryFeed: the primary proposed run only, when idle and a theory figure is on
+// screen), the law's highlights and the shared cursor for the 3-D view's Play.
+import { moveCursor } from './charts.js';
+import { el } from './controls.js';
+import { AntiWindupPanel, StabilityPanel, theoryFeed } from './theory.js';
+import { RbfMapView } from './rbfmap.js';
+import { LawPanel } from './law.js';
+
+const pct = (v) => `${String(Number((v * 100).toPrecision(3)))} %`;
+
+/** page: main.js's ({ cat, pool, controls }); views() → every view of the page. */
+export function theoryViews({ page, root, onCursor, views, busy }) {
+  const { cat, pool, controls } = page;
+  const owned = new Set();
+  let law = null;
+  let feed = null;
+  const highlight = (col) => {
+    const where = [];
+    for (const v of views()) if (v.highlight && v.highlight(col, 'proposed') > 0) where.push(v.def.title);
+    return where;
+  };
+  return {
+    VIEWS: {
+      stability: (f) => new StabilityPanel(f, root, { axes: cat.axes }),
+      rbfmap: (f) => new RbfMapView(f, root, { axes: cat.axes }),
+      law: (f) => (law = new LawPanel(f, root, { axes: cat.axes, controls, highlight })),
+      antiwindup: (f) => new AntiWindupPanel(f, root, { pool }),
+    },
+    /** Puts every chart's cursor at sample i (the views follow through onCursor). */
+    seek: (i) => moveCursor(i) || onCursor(i),
+    /** After the views are built: the theory ones get their runs from the feed. */
+    start(defs, list) {
+      defs.forEach((f, i) => { if (f.theory) owned.add(list[i]); });
+      if (!owned.size) return;
+      // The outside-reach share per loop, in the metrics panel.
+      const panel = document.getElementById('metrics-panel');
+      if (panel && !panel.hidden) {
+        const p = el('p', { class: 'fig-note', id: 'outside-reach' });
+        panel.append(p);
+        owned.add({
+          el: p,
+          setRuns: (runs) => {
+            const r = runs.find((x) => x.theory?.stability);
+            p.textContent = !r ? '' : `Share of the run outside the RBF network’s reach, max_j ξj(e) < 0.01 (${r.label}): `
+              + cat.axes.map((a) => `${a.symbol} ${pct(r.theory.stability.loops[a.id].outside_reach)}`).join(', ');
+            for (const a of cat.axes) p.dataset[a.id] = r ? String(r.theory.stability.loops[a.id].outside_reach) : '';
+            return null;
+          },
+        });
+      }
+      feed = theoryFeed({ pool, busy, views: [...owned] });
+    },
+    owns: (v) => owned.has(v),
+    shown: (runs) => feed?.shown(runs),
+    sync: (config) => law?.sync(config),
+  };
+}
