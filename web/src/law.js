@@ -36,6 +36,7 @@ export class LawPanel {
   constructor(def, parent, { axes, controls, highlight }) {
     this.axes = axes;
     this.highlightFn = highlight;
+    this.controls = controls;
     this.loop = 'z';
     this.own = [];
     this.el = el('section', { class: 'figure theory law', id: `fig-${def.id}`, 'aria-labelledby': `fig-${def.id}-title` },
@@ -70,9 +71,10 @@ export class LawPanel {
     makeLazy(this);
   }
 
-  /** Follows the config (a switch moved elsewhere). */
+  /** Follows the config: these switches, and the sidebar's for the same paths (either may have moved). */
   sync(config) {
-    for (const c of this.own) c.sync(config);
+    const paths = new Set(this.own.flatMap((c) => c.paths));
+    for (const c of this.controls.list) if (c.paths.some((p) => paths.has(p))) c.sync(config);
   }
 
   update() { return null; }

@@ -135,7 +135,7 @@ export class RbfMapView {
   setMarker(idx) {
     if (idx == null || idx === this.idx) return; // the map stays at the last cursor time
     this.idx = idx;
-    if (this.run && this.visible !== false) this.draw();
+    if (this.run) this.draw(); // the map is recomputed only when the snapshot changes
   }
 
   draw() {
