@@ -1,6 +1,8 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID]
+//   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS]
+//   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
+//   --gap MS: pause between changes (default 20; 600 leaves the idle theory run time to run between them)
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - slider change → redrawn plots (input event → every chart's setData committed, and → the next frame), median and p95
@@ -16,6 +18,8 @@ const QUERY = arg('--url', '');
 const SLIDERS = (arg('--slider', 'proposed-pos-k1-slider,pd-pos-kp-slider')).split(',');
 const LOADS = Number(arg('--loads', 5));
 const WARMUP = Number(arg('--warmup', 5)); // changes dropped while the Wasm code tiers up
+const SCROLL = arg('--scroll', '');
+const GAP = Number(arg('--gap', 20));
 
 const root = await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
@@ -41,8 +45,12 @@ try {
   const runMs = await page.evaluate(() => window.__test.runMs);
   console.log(`  first simulation in the worker: ${Object.entries(runMs).map(([k, v]) => `${k} ${f(v)}`).join(', ')}`);
 
+  if (SCROLL) {
+    await page.evaluate((id) => document.getElementById(id)?.scrollIntoView(), SCROLL);
+    await page.waitForTimeout(1500);
+  }
   for (const slider of SLIDERS) {
-    const res = await page.evaluate(async ({ id, n, warm }) => {
+    const res = await page.evaluate(async ({ id, n, warm, gap }) => {
       const s = document.getElementById(id);
       if (!s) return null;
       const lo = Number(s.min), hi = Number(s.max);
@@ -59,7 +67,7 @@ try {
             const t1 = performance.now();
             requestAnimationFrame(() => {
               if (i >= warm) { out.drawn.push(t1 - t0); out.frame.push(performance.now() - t0); }
-              setTimeout(done, 20);
+              setTimeout(done, gap);
             });
           };
           addEventListener('rotorlab:drawn', on);
@@ -68,7 +76,7 @@ try {
         });
       }
       return out;
-    }, { id: slider, n: CHANGES, warm: WARMUP });
+    }, { id: slider, n: CHANGES, warm: WARMUP, gap: GAP });
     if (!res) { console.log(`${slider}: no such slider`); continue; }
     console.log(`slider ${slider} → redrawn plots (${CHANGES} changes, ${await page.evaluate(() => Object.keys(window.__test.iae()).join('+'))}):`);
     console.log(`  input → plots drawn: median ${f(q(res.drawn, 0.5))}, p95 ${f(q(res.drawn, 0.95))}`);

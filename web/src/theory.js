@@ -34,7 +34,13 @@ export function theoryFeed({ pool, busy, views, delay = 250 }) {
   }, { rootMargin: '200px' });
   for (const v of views) io?.observe(v.el);
   const visible = () => !io || onScreen.size > 0;
-  const give = (runs) => { for (const v of views) v.setRuns(runs); };
+  let given = null; // the theory run last given: the same one is not redrawn (a PD gain moved)
+  const give = (runs) => {
+    const t = runs.find((r) => r.theory) ?? null;
+    if (t && t === given) return;
+    given = t;
+    for (const v of views) v.setRuns(runs);
+  };
   const merged = () => want.runs.map((r) => (r === want.base ? have.result : r));
   function schedule(ms = delay) {
     clearTimeout(timer);

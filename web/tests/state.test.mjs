@@ -124,10 +124,20 @@ test('the core applies the presets (the RBF switch is obeyed); runKey', () => {
 });
 
 test('figures: the embed ids; each reads only the columns it declares, and they exist', () => {
-  assert.deepEqual(FIGURES.map((f) => f.id), ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics']);
+  assert.deepEqual(FIGURES.map((f) => f.id), ['position', 'attitude', 'thrust', 'torques', 'rbf', 'theta', 'path', 'metrics', 'stability', 'lyapunov', 'rbfmap', 'law', 'dsc', 'antiwindup']);
+  // The theory figures are the page's only (their runs record theory.record); scenario G's panel too.
+  assert.deepEqual(FIGURES.filter((f) => f.page).map((f) => f.id), ['stability', 'lyapunov', 'rbfmap', 'law', 'dsc', 'antiwindup']);
+  assert.deepEqual(FIGURES.filter((f) => f.theory).map((f) => f.id), ['stability', 'lyapunov', 'rbfmap', 'law', 'dsc']);
   const known = new Set(rl.columns().map((c) => c.name));
   const base = rl.defaultConfig('B', 'proposed');
-  const runs = cat.controllers.map((c) => ({ ctl: c.id, label: c.label, rows: 2, config: rl.controllerConfig(base, c.id) }));
+  const columns = Object.fromEntries([...known].map((c) => [c, new Float64Array(2)]));
+  // The proposed run as the page's theory run gives it (theory.js): with its report.
+  const runs = cat.controllers.map((c) => ({
+    ctl: c.id, label: c.label, rows: 2, config: rl.controllerConfig(base, c.id), columns, ...(c.id === 'proposed' && { theory: { stability: {} } }),
+  }));
+  for (const f of FIGURES.filter((x) => x.theory && x.charts)) {
+    for (const chart of f.charts) assert.deepEqual(chart.series(runs).map((x) => x.run.ctl).filter((c, i, a) => a.indexOf(c) === i), ['proposed'], `${chart.id} reads the theory run only`);
+  }
   for (const f of FIGURES) {
     for (const col of f.columns) assert.ok(known.has(col), `${f.id}: unknown column ${col}`);
     for (const chart of f.charts ?? []) {
