@@ -371,7 +371,7 @@ export class Figure {
       legend: { show: false },
       cursor: { sync: { key: fig.sync }, drag: { x: true, y: false }, points: { size: 7 } },
       focus: { alpha: 0.25 }, // highlight() dims the other lines
-      scales: { x: { time: false }, ...(def.log && { y: { distr: 3 } }) },
+      scales: { x: { time: false }, ...(def.log && { y: { distr: 3, range: logRange } }) },
       axes: [
         { ...axisStyle, label: last ? 't (s)' : undefined, labelSize: last ? 24 : 0, size: last ? 40 : 30 },
         { ...axisStyle, label: def.y, labelSize: 22, size: axisSize, ...(def.log && { values: (u, splits) => splits.map(logTick) }) },
@@ -484,6 +484,10 @@ export function moveCursor(idx, sync = 'rotorlab') {
   u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
   return true;
 }
+
+// A log axis over a window with no positive value (or none at all) keeps a sane range:
+// uPlot's log ticks never end for a minimum of 0.
+const logRange = (u, min, max) => (min > 0 && max >= min && Number.isFinite(max) ? uPlot.rangeLog(min, max, 10, true) : [1e-3, 1]);
 
 // Log-axis ticks: 10, 1, 0.1, then 1e-3 and below.
 const logTick = (v) => (v == null ? '' : v >= 0.01 && v < 1e4 ? String(Number(v.toPrecision(2))) : v.toExponential(0).replace('-', '−'));

@@ -48,8 +48,14 @@ const cmdApplied = (runs, c) => [
 ];
 // The run the theory figures read: the proposed one recorded with theory.record (main.js).
 export const theoryRun = (runs) => runs.find((r) => r.theory?.stability);
-// A log axis shows only positive values; the rest become gaps.
-const positive = (a) => Array.from(a, (v) => (v > 0 ? v : null));
+// A log axis shows only positive values; the rest become gaps, and so do values ten
+// decades below the line's largest (uPlot's log ticks loop forever near subnormals).
+const positive = (a) => {
+  let max = 0;
+  for (const v of a) if (v > max) max = v;
+  const floor = Math.max(1e-290, max * 1e-10);
+  return Array.from(a, (v) => (v >= floor ? v : null));
+};
 const time = (id, title, charts, note) => ({ id, title, note, view: 'time', charts, columns: [...new Set(charts.flatMap((c) => c.columns))] });
 
 /** The figures for a catalogue (rotorlab's `catalogue()`: axes, inputs, columns). */
@@ -120,14 +126,15 @@ export function figureRegistry({ axes, inputs, columns }) {
       ...time('lyapunov', 'Lyapunov function per loop: V_obs = V1 + V2 + V4 (solid), V3 with θ* taken as the final weights (dotted), the Eq. 44 envelope (dashed)', [pos, att].map((group, i) => ({
         id: `lyap-${i ? 'att' : 'pos'}`, y: 'V (log scale)', log: true,
         columns: group.flatMap((a) => [`v_obs_${a.id}`, `v3_${a.id}`, `v_bound_${a.id}`]),
-        empty: 'The Lyapunov function is recorded for “Proposed” only: select it.',
+        empty: 'The Lyapunov function is recorded for “Proposed” only (select it); on a log scale a loop whose V stays 0 has no line.',
+        // A log axis cannot show a line that is never positive (a loop nothing excites): it is left out.
         series: (runs) => {
           const r = theoryRun(runs);
           return !r ? [] : group.flatMap((a) => [
             { label: `V_obs ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `v_obs_${a.id}`, data: positive(r.columns[`v_obs_${a.id}`]) },
             { label: `V3 ${a.symbol} (θ* taken as the final weights)`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DOT, run: r, col: `v3_${a.id}`, data: positive(r.columns[`v3_${a.id}`]) },
             { label: `Eq. 44 envelope ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `v_bound_${a.id}`, data: positive(r.columns[`v_bound_${a.id}`]) },
-          ]);
+          ]).filter((x) => x.data.some((v) => v !== null));
         },
       })), 'V3 needs the ideal weights θ*, which nobody knows: it is taken as the final weights θ̂(T), so it is 0 at the end by construction. The envelope uses the estimated Q (see the panel above); with r* ≤ 0 there is none.'),
       theory: true, page: true,

@@ -112,7 +112,7 @@ export class LawPanel {
     const u = () => T(`u, the commanded ${inp}`, `${inp}_cmd`, 'u');
     const ubar = () => T(`ū, the applied ${inp}`, inp, 'ū');
     const eqs = [
-      [11, row(z1(), '=', 'x_1', '−', T(`x_d, the reference of ${a.symbol}`, `${id}_ref`, 'x_d'))],
+      [11, row(z1(), '=', 'x_1', '−', T(`xd, the reference of ${a.symbol}`, `${id}_ref`, 'x_d'))],
       [15, row('x̄_2', '=', '−', 'k_1', z1(), '+', 'ẋ_d')],
       [16, row('τ', 'ȧ', '+', A(), '=', 'x̄_2')],
       [17, row(z2(), '=', 'x_2', '−', A())],
@@ -125,7 +125,9 @@ export class LawPanel {
       [27, row(m('mover', {}, m('mi', {}, 'λ'), m('mo', {}, '˙')), '=', '−', 'k', lam(), '−', frac(tok('g'), lam()), '+', 'Δu', 'if', '|', lam(), '|', '≥', 'ε', ',', '0', 'else', ';', 'g', '=', '|', z2(), 'b', 'Δu', '|', '+', frac(tok('Δu²'), tok('2')), ',', 'Δu', '=', ubar(), '−', u())],
     ];
     this.list.replaceChildren(...eqs.map(([n, body]) => {
-      const math = m('math', { display: 'block' }, body);
+      // A group of buttons rather than role math (whose children axe and some readers treat as one image).
+      const math = m('math', { display: 'block', role: 'group' }, body);
+      math.setAttribute('aria-label', `Eq. ${n}: ${body.textContent.replace(/\s+/g, ' ')}`);
       return el('div', { class: 'law-eq' }, el('span', { class: 'eq-no', text: `(${n})` }), math, ...(this.switches[n] ? [el('div', { class: 'law-switches' }, ...this.switches[n])] : []));
     }));
   }

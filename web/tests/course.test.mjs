@@ -147,7 +147,7 @@ test('bad attributes get a message naming the attribute, the value and what is a
   }, dist.url + 'rotorlab-embed.js');
   await page.waitForFunction(() => window.__test.runs.length > 0, null, { timeout: 20000 });
   const text = await page.locator('#x .messages').innerText();
-  assert.match(text, /preset: "Q" is not a preset \(A, B, C\)/);
+  assert.match(text, /preset: "Q" is not a preset \(A, B, C, D, E, F, G\)/); // the catalogue's scenarios
   assert.match(text, /controllers: "<b>x<\/b>" is not a controller/);
   assert.match(text, /set: dt = 7: must be/);
   assert.match(text, /fig: "nope" is not a figure/);

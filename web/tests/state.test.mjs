@@ -130,7 +130,7 @@ test('figures: the embed ids; each reads only the columns it declares, and they 
   assert.deepEqual(FIGURES.filter((f) => f.theory).map((f) => f.id), ['stability', 'lyapunov', 'rbfmap', 'law', 'dsc']);
   const known = new Set(rl.columns().map((c) => c.name));
   const base = rl.defaultConfig('B', 'proposed');
-  const columns = Object.fromEntries([...known].map((c) => [c, new Float64Array(2)]));
+  const columns = Object.fromEntries([...known].map((c) => [c, new Float64Array(2).fill(1)]));
   // The proposed run as the page's theory run gives it (theory.js): with its report.
   const runs = cat.controllers.map((c) => ({
     ctl: c.id, label: c.label, rows: 2, config: rl.controllerConfig(base, c.id), columns, ...(c.id === 'proposed' && { theory: { stability: {} } }),
