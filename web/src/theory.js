@@ -176,13 +176,20 @@ export class AntiWindupPanel {
     parent.append(this.el);
     this.rows = null;
     makeLazy(this);
+    if (typeof IntersectionObserver === 'undefined') this.load();
+    else {
+      const io = new IntersectionObserver((es) => { if (es.some((e) => e.isIntersecting)) { io.disconnect(); this.load(); } }, { rootMargin: '200px' });
+      io.observe(this.el);
+    }
   }
 
-  update() {
-    if (this.rows || this.asked) return null;
+  update() { return null; } // its runs are its own (scenario G), started by load()
+
+  /** Runs scenario G with each scheme, once, when the panel first comes near the screen. */
+  load() {
+    if (this.rows || this.asked) return;
     this.asked = true;
     this.pool.antiWindup().then((rows) => this.render(rows), (e) => this.body.replaceChildren(el('p', { class: 'msg msg-run', text: `Scenario G failed: ${e.message}` })));
-    return null;
   }
 
   render(rows) {

@@ -33,6 +33,16 @@ export function theoryViews({ page, root, onCursor, views, busy }) {
     /** After the views are built: the theory ones get their runs from the feed. */
     start(defs, list) {
       defs.forEach((f, i) => { if (f.theory) owned.add(list[i]); });
+      // On the full page they follow the metrics, under a heading of their own.
+      const metrics = document.getElementById('metrics-panel');
+      const mine = list.filter((v, i) => defs[i].page);
+      if (mine.length && metrics && !page.store.get().embed) {
+        const box = el('section', { class: 'figures theory-figures', id: 'theory', 'aria-labelledby': 'theory-title' },
+          el('h2', { id: 'theory-title', class: 'section-title', text: 'The theory beside the flight' }),
+          el('p', { class: 'desc', text: 'What the paper’s proof (section 3.2, Eqs. 29–44) guarantees for the gains on the screen, beside what the simulated quadrotor does; the law term by term; saturation that lasts. These figures read a second run of the primary Proposed controller with the theory recorded, made when the page is idle.' }),
+          ...mine.map((v) => v.el));
+        metrics.after(box);
+      }
       if (!owned.size) return;
       // The outside-reach share per loop, in the metrics panel.
       const panel = document.getElementById('metrics-panel');
