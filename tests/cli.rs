@@ -359,9 +359,16 @@ fn reproduce_prints_tables_and_claims() {
     assert!(!text.contains("FAILS"));
     // Every paper note, scenario G's finding among them, with its option.
     for n in &rotorlab::reproduce::PAPER_NOTES {
-        assert!(text.contains(&format!("  - {} [{}]", n.text, n.option)), "reproduce lacks the note '{}'", n.text);
+        assert!(
+            text.contains(&format!("  - {} [{}]", n.text, n.option)),
+            "reproduce lacks the note '{}'",
+            n.text
+        );
     }
-    assert!(rotorlab::reproduce::PAPER_NOTES.iter().any(|n| n.option == "controller.proposed.anti_saturation_scheme" && n.text.contains("scenario G")));
+    assert!(rotorlab::reproduce::PAPER_NOTES
+        .iter()
+        .any(|n| n.option == "controller.proposed.anti_saturation_scheme"
+            && n.text.contains("scenario G")));
     let v = json(&["reproduce", "--json"]);
     for t in ["table3", "table4"] {
         let rows = v[t]["rows"].as_array().expect("rows");
