@@ -100,7 +100,7 @@ test('build assembles dist with relative URLs only', async () => {
     // Every module the page imports is preloaded with main.js (the worker and boot.js are not page imports).
     if (!['boot.js', 'worker.js'].includes(f)) assert.ok(html.includes(`<link rel="modulepreload" href="src/${f}">`), `no modulepreload of src/${f}`);
     const js = await readFile(join(out, 'src', f), 'utf8');
-    assert.ok(!/https?:\/\/(?!www\.w3\.org\/2000\/svg')/.test(js), `network URL in src/${f}`); // the SVG namespace is a name, not a request
+    assert.ok(!/https?:\/\/(?!www\.w3\.org\/(?:2000\/svg|1998\/Math\/MathML)')/.test(js), `network URL in src/${f}`); // the SVG and MathML namespaces are names, not requests
     for (const m of js.matchAll(/from '([^']*)'/g)) assert.ok(m[1].startsWith('./') || m[1].startsWith('../'), `${f} imports ${m[1]}`);
   }
 });
