@@ -14,7 +14,7 @@ raw=$(wc -c < web/pkg/rotorlab_bg.wasm)
 gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)
 # 150 KiB held the paper's runs alone; the world models, the theory report
 # and the studies (serde_json's text parser, a second step loop per
-# controller for metrics-only runs) brought the module to 311 KB gzip.
+# controller for metrics-only runs) brought the module to 319 KB gzip.
 # 320 KiB keeps a ceiling on that while a size pass is planned.
 budget=327680
 echo "rotorlab_bg.wasm: $raw bytes raw, $gz bytes gzip -9 (budget $budget)"
