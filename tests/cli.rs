@@ -9,21 +9,13 @@
 use rotorlab::sim::trace::column_names;
 use rotorlab::{scenarios, simulate};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod cli_support;
+use cli_support::{rotorlab, TempFile};
+use std::process::Output;
 
 /// A command line written as one string, split at spaces (no argument here contains one).
 fn words(line: &str) -> Vec<&str> {
     line.split_whitespace().collect()
-}
-
-fn rotorlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorlab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the binary runs")
 }
 
 fn stdout(o: &Output) -> String {
@@ -48,32 +40,6 @@ fn ok(args: &[&str]) -> String {
 
 fn json(args: &[&str]) -> Value {
     serde_json::from_str(&ok(args)).unwrap_or_else(|e| panic!("rotorlab {args:?}: {e}"))
-}
-
-/// A temporary file with a unique name, removed on drop.
-struct TempFile(PathBuf);
-
-impl TempFile {
-    fn new(contents: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let name = format!(
-            "rotorlab-cli-test-{}-{}.json",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        );
-        let path = std::env::temp_dir().join(name);
-        std::fs::write(&path, contents).expect("temp file written");
-        Self(path)
-    }
-    fn arg(&self) -> &str {
-        self.0.to_str().expect("UTF-8 temp path")
-    }
-}
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
 }
 
 /// Expects exit status 2, a message on stderr containing every fragment, nothing on stdout, and no panic.

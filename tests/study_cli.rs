@@ -7,17 +7,8 @@
 //! what is allowed, before any run.
 
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-fn rotorlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorlab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the binary runs")
-}
+mod cli_support;
+use cli_support::{rotorlab, TempFile};
 
 fn ok(args: &[&str]) -> (String, String) {
     let o = rotorlab(args);
@@ -27,31 +18,6 @@ fn ok(args: &[&str]) -> (String, String) {
     );
     assert!(o.status.success(), "rotorlab {args:?} failed: {err}");
     (out, err)
-}
-
-/// A temporary file with a unique name, removed on drop.
-struct Temp(PathBuf);
-
-impl Temp {
-    fn new(contents: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let path = std::env::temp_dir().join(format!(
-            "rotorlab-study-test-{}-{}.json",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::write(&path, contents).unwrap();
-        Self(path)
-    }
-    fn arg(&self) -> &str {
-        self.0.to_str().unwrap()
-    }
-}
-
-impl Drop for Temp {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
 }
 
 /// 2 cells × 2 draws × 2 controllers of 2-s runs.
@@ -72,7 +38,7 @@ const SPEC: &str = r#"{
 /// (not a terminal here: no progress bar).
 #[test]
 fn threads_do_not_change_rows() {
-    let spec = Temp::new(SPEC);
+    let spec = TempFile::new(SPEC);
     let (one, err) = ok(&["study", spec.arg(), "--threads", "1"]);
     assert!(err.is_empty(), "stderr not silent: {err}");
     let (two, err) = ok(&["study", spec.arg(), "--threads", "2"]);
@@ -95,10 +61,10 @@ fn threads_do_not_change_rows() {
 /// either order) they are the unsharded output, byte for byte.
 #[test]
 fn shards_merge_to_unsharded_output() {
-    let spec = Temp::new(SPEC);
+    let spec = TempFile::new(SPEC);
     let whole = ok(&["study", spec.arg()]).0;
-    let s0 = Temp::new(&ok(&["study", spec.arg(), "--shard", "0/2", "--threads", "1"]).0);
-    let s1 = Temp::new(&ok(&["study", spec.arg(), "--shard", "1/2"]).0);
+    let s0 = TempFile::new(&ok(&["study", spec.arg(), "--shard", "0/2", "--threads", "1"]).0);
+    let s1 = TempFile::new(&ok(&["study", spec.arg(), "--shard", "1/2"]).0);
     let v0: Value = serde_json::from_str(&std::fs::read_to_string(&s0.0).unwrap()).unwrap();
     let idx: Vec<u64> = v0["rows"]
         .as_array()
@@ -132,7 +98,7 @@ fn shards_merge_to_unsharded_output() {
 /// cell and the drawn values, as the row's numbers print).
 #[test]
 fn a_row_equals_rotorlab_run() {
-    let spec = Temp::new(SPEC);
+    let spec = TempFile::new(SPEC);
     let v: Value = serde_json::from_str(&ok(&["study", spec.arg()]).0).unwrap();
     for i in [0, 3, 6] {
         let row = &v["rows"][i];
@@ -208,7 +174,7 @@ fn bad_specs_exit_2_with_one_line() {
         (r#"{"scenario":"B","#, &["(root): not valid JSON"]),
     ];
     for (spec, fragments) in cases {
-        let f = Temp::new(spec);
+        let f = TempFile::new(spec);
         let o = rotorlab(&["study", f.arg()]);
         let err = String::from_utf8(o.stderr).unwrap();
         assert_eq!(o.status.code(), Some(2), "{spec}: {err}");
@@ -220,7 +186,7 @@ fn bad_specs_exit_2_with_one_line() {
         }
         assert!(!err.contains("panicked"), "{err}");
     }
-    let f = Temp::new(SPEC);
+    let f = TempFile::new(SPEC);
     for (args, frag) in [
         (
             vec!["study", f.arg(), "--shard", "2/2"],
