@@ -587,11 +587,12 @@ impl DisturbanceEval {
     /// the paper's runs have none and keep a small step loop).
     #[cold]
     #[inline(never)]
-    fn add_stage_terms(&self, d: &mut [PerAxis<f64>; 3], t: f64) {
+    fn add_stage_terms(&self, mut d: [PerAxis<f64>; 3], t: f64) -> [PerAxis<f64>; 3] {
         let times = [t, t + 0.5 * self.dt, t + self.dt];
         for (d, t) in d.iter_mut().zip(times) {
             self.add_terms(d, t);
         }
+        d
     }
 
     /// Adds scale·(the extra terms at t) and the held noise to `d`.
@@ -612,22 +613,29 @@ impl DisturbanceEval {
     /// constant rotations a = ω dt/2 and ω dt (exact algebra; an ulp from
     /// evaluating each sine). Extra terms are evaluated at each stage time;
     /// noise is held over the step.
+    /// `EXTRA` false skips the extra terms' test (the step loop of the
+    /// paper's runs, which have none: [`DisturbanceEval::has_extra`]).
     #[inline(always)]
-    pub fn stages(&self, t: f64) -> [PerAxis<f64>; 3] {
+    pub fn stages<const EXTRA: bool>(&self, t: f64) -> [PerAxis<f64>; 3] {
         if !self.on {
             return [PerAxis::default(); 3];
         }
         let sc = math::sin_cos(self.omega * t);
-        let mut d = [
+        let d = [
             sc.0,
             math::rotate(sc, self.half).0,
             math::rotate(sc, self.full).0,
         ]
         .map(|s| self.with_sine(s));
-        if self.extra {
-            self.add_stage_terms(&mut d, t);
+        if EXTRA && self.extra {
+            return self.add_stage_terms(d, t);
         }
         d
+    }
+
+    /// Whether there are extra terms or noise.
+    pub fn has_extra(&self) -> bool {
+        self.extra
     }
 
     /// Δ at time t (noise: its current held value).

@@ -193,12 +193,8 @@ impl Run {
             .iter()
             .zip(self.inner.trace.columns())
         {
-            js_sys::Reflect::set(
-                &out,
-                &JsValue::from_str(n),
-                &js_sys::Float64Array::from(c.as_slice()),
-            )
-            .map_err(|_| JsError::new("internal: cannot build the columns object"))?;
+            js_sys::Reflect::set(&out, &JsValue::from_str(n), &js_sys::Float64Array::from(c))
+                .map_err(|_| JsError::new("internal: cannot build the columns object"))?;
         }
         Ok(out)
     }

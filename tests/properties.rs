@@ -400,7 +400,7 @@ proptest! {
                 prop_assert_eq!(&back, &c, "config does not round-trip through JSON");
                 if validate(&c).is_ok() && c.steps() <= 2000 {
                     let run = simulate(&c).unwrap();
-                    prop_assert!(run.diverged.is_some() || run.trace.columns().iter().flatten().all(|v| v.is_finite()));
+                    prop_assert!(run.diverged.is_some() || run.trace.columns().flatten().all(|v| v.is_finite()));
                 }
             }
         }

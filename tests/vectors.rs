@@ -92,7 +92,14 @@ fn rk4_step_eq50() {
         // ... and the simulator's step, which derives them from the step's start.
         let start = State::from_array(&s);
         let y = plant
-            .rk4_step(&start, &plant.trig(&start), &u, &dist.stages(t), t, dt)
+            .rk4_step(
+                &start,
+                &plant.trig(&start),
+                &u,
+                &dist.stages::<true>(t),
+                t,
+                dt,
+            )
             .to_array();
         for (what, got) in [("textbook", &plain), ("simulator", &y)] {
             close_all(
@@ -220,7 +227,7 @@ fn reference_disturbance_gains() {
             }
         }
         // Δ at the three RK4 stage times from one sin/cos.
-        for (k, d) in dist.stages(t).iter().enumerate() {
+        for (k, d) in dist.stages::<true>(t).iter().enumerate() {
             let at = t + 0.5 * dt * k as f64;
             close_all(
                 &format!("t={t} dist stage {k}"),

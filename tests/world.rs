@@ -94,7 +94,7 @@ fn coloured_noise_has_its_variance_and_correlation() {
     let n = 400_000;
     let (mut x, mut z) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for k in 0..n {
-        let st = d.stages(k as f64 * dt);
+        let st = d.stages::<true>(k as f64 * dt);
         assert_eq!(st[0].x, st[2].x, "held over the step");
         x.push(st[0].x);
         z.push(st[0].z);

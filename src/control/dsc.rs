@@ -182,11 +182,8 @@ impl DscAxis {
     /// ```
     #[cold]
     #[inline(never)]
-    fn compensate(&mut self, i: &AxisInput, du: f64, dt: f64) {
+    fn compensate(&mut self, e: [f64; 2], b: f64, du: f64, dt: f64) {
         let gains = &self.gains;
-        // e as in step (recomputed here, so that step keeps nothing live for it).
-        let e = [i.x1 - i.xd, i.x2 - i.xd_dot];
-        let b = i.b;
         if self.opts.rbf && self.chi != 0.0 {
             let mut xi = [0.0; MAX_CENTRES * MAX_CENTRES];
             let xi = &mut xi[..self.basis.len()];
@@ -250,7 +247,8 @@ impl AxisLaw for DscAxis {
         if self.opts.anti_saturation {
             self.lam = lambda_step(lam, z2, i.b, u - u_cmd, gains.k, self.opts.epsilon, dt);
         } else if self.opts.compensating {
-            self.compensate(i, u - u_cmd, dt);
+            let e = [i.x1 - i.xd, i.x2 - i.xd_dot];
+            self.compensate(e, i.b, u - u_cmd, dt);
         }
         AxisOutput {
             u_cmd,

@@ -2,7 +2,7 @@
 
 use super::config::SimConfig;
 use super::theory::{Observer, TheoryObservations, WeightSnapshots};
-use super::trace::{optional_row, row, Fnv64, Optional, StepRecord, Trace};
+use super::trace::{optional_row, row, Fnv64, Optional, Recorder, StepRecord, Trace};
 use super::validate::validate;
 use super::world::{Lag, Sensor};
 use crate::axes::{Axis, Input, PerAxis};
@@ -77,7 +77,7 @@ pub struct RunMetrics {
 /// Validates `cfg` and runs it.
 pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
     validate(cfg)?;
-    cfg.controller.with_laws(Runner::<true>(cfg))
+    cfg.controller.with_laws(Runner { cfg, record: true })
 }
 
 /// Validates `cfg` and runs it without recording a trace: the same step loop,
@@ -85,7 +85,7 @@ pub fn simulate(cfg: &SimConfig) -> Result<RunResult, ConfigError> {
 /// but no row is built or stored (for studies, which keep only metrics).
 pub fn simulate_metrics(cfg: &SimConfig) -> Result<RunMetrics, ConfigError> {
     validate(cfg)?;
-    let r = cfg.controller.with_laws(Runner::<false>(cfg))?;
+    let r = cfg.controller.with_laws(Runner { cfg, record: false })?;
     Ok(RunMetrics {
         metrics: r.metrics,
         diverged: r.diverged,
@@ -93,15 +93,50 @@ pub fn simulate_metrics(cfg: &SimConfig) -> Result<RunMetrics, ConfigError> {
     })
 }
 
-/// The step loop, for the laws of whichever controller runs; `RECORD` says
-/// whether it records the trace (a constant, so each form compiles on its own
-/// and the recording run's code is what it was).
-struct Runner<'a, const RECORD: bool>(&'a SimConfig);
+/// The step loop, for the laws of whichever controller runs; `record` says
+/// whether it records the trace.
+struct Runner<'a> {
+    cfg: &'a SimConfig,
+    record: bool,
+}
 
-impl<const RECORD: bool> WithLaws for Runner<'_, RECORD> {
+impl WithLaws for Runner<'_> {
     type Output = RunResult;
     fn with<L: AxisLaw>(self, laws: PerAxis<L>) -> RunResult {
-        run::<L, RECORD>(self.0, laws)
+        let cfg = self.cfg;
+        let world = World {
+            sensor: Sensor::new(&cfg.sensor_noise, cfg.random_seed),
+            lag: Lag::new(&cfg.actuator, cfg.dt, &cfg.true_params()),
+            observer: Observer::new(cfg, &laws),
+            dist: DisturbanceEval::new(&cfg.disturbance, cfg.dt, cfg.random_seed),
+        };
+        // The paper's runs have none of the world models beyond it: they take
+        // a loop compiled without those branches (in Wasm each one that is
+        // merely present costs registers in the loop: measured below).
+        if world.beyond_paper() {
+            run::<L, true>(cfg, laws, world, self.record)
+        } else {
+            run::<L, false>(cfg, laws, world, self.record)
+        }
+    }
+}
+
+/// What a run has beyond the paper's model: sensor noise, an actuator lag,
+/// extra disturbance terms, the theory observer (each `None` or off when
+/// unused), and the disturbance itself.
+struct World {
+    sensor: Option<Sensor>,
+    lag: Option<Lag>,
+    observer: Option<Observer>,
+    dist: DisturbanceEval,
+}
+
+impl World {
+    fn beyond_paper(&self) -> bool {
+        self.sensor.is_some()
+            || self.lag.is_some()
+            || self.observer.is_some()
+            || self.dist.has_extra()
     }
 }
 
@@ -122,13 +157,13 @@ fn check_state(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
     {
         return None;
     }
-    divergence_reason(s, max_tilt, max_pos)
+    divergence_reason(*s, max_tilt, max_pos)
 }
 
 /// What [`check_state`] found, in words.
 #[cold]
 #[inline(never)]
-fn divergence_reason(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
+fn divergence_reason(s: State, max_tilt: f64, max_pos: f64) -> Option<String> {
     let values = s.to_array();
     if let Some((name, v)) = State::names()
         .into_iter()
@@ -163,7 +198,20 @@ fn divergence_reason(s: &State, max_tilt: f64, max_pos: f64) -> Option<String> {
     None
 }
 
-fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> RunResult {
+/// The step loop. `WORLD` is false when [`World::beyond_paper`] is: the
+/// loop is then compiled without the world models' branches.
+fn run<L: AxisLaw, const WORLD: bool>(
+    cfg: &SimConfig,
+    laws: PerAxis<L>,
+    world: World,
+    record: bool,
+) -> RunResult {
+    let World {
+        mut sensor,
+        mut lag,
+        mut observer,
+        mut dist,
+    } = world;
     let with_rbf = laws.x.estimates_disturbance();
     let mut cascade = Cascade::new(laws, &cfg.cascade, &cfg.limits);
     let n = cfg.steps();
@@ -172,35 +220,27 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
     let mut until_record = 0u32;
     let lim = &cfg.limits;
     let refs = ReferenceEval::new(&cfg.reference);
-    let mut dist = DisturbanceEval::new(&cfg.disturbance, dt, cfg.random_seed);
     // What the controllers believe (params) and what they fly (plant).
     let model = Plant::new(&cfg.params);
-    let true_params = cfg.true_params();
-    let plant = Plant::new(&true_params);
-    let mut sensor = Sensor::new(&cfg.sensor_noise, cfg.random_seed);
-    let mut lag = Lag::new(&cfg.actuator, dt, &true_params);
+    let plant = Plant::new(&cfg.true_params());
     let optional = Optional::of(cfg);
     let max_tilt = math::deg2rad(cfg.divergence.max_tilt_deg);
     let max_pos = cfg.divergence.max_position;
 
     let mut s = cfg.initial_state;
     let width = super::trace::width_of(optional);
-    let mut rows = Vec::with_capacity(if RECORD {
-        cfg.trace_rows() as usize * width
-    } else {
-        0
-    });
+    let mut trace = Recorder::new(width, if record { cfg.trace_rows() as usize } else { 0 });
+    // The optional groups' values of a row (never used in the paper's runs).
+    let mut tail = Vec::new();
     let mut acc = Accumulator::default();
     let mut diverged = None;
-    // Only with theory.record or weight snapshots, else None: one test a step.
-    let mut observer = Observer::new(cfg, cascade.laws());
 
     for k in 0..n {
         let t = k as f64 * dt;
         let trig = plant.trig(&s);
         let r = refs.at(t);
-        let record_now = RECORD && until_record == 0;
-        if RECORD {
+        let record_now = record && until_record == 0;
+        if record {
             until_record = if record_now {
                 every - 1
             } else {
@@ -213,13 +253,13 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
             PerAxis::default()
         };
         // The controllers see the sampled state, plus sensor noise when it is on.
-        let (seen, seen_trig) = match sensor.as_mut() {
+        let (seen, seen_trig) = match sensor.as_mut().filter(|_| WORLD) {
             None => (s, trig),
-            Some(sensor) => sensor.measure(&s, &model),
+            Some(sensor) => sensor.measure(s, &model),
         };
         let out = cascade.step(&seen, &seen_trig, &r, &model, lim, dt);
         // Δ at t, t + dt/2, t + dt for RK4; the first is also recorded.
-        let delta = dist.stages(t);
+        let delta = dist.stages::<WORLD>(t);
         let cm = &out.commands;
         let desired = PerAxis {
             x: r.x.r,
@@ -250,7 +290,7 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
         acc.add(t, &error, &out.cmd, &out.applied, &est_error);
 
         // The plant gets the saturated commands, or the lagged inputs U_k.
-        let actuated = match &lag {
+        let actuated = match lag.as_ref().filter(|_| WORLD) {
             None => out.plant_inputs(),
             Some(lag) => lag.u,
         };
@@ -267,19 +307,22 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
                 measured: seen,
                 actuated,
             };
-            rows.extend_from_slice(&row(&rec()));
-            if optional.any() {
-                optional_row(&rec(), optional, &mut rows);
+            if WORLD && optional.any() {
+                tail.clear();
+                optional_row(&rec(), optional, &mut tail);
             }
+            trace.push(&row(&rec()), &tail);
         }
-        if let Some(o) = observer.as_mut() {
-            o.after_step(k, &seen, &r, &out, &delta[0], cascade.laws());
+        if let Some(o) = observer.as_mut().filter(|_| WORLD) {
+            o.after_step(k, seen, r, out, delta[0], cascade.laws());
         }
 
         s = plant.rk4_step(&s, &trig, &actuated, &delta, t, dt);
-        dist.advance();
-        if let Some(lag) = lag.as_mut() {
-            lag.advance(&out.plant_inputs());
+        if WORLD {
+            dist.advance();
+            if let Some(lag) = lag.as_mut() {
+                lag.advance(&out.plant_inputs());
+            }
         }
         if let Some(reason) = check_state(&s, max_tilt, max_pos) {
             diverged = Some(Divergence {
@@ -292,7 +335,7 @@ fn run<L: AxisLaw, const RECORD: bool>(cfg: &SimConfig, laws: PerAxis<L>) -> Run
     }
 
     let mut metrics = acc.finish(dt, with_rbf);
-    let mut trace = Trace::from_rows(&rows, optional);
+    let mut trace = trace.finish(optional);
     let (theory, weights) = match observer {
         Some(o) => {
             let (obs, weights, columns) = o.finish(cfg, cascade.laws(), trace.len());

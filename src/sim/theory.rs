@@ -380,10 +380,10 @@ impl Observer {
     pub(crate) fn after_step<L: crate::control::AxisLaw>(
         &mut self,
         k: u64,
-        s: &crate::model::State,
-        r: &crate::reference::ReferenceSample,
-        out: &crate::control::cascade::StepOutput,
-        delta: &PerAxis<f64>,
+        s: crate::model::State,
+        r: crate::reference::ReferenceSample,
+        out: crate::control::cascade::StepOutput,
+        delta: PerAxis<f64>,
         laws: &PerAxis<L>,
     ) {
         let cm = &out.commands;

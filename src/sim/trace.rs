@@ -523,35 +523,84 @@ pub fn theory_column_names() -> Vec<String> {
         .collect()
 }
 
+/// The step loop's recording buffer: the trace's columns side by side, each
+/// with room for every row the run can record, written a row at a time in
+/// place. (Rows appended row-major and transposed after the run cost ~1 ms of
+/// a 9-ms PD run in Wasm: reading a column strides over the whole buffer.)
+pub(crate) struct Recorder {
+    /// Rows each column has room for.
+    cap: usize,
+    /// Rows written.
+    len: usize,
+    /// `cap` values per column, column after column.
+    data: Vec<f64>,
+}
+
+impl Recorder {
+    /// Room for `cap` rows of `width` columns (none when `cap` is 0).
+    pub fn new(width: usize, cap: usize) -> Self {
+        Self {
+            cap,
+            len: 0,
+            data: vec![0.0; width * cap],
+        }
+    }
+
+    /// Writes the next row: the [`row`] values, then `tail` (the optional
+    /// groups' values, empty in the paper's runs). Beyond `cap` rows it
+    /// writes nothing.
+    #[inline(always)]
+    pub fn push(&mut self, main: &[f64; COLUMNS], tail: &[f64]) {
+        let r = self.len;
+        if r >= self.cap {
+            return;
+        }
+        let mut cols = self.data.chunks_exact_mut(self.cap);
+        // Values first in each zip: it stops on them without taking a column.
+        for (v, col) in main.iter().zip(cols.by_ref()) {
+            col[r] = *v;
+        }
+        for (v, col) in tail.iter().zip(cols) {
+            col[r] = *v;
+        }
+        self.len += 1;
+    }
+
+    /// The trace of the rows written, with the column names of `on`.
+    pub fn finish(self, on: Optional) -> Trace {
+        let names: Vec<String> = columns_of(on).into_iter().map(|c| c.name).collect();
+        let (cap, len, mut data) = (self.cap, self.len, self.data);
+        if len < cap {
+            // A run that stopped early: close the gaps between the columns.
+            for c in 1..names.len() {
+                data.copy_within(c * cap..c * cap + len, c * len);
+            }
+        }
+        data.truncate(names.len() * len);
+        Trace { names, len, data }
+    }
+}
+
 /// Named columns of equal length.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
     names: Vec<String>,
-    cols: Vec<Vec<f64>>,
+    /// Rows.
+    len: usize,
+    /// `len` values per column, column after column, in the order of `names`.
+    data: Vec<f64>,
 }
 
 impl Trace {
-    /// A trace from row-major samples (per row, the [`row`] values and then
-    /// those of [`optional_row`] for `on`): the step loop appends whole rows,
-    /// and the columns are formed once at the end.
-    pub(crate) fn from_rows(rows: &[f64], on: Optional) -> Self {
-        let names: Vec<String> = columns_of(on).into_iter().map(|c| c.name).collect();
-        let width = names.len();
-        let cols = (0..width)
-            .map(|c| rows.iter().skip(c).step_by(width).copied().collect())
-            .collect();
-        Self { names, cols }
-    }
-
     /// Appends the columns of an after-the-run table from its row-major rows
     /// (`names.len()` values per row, as many rows as the trace has).
     pub(crate) fn push_rows(&mut self, names: Vec<String>, rows: &[f64]) {
-        let n = names.len();
-        let len = rows.len() / n.max(1);
-        for (c, name) in names.into_iter().enumerate() {
-            self.names.push(name);
-            self.cols.push((0..len).map(|r| rows[r * n + c]).collect());
+        let n = names.len().max(1);
+        for c in 0..names.len() {
+            self.data
+                .extend((0..self.len).map(|r| rows.get(r * n + c).copied().unwrap_or(f64::NAN)));
         }
+        self.names.extend(names);
     }
 
     /// Column names in order.
@@ -561,39 +610,40 @@ impl Trace {
 
     /// A column by name.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.cols[i].as_slice())
+        let i = self.names.iter().position(|n| n == name)?;
+        self.columns().nth(i)
     }
 
     /// All columns, in the order of [`Trace::names`].
-    pub fn columns(&self) -> &[Vec<f64>] {
-        &self.cols
+    pub fn columns(&self) -> impl ExactSizeIterator<Item = &[f64]> + '_ {
+        // `max(1)`: with no rows every column is the empty slice.
+        let len = self.len.max(1);
+        let width = self.names.len();
+        (0..width).map(move |c| self.data.get(c * len..c * len + self.len).unwrap_or(&[]))
     }
 
     /// Number of rows.
     pub fn len(&self) -> usize {
-        self.cols.first().map_or(0, Vec::len)
+        self.len
     }
 
     /// True when no row was recorded.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.len == 0
     }
 
     /// Keeps only the columns whose names `keep` accepts.
     pub fn retain(&mut self, mut keep: impl FnMut(&str) -> bool) {
         let mut names = Vec::new();
-        let mut cols = Vec::new();
-        for (n, c) in self.names.drain(..).zip(self.cols.drain(..)) {
-            if keep(&n) {
-                names.push(n);
-                cols.push(c);
+        let mut data = Vec::new();
+        for (n, c) in self.names.iter().zip(self.columns()) {
+            if keep(n) {
+                names.push(n.clone());
+                data.extend_from_slice(c);
             }
         }
         self.names = names;
-        self.cols = cols;
+        self.data = data;
     }
 
     /// CSV text: a header row of names, then one line per row. Numbers are
@@ -602,8 +652,9 @@ impl Trace {
     pub fn to_csv(&self) -> String {
         let mut out = self.names.join(",");
         out.push('\n');
-        for r in 0..self.len() {
-            for (i, c) in self.cols.iter().enumerate() {
+        let cols: Vec<&[f64]> = self.columns().collect();
+        for r in 0..self.len {
+            for (i, c) in cols.iter().enumerate() {
                 if i > 0 {
                     out.push(',');
                 }
@@ -618,7 +669,7 @@ impl Trace {
 impl Serialize for Trace {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut m = s.serialize_map(Some(self.names.len()))?;
-        for (n, c) in self.names.iter().zip(&self.cols) {
+        for (n, c) in self.names.iter().zip(self.columns()) {
             m.serialize_entry(n, c)?;
         }
         m.end()

@@ -111,7 +111,7 @@ impl Sensor {
     /// noisy state, with the sin/cos of its angles (cold: off in the paper's runs).
     #[cold]
     #[inline(never)]
-    pub fn measure(&mut self, s: &State, model: &Plant) -> (State, AngleTrig) {
+    pub fn measure(&mut self, s: State, model: &Plant) -> (State, AngleTrig) {
         let mut v = s.to_array();
         for (j, stream) in &mut self.streams {
             v[*j] += self.sigma[*j] * stream.normal();
@@ -207,7 +207,7 @@ mod tests {
         let mut sensor = Sensor::new(&noise, 3).unwrap();
         let s = State::default();
         let m = sensor
-            .measure(&s, &Plant::new(&Params::default()))
+            .measure(s, &Plant::new(&Params::default()))
             .0
             .to_array();
         let mut z = Stream::new(3, random::sensor_stream(5));
