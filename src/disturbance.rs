@@ -622,11 +622,10 @@ impl DisturbanceEval {
         }
         let sc = math::sin_cos(self.omega * t);
         let d = [
-            sc.0,
-            math::rotate(sc, self.half).0,
-            math::rotate(sc, self.full).0,
-        ]
-        .map(|s| self.with_sine(s));
+            self.with_sine(sc.0),
+            self.with_sine(math::rotate(sc, self.half).0),
+            self.with_sine(math::rotate(sc, self.full).0),
+        ];
         if EXTRA && self.extra {
             return self.add_stage_terms(d, t);
         }

@@ -228,7 +228,11 @@ impl<L: AxisLaw> Cascade<L> {
     /// Always inlined: the step loop is compiled twice per controller (with
     /// and without the trace), and out of line its output goes through memory
     /// (measured: +4 % of a PD run natively).
+    ///
+    /// Writes into `out` (field by field: a struct literal returned here is
+    /// built aside and copied, a memcpy call every step).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         s: &State,
@@ -237,7 +241,8 @@ impl<L: AxisLaw> Cascade<L> {
         p: &Plant,
         lim: &Limits,
         dt: f64,
-    ) -> StepOutput {
+        out: &mut StepOutput,
+    ) {
         let inp = |axis: Axis, rs: &Sample, f: f64, b: f64| AxisInput {
             x1: s.get(axis),
             x2: s.rate(axis),
@@ -290,36 +295,29 @@ impl<L: AxisLaw> Cascade<L> {
         let otheta = laws
             .theta
             .step(&inp(Axis::Theta, &cmd_theta, f_theta, b_theta), &lim.u3, dt);
-        StepOutput {
-            cmd: PerInput {
-                u1: oz.u_cmd,
-                u2: ophi.u_cmd,
-                u3: otheta.u_cmd,
-                u4: opsi.u_cmd,
-                ux: ox.u_cmd,
-                uy: oy.u_cmd,
-            },
-            applied: PerInput {
-                u1: oz.u,
-                u2: ophi.u,
-                u3: otheta.u,
-                u4: opsi.u,
-                ux: ox.u,
-                uy: oy.u,
-            },
-            commands: Commands {
-                phi_d: cmd_phi,
-                theta_d: cmd_theta,
-                psi_d: r.psi,
-            },
-            loops: PerAxis {
-                x: ox,
-                y: oy,
-                z: oz,
-                phi: ophi,
-                theta: otheta,
-                psi: opsi,
-            },
-        }
+        out.cmd = PerInput {
+            u1: oz.u_cmd,
+            u2: ophi.u_cmd,
+            u3: otheta.u_cmd,
+            u4: opsi.u_cmd,
+            ux: ox.u_cmd,
+            uy: oy.u_cmd,
+        };
+        out.applied = PerInput {
+            u1: oz.u,
+            u2: ophi.u,
+            u3: otheta.u,
+            u4: opsi.u,
+            ux: ox.u,
+            uy: oy.u,
+        };
+        out.commands = Commands {
+            phi_d: cmd_phi,
+            theta_d: cmd_theta,
+            psi_d: r.psi,
+        };
+        let l = &mut out.loops;
+        (l.x, l.y, l.z) = (ox, oy, oz);
+        (l.phi, l.theta, l.psi) = (ophi, otheta, opsi);
     }
 }

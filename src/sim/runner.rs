@@ -6,7 +6,7 @@ use super::trace::{optional_row, row, Fnv64, Optional, Recorder, StepRecord, Tra
 use super::validate::validate;
 use super::world::{Lag, Sensor};
 use crate::axes::{Axis, Input, PerAxis};
-use crate::control::cascade::Cascade;
+use crate::control::cascade::{Cascade, StepOutput};
 use crate::control::{AxisLaw, WithLaws};
 use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
@@ -234,6 +234,7 @@ fn run<L: AxisLaw, const WORLD: bool>(
     let mut tail = Vec::new();
     let mut acc = Accumulator::default();
     let mut diverged = None;
+    let mut out = StepOutput::default();
 
     for k in 0..n {
         let t = k as f64 * dt;
@@ -253,11 +254,17 @@ fn run<L: AxisLaw, const WORLD: bool>(
             PerAxis::default()
         };
         // The controllers see the sampled state, plus sensor noise when it is on.
+        // (Borrowed, not copied: a copy of the state here is a memory.copy
+        // call every step in Wasm.)
+        let noisy;
         let (seen, seen_trig) = match sensor.as_mut().filter(|_| WORLD) {
-            None => (s, trig),
-            Some(sensor) => sensor.measure(s, &model),
+            None => (&s, &trig),
+            Some(sensor) => {
+                noisy = sensor.measure(s, &model);
+                (&noisy.0, &noisy.1)
+            }
         };
-        let out = cascade.step(&seen, &seen_trig, &r, &model, lim, dt);
+        cascade.step(seen, seen_trig, &r, &model, lim, dt, &mut out);
         // Δ at t, t + dt/2, t + dt for RK4; the first is also recorded.
         let delta = dist.stages::<WORLD>(t);
         let cm = &out.commands;
@@ -299,9 +306,9 @@ fn run<L: AxisLaw, const WORLD: bool>(
             // values straight from registers.
             let rec = || StepRecord {
                 t,
-                state: s,
+                state: &s,
                 desired,
-                out,
+                out: &out,
                 delta: delta[0],
                 weight_norms,
                 measured: seen,
@@ -314,7 +321,7 @@ fn run<L: AxisLaw, const WORLD: bool>(
             trace.push(&row(&rec()), &tail);
         }
         if let Some(o) = observer.as_mut().filter(|_| WORLD) {
-            o.after_step(k, seen, r, out, delta[0], cascade.laws());
+            o.after_step(k, *seen, r, out, delta[0], cascade.laws());
         }
 
         s = plant.rk4_step(&s, &trig, &actuated, &delta, t, dt);

@@ -14,23 +14,25 @@ use crate::control::cascade::StepOutput;
 use crate::model::{Inputs, State};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
-/// What the column table reads from one recorded step.
+/// What the column table reads from one recorded step. The larger parts are
+/// borrowed: a copy of each, at every recorded step, is a `memory.copy` call
+/// in Wasm.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct StepRecord {
+pub(crate) struct StepRecord<'a> {
     /// Time t_k, s.
     pub t: f64,
     /// The state sampled at t_k.
-    pub state: State,
+    pub state: &'a State,
     /// Desired value per axis (φ, θ: the Eq. 7 commands of this step).
     pub desired: PerAxis<f64>,
     /// What the cascade computed.
-    pub out: StepOutput,
+    pub out: &'a StepOutput,
     /// The true disturbance Δ(t_k).
     pub delta: PerAxis<f64>,
     /// ‖θ̂‖ per loop at t_k (before this step's update).
     pub weight_norms: PerAxis<f64>,
     /// The state the controllers saw (the sampled state plus sensor noise).
-    pub measured: State,
+    pub measured: &'a State,
     /// U1–U4 the plant got during the step (after the actuator lag).
     pub actuated: Inputs,
 }
@@ -725,12 +727,12 @@ mod tests {
     fn every_group_fills_its_columns() {
         let step = super::StepRecord {
             t: 0.0,
-            state: Default::default(),
+            state: &Default::default(),
             desired: Default::default(),
-            out: Default::default(),
+            out: &Default::default(),
             delta: Default::default(),
             weight_norms: Default::default(),
-            measured: Default::default(),
+            measured: &Default::default(),
             actuated: Default::default(),
         };
         let names: Vec<usize> = super::COLUMN_GROUPS.iter().map(|g| g.names.len()).collect();
