@@ -70,7 +70,7 @@ mod cli {
 
     #[derive(Args)]
     struct Select {
-        /// Scenario id from the catalogue (A, B, C).
+        /// Scenario id from the catalogue (`rotorlab scenarios` lists them: A–C from the paper, D–G beyond it).
         #[arg(long, short, default_value = "B")]
         scenario: String,
         /// Controller: proposed, proposed-no-rbf, pd, lqr, backstepping.

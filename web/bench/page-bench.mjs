@@ -1,8 +1,9 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS]
+//   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX]
 //   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
-//   --gap MS: pause between changes (default 20; 600 leaves the idle theory run time to run between them)
+//   --gap MS: pause between changes (default 20; 600 leaves the idle theory run time to run between them);
+//   --height PX: viewport height (default 900; 6000 puts every figure, the theory figures among them, on screen at once)
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - slider change → redrawn plots (input event → every chart's setData committed, and → the next frame), median and p95
@@ -20,6 +21,7 @@ const LOADS = Number(arg('--loads', 5));
 const WARMUP = Number(arg('--warmup', 5)); // changes dropped while the Wasm code tiers up
 const SCROLL = arg('--scroll', '');
 const GAP = Number(arg('--gap', 20));
+const HEIGHT = Number(arg('--height', 900));
 
 const root = await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
@@ -33,7 +35,7 @@ try {
   const firsts = [];
   let page;
   for (let i = 0; i < LOADS; i++) {
-    const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
+    const ctx = await browser.newContext({ viewport: { width: 1440, height: HEIGHT } });
     page = await ctx.newPage();
     await instrument(page, { wrap: false });
     await page.goto(server.url + QUERY);
