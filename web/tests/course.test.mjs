@@ -63,14 +63,15 @@ function cliIae(scenario, controller, ...sets) {
 }
 const digits = (iae) => Object.fromEntries(Object.entries(iae).map(([k, v]) => [k, String(v)]));
 
-/** Runs axe-core on the page; fails on serious or critical violations, keeps the rest. */
+/** Runs axe-core on the page; fails on serious or critical violations and on a page
+ * without its one h1 (embed mode keeps the header for screen readers), keeps the rest. */
 async function axe(page, name) {
   await page.addScriptTag({ content: axeSource });
   const res = await page.evaluate(async () => {
     const r = await window.axe.run(document, { resultTypes: ['violations'] });
     return r.violations.map((v) => ({ id: v.id, impact: v.impact, help: v.help, nodes: v.nodes.length, target: v.nodes[0]?.target }));
   });
-  const bad = res.filter((v) => v.impact === 'serious' || v.impact === 'critical');
+  const bad = res.filter((v) => v.impact === 'serious' || v.impact === 'critical' || v.id === 'page-has-heading-one');
   assert.deepEqual(bad, [], `${name}: ${JSON.stringify(bad, null, 1)}`);
   const rest = res.map((v) => `${v.impact} ${v.id} (${v.nodes}): ${v.help}`);
   if (rest.length) moderate[name] = rest;

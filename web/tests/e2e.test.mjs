@@ -324,7 +324,10 @@ test('a garbled or hostile URL shows a message naming the parameter and uses the
 test('embed mode renders one figure and a few controls', async () => {
   const { page, problems, close } = await open('?embed=1&fig=position&ctl=proposed,backstepping', { width: 760, height: 560 });
   assert.equal(await page.locator('#sidebar').isVisible(), false);
-  assert.equal(await page.locator('#site-head').isVisible(), false);
+  // The header is out of sight but still the page's h1 for screen readers.
+  const head = await page.locator('#site-head').boundingBox();
+  assert.ok(head.width <= 1 && head.height <= 1, `header out of sight: ${JSON.stringify(head)}`);
+  assert.equal(await page.getByRole('heading', { level: 1 }).count(), 1);
   assert.equal(await page.locator('.figure').count(), 1);
   const points = await page.evaluate(() => window.__test.points());
   for (const c of ['pos-x', 'pos-y', 'pos-z']) assert.equal(points[c], 3000);
