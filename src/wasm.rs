@@ -99,8 +99,10 @@ fn read_json(config: JsValue, what: &str) -> Result<serde_json::Value, JsError> 
             "nested more than {MAX_DEPTH} levels deep"
         )));
     }
-    let plain = js_sys::JSON::parse(&text).map_err(|e| not_config(js_msg(e)))?;
-    serde_wasm_bindgen::from_value(plain).map_err(|e| not_config(e.to_string()))
+    // The text parsed here, not by JSON.parse and a walk over the JS object:
+    // that walk crosses into JS for every key and value (measured: about half
+    // of the 0.3 ms that a simulate call spends outside its run).
+    serde_json::from_str(&text).map_err(|e| not_config(e.to_string()))
 }
 
 /// One finished simulation: metrics, divergence and the trace columns.
