@@ -173,13 +173,12 @@ impl SimConfig {
     /// Parses a JSON value with serde, reporting the failing field's path.
     pub fn from_full_value(v: Value) -> Result<SimConfig, ConfigError> {
         // From a borrow, so that the value is still there to look into on an error.
-        let probe = &v;
-        serde_path_to_error::deserialize(probe).map_err(|e| {
+        serde_path_to_error::deserialize(&v).map_err(|e| {
             // serde_path_to_error writes list indices as `[1]`; every other
             // message (and --set) uses dotted paths: `rbf_centres.1`.
             let path = e.path().to_string().replace('[', ".").replace(']', "");
             let mut message = e.inner().to_string();
-            if let Some(Value::Null) = lookup(probe, &path) {
+            if let Some(Value::Null) = lookup(&v, &path) {
                 message.push_str(" (null, NaN and Infinity are not numbers)");
             }
             ConfigError::Parse {

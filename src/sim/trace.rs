@@ -618,10 +618,8 @@ impl Trace {
 
     /// All columns, in the order of [`Trace::names`].
     pub fn columns(&self) -> impl ExactSizeIterator<Item = &[f64]> + '_ {
-        // `max(1)`: with no rows every column is the empty slice.
-        let len = self.len.max(1);
-        let width = self.names.len();
-        (0..width).map(move |c| self.data.get(c * len..c * len + self.len).unwrap_or(&[]))
+        let len = self.len;
+        (0..self.names.len()).map(move |c| self.data.get(c * len..(c + 1) * len).unwrap_or(&[]))
     }
 
     /// Number of rows.
