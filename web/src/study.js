@@ -325,6 +325,7 @@ export function buildStudy(root, page) {
     if (prev?.state === 'running') pool.cancel();
     cur = { spec, info, rows: new Array(info.runs), done: 0, t0: performance.now(), state: 'running', summary: null, firstMs: null };
     const run = cur;
+    lastDraw = -Infinity;
     setupPlots(run);
     cancelBtn.disabled = false;
     expCsv.disabled = expOut.disabled = true;
@@ -339,12 +340,12 @@ export function buildStudy(root, page) {
         run.done += rows.length;
         run.firstMs ??= performance.now() - run.t0;
         scheduleDraw(run);
-        status.textContent = `Running: ${run.done} of ${info.runs} runs…`;
         emit({ state: 'progress', runs: info.runs, done: run.done, ms: performance.now() - run.t0 });
       });
     } catch (e) {
       if (cur !== run) return true;
       run.state = e.cancelled ? 'cancelled' : 'failed';
+      drawNow(run); // the rows that came back since the last throttled draw
       cancelBtn.disabled = true;
       const ms = performance.now() - run.t0;
       status.textContent = e.cancelled ? `Cancelled after ${run.done} of ${info.runs} runs (${(ms / 1000).toFixed(1)} s); what came back stays shown.` : '';
@@ -386,11 +387,24 @@ export function buildStudy(root, page) {
 
   // --- plots
   let views = null;
+  // While a study runs, its chunks arrive about 20 times a second; the plots and the
+  // status line follow at most every DRAW_MS (the first chunk at once). On two cores the
+  // main thread's drawing takes time from the workers: drawing every chunk cost about
+  // 1 s of main-thread time over the 441-run sweep, at this pace about 0.5 s.
+  const DRAW_MS = 250;
   let pending = false;
+  let lastDraw = -Infinity;
   const scheduleDraw = (run) => {
     if (pending) return;
     pending = true;
-    requestAnimationFrame(() => { pending = false; if (cur === run) drawNow(run); });
+    const wait = Math.max(0, lastDraw + DRAW_MS - performance.now());
+    setTimeout(() => requestAnimationFrame(() => {
+      pending = false;
+      if (cur !== run || run.state !== 'running') return;
+      lastDraw = performance.now();
+      status.textContent = `Running: ${run.done} of ${run.info.runs} runs…`;
+      drawNow(run);
+    }), wait);
   };
   const axisLabel = (p) => params.find((x) => x.path === p)?.label ?? p;
   const metricName = () => STUDY_METRICS.find(([k]) => k === metricSel.value)[1];
@@ -489,7 +503,11 @@ export function buildStudy(root, page) {
       return;
     }
     const scale = colourScale(per.flatMap((p) => [...p.values]));
-    views.bar.replaceChildren(colourBar(scale, metricName()));
+    const barKey = `${scale.lo} ${scale.hi} ${scale.log} ${metricName()}`;
+    if (views.barKey !== barKey) {
+      views.barKey = barKey;
+      views.bar.replaceChildren(colourBar(scale, metricName()));
+    }
     views.maps.forEach((m, k) => m.draw(per[k].values, per[k].diverged, scale));
   }
 

@@ -140,6 +140,9 @@ test('cancel stops a running study within 0.1 s; bad input shows the core\'s mes
   await until(page, 'done');
   await runSpec(page, BIG);
   await until(page, 'progress', 2);
+  // The plots and the status follow the chunks while the study runs (throttled, not
+  // only at the end).
+  await page.waitForFunction(() => /^Running: \d+ of 441 runs…$/.test(document.getElementById('study-status').textContent), null, { timeout: 5000 });
   const clicked = await page.evaluate(() => { document.getElementById('study-cancel').click(); return performance.now(); });
   await until(page, 'cancelled');
   const ev = await events(page);
