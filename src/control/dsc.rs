@@ -209,7 +209,13 @@ impl AxisLaw for DscAxis {
     /// a, θ̂ and λ advance by forward Euler after the output is computed; ȧ in
     /// (25) is the slope of that Euler step. With the compensating-signal
     /// scheme instead of Eq. 27, u = u0 and [`DscAxis::compensate`] runs last.
-    #[inline]
+    ///
+    /// Natively always inlined into the step loop (its six calls a step cost
+    /// 5.3 % of a proposed run's instructions, 3–4 % of its time: callgrind and
+    /// alternated study runs). Not in Wasm, where the six copies would add
+    /// 39 KB gzip to the module and bought nothing in Node.
+    #[cfg_attr(not(target_arch = "wasm32"), inline(always))]
+    #[cfg_attr(target_arch = "wasm32", inline)]
     fn step(&mut self, i: &AxisInput, limit: &Range, dt: f64) -> AxisOutput {
         let gains = &self.gains;
         let z1 = i.x1 - i.xd;
