@@ -30,7 +30,7 @@ const WORLD = [
   { path: 'disturbance.omega', label: 'Δ frequency ω (Eq. 50)', min: 0.1, max: 5, unit: 'rad/s' },
   { path: 'disturbance.terms.0.peak', label: 'first disturbance term: gust peak (scenario E)', min: 0, max: 10, unit: 'm/s²' },
   { path: 'disturbance.terms.0.t0', label: 'first disturbance term: start t0 (scenario E)', min: 0, max: 30, unit: 's' },
-  { path: 'actuator.tau', label: 'actuator lag τ', min: 0, max: 0.2, unit: 's' },
+  { path: 'actuator.time_constant', label: 'actuator lag τ', min: 0, max: 0.2, unit: 's' },
   { path: 'random_seed', label: 'random_seed (noise terms, sensor noise)', seedOnly: true },
 ];
 
@@ -67,7 +67,7 @@ export function metricOf(metrics, key) {
 }
 
 /** The parameters the form offers: [{ path, label, min, max, log }] (the controls, each gain per axis, the world models). */
-function parameterList(cat) {
+export function parameterList(cat) {
   const out = [];
   for (const id of ['duration', 'u1max', 'dist-scale', 'rbf-width']) {
     const s = CONTROL_SPECS[id];

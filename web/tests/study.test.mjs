@@ -190,3 +190,27 @@ test('screenshots: the gain map of the z loop (a 21 × 21 sweep) and "RBF under 
   await page.locator('#study-plots').screenshot({ path: join(shots, 'study-gain-map-z.png') });
   await close();
 });
+
+test('every parameter the panel offers is a field the core accepts, over the whole range the form gives it', async () => {
+  const { page, problems, close } = await open();
+  const r = await page.evaluate(async () => {
+    const rl = await import('/pkg/rotorlab.js');
+    const { parameterList } = await import('/src/study.js');
+    const cat = rl.catalogue();
+    const list = parameterList(cat);
+    const bad = [];
+    for (const p of list) {
+      const scenario = p.path.startsWith('disturbance.terms') ? 'E' : 'B';
+      try {
+        rl.expandStudy({ scenario, controllers: cat.controllers.map((c) => c.id), sweep: [{ path: p.path, values: [p.min, p.max] }] });
+      } catch (e) {
+        bad.push(`${p.path} [${p.min}, ${p.max}]: ${e.message ?? e}`);
+      }
+    }
+    return { n: list.length, bad };
+  });
+  assert.ok(r.n > 40, `${r.n} parameters`);
+  assert.deepEqual(r.bad, []);
+  assert.deepEqual(problems, []);
+  await close();
+});
