@@ -15,13 +15,33 @@ export const recordEveryFor = (dt) => Math.max(1, Math.round(0.01 / dt));
 
 export const clone = (v) => (typeof structuredClone === 'function' ? structuredClone(v) : JSON.parse(JSON.stringify(v)));
 
-/** Leaf paths of a config (arrays are leaves): Map(path → value). */
+const isRecord = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
+
+/**
+ * Leaf paths of a config: Map(path → value). A list of records (disturbance.terms)
+ * is walked by index (`disturbance.terms.0.peak`); any other list is one leaf.
+ */
 export function flatten(obj, prefix = '', out = new Map()) {
   for (const [k, v] of Object.entries(obj)) {
     const p = prefix ? `${prefix}.${k}` : k;
-    if (v !== null && typeof v === 'object' && !Array.isArray(v)) flatten(v, p, out);
+    if (isRecord(v) || (Array.isArray(v) && v.length && v.every(isRecord))) flatten(v, p, out);
     else out.set(p, v);
   }
+  return out;
+}
+
+/**
+ * The paths `set` may name on `base`, with the value each starts from: its leaves,
+ * and `plant.K` for every parameter K of `params` (the true plant is a sparse record
+ * of the parameters that differ from the controllers' model; null when none does).
+ */
+export function settable(base) {
+  const out = flatten(base);
+  out.delete('plant');
+  for (const [k, v] of Object.entries(base.params ?? {})) {
+    if (typeof v === 'number' && !out.has(`plant.${k}`)) out.set(`plant.${k}`, v);
+  }
+  for (const p of DERIVED) out.delete(p);
   return out;
 }
 
@@ -34,12 +54,15 @@ export function getPath(obj, path) {
   return o;
 }
 
-/** A copy of `obj` with `path` set to `value` (the path must exist). */
+/** A copy of `obj` with `path` set to `value` (a path of settable(obj); a null record on the way, like `plant`, becomes {}). */
 export function setPath(obj, path, value) {
   const out = clone(obj);
   const keys = path.split('.');
   let o = out;
-  for (const k of keys.slice(0, -1)) o = o[k];
+  for (const k of keys.slice(0, -1)) {
+    if (o[k] === null || o[k] === undefined) o[k] = {};
+    o = o[k];
+  }
   o[keys.at(-1)] = value;
   return out;
 }
@@ -52,6 +75,11 @@ export function diff(config, base) {
   const out = [];
   for (const [p, v] of flatten(config)) {
     if (DERIVED.has(p)) continue;
+    if (p === 'plant' && v === null) {
+      // No true plant of its own where the base has one: the same as a plant equal to params.
+      for (const bp of b.keys()) if (bp.startsWith('plant.')) out.push([bp, config.params[bp.slice(6)]]);
+      continue;
+    }
     if (p === 'record_every' && v === recordEveryFor(config.dt)) continue;
     if (!same(v, b.get(p))) out.push([p, v]);
   }
@@ -82,6 +110,7 @@ export const quote = (s) => JSON.stringify(s.length > 60 ? s.slice(0, 57) + '…
 
 function parseValue(path, raw, def) {
   const s = raw.trim();
+  if (Array.isArray(def) && def.length && def.every((x) => typeof x === 'string')) return s.split(',').map((x) => x.trim());
   if (Array.isArray(def)) {
     const items = s.split(',').map((x) => x.trim());
     const nums = items.map(Number);
@@ -145,7 +174,7 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
   }
 
   const base = defaults(preset);
-  const leaves = flatten(base);
+  const leaves = settable(base);
   const items = []; // parsed { path, value }, in the order given
   const s = last('set');
   if (s !== null) {
@@ -157,7 +186,7 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
         continue;
       }
       const path = item.slice(0, i).trim();
-      if (!leaves.has(path) || DERIVED.has(path)) {
+      if (!leaves.has(path)) {
         messages.push(`set: ${quote(path)} is not a settable field; ignored.`);
         continue;
       }
@@ -236,10 +265,10 @@ export function applySet(config, set, validate, { maxEntries = 64 } = {}) {
   const entries = Object.entries(set);
   if (!entries.length) throw new Error('set: names no field');
   if (entries.length > maxEntries) throw new Error(`set: ${entries.length} fields; at most ${maxEntries} at once`);
-  const leaves = flatten(config);
+  const leaves = settable(config);
   let out = clone(config);
   for (const [path, v] of entries) {
-    if (!leaves.has(path) || DERIVED.has(path)) throw new Error(`set: ${quote(path)} is not a settable field`);
+    if (!leaves.has(path)) throw new Error(`set: ${quote(path)} is not a settable field`);
     let raw = null;
     if (typeof v === 'string') raw = v;
     else if (typeof v === 'number' || typeof v === 'boolean') raw = String(v);

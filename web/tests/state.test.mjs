@@ -97,6 +97,33 @@ test('a valid state survives its own link (record_every follows dt, order does n
   assert.equal(s.config.dt, 0.001);
 });
 
+test('the world models a study can change survive the link: plant.K where the preset has no true plant, a field of a disturbance term', () => {
+  // What the Study panel loads: a run of "20 % heavier plant" (B) and one of "RBF under a gust" (E).
+  for (const [preset, path, value] of [['B', 'plant.m', 0.78], ['F', 'plant.ix', 0.01], ['E', 'disturbance.terms.0.peak', 3]]) {
+    const base = rl.defaultConfig(preset, 'proposed');
+    const cfg = setPath(base, path, value);
+    opts.validate(cfg);
+    const entries = diff(cfg, base);
+    assert.deepEqual(entries, [[path, value]], `${preset} ${path}`);
+    const s = parse(encodeQuery({ preset, ctl: ['pd', 'proposed'], entries }));
+    assert.deepEqual(s.messages, [], `${preset} ${path}`);
+    assert.deepEqual(s.config, cfg, `${preset} ${path}`);
+  }
+  assert.deepEqual(parse('?set=plant.m:0.78').config.plant, { m: 0.78 });
+  assert.equal(parse('?preset=F').config.plant.m, 0.78); // F's own plant stays
+  // F without its true plant: written as a plant equal to the model's parameters.
+  const f = rl.defaultConfig('F', 'proposed');
+  const none = { ...f, plant: null };
+  const q = encodeQuery({ preset: 'F', ctl: ['pd'], entries: diff(none, f) });
+  assert.equal(q, `?preset=F&ctl=pd&set=plant.m:${f.params.m}`);
+  assert.deepEqual(parse(q).messages, []);
+  // Bad ones are named, as everywhere.
+  assert.deepEqual(parse('?set=plant.q:1').messages, ['set: "plant.q" is not a settable field; ignored.']);
+  assert.match(parse('?set=plant.m:-1').messages[0], /^set: plant\.m = -1: must be greater than 0/);
+  assert.match(parse('?preset=E&set=disturbance.terms.3.peak:1').messages[0], /not a settable field/);
+  assert.deepEqual(applySet(rl.defaultConfig('B', 'proposed'), { 'plant.m': 0.7 }, opts.validate).plant, { m: 0.7 });
+});
+
 test('every message quotes user text in bounded length', () => {
   const s = parse('?preset=' + 'A'.repeat(500));
   assert.ok(s.messages[0].length < 200);
