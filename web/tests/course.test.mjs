@@ -286,9 +286,11 @@ test('the lesson page: three figures in one group, two controls, a live check', 
   assert.match(await check.innerText(), /^Not yet/);
   assert.equal(await page.evaluate(() => window.__test.results), 1, 'three figures, one run');
   await page.screenshot({ path: join(shots, 'lesson.png'), fullPage: true });
-  // The instructors' solution (in the page's comment): k1 = 0.6, k2 = 2.
+  // The preset's gains saturate too long (1.939 s): the check says which target fails.
+  assert.match(await check.innerText(), /U1 saturated for 1\.939 s \(target ≤ 1\.5 s\) ✗; z IAE 18\.17 \(target < 24\) ✓/);
+  // The instructors' solution (in the page's comment): k1 = 0.5, k2 = 8.
   await page.locator('#lesson-position').scrollIntoViewIfNeeded();
-  for (const [key, v] of [['k1', '0.6'], ['k2', '2']]) {
+  for (const [key, v] of [['k1', '0.5'], ['k2', '8']]) {
     const n = await page.evaluate(() => window.__test.runs.length);
     const field = page.locator(`#lesson-position #rl-proposed-z-${key}`);
     await field.fill(v);
@@ -296,6 +298,7 @@ test('the lesson page: three figures in one group, two controls, a live check', 
     await page.waitForFunction((k) => window.__test.runs.length >= k + 3, n);
   }
   await page.waitForFunction(() => /^Done/.test(document.getElementById('task-check').textContent));
+  assert.match(await check.innerText(), /U1 saturated for 1\.475 s .* ✓; z IAE 23\.29 .* ✓/);
   assert.deepEqual(problems, []);
   await close();
 });
