@@ -474,3 +474,30 @@ fn world_model_paths_draw() {
         "{e}"
     );
 }
+
+/// Every spec in examples/studies/ (the README's commands run them) is a valid
+/// study that the page can run too, with the run count its file name or the
+/// README promises for the two the benchmarks use.
+#[test]
+fn example_specs_plan() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/studies");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{dir}: {e}")) {
+        let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        let p = Study::from_json(&text)
+            .and_then(|s| s.plan(PAGE_MAX_RUNS))
+            .unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        match name {
+            "gain-map-z.json" => assert_eq!(p.len(), 441),
+            "speed-check.json" => assert_eq!(p.len(), 40),
+            _ => assert!(!p.is_empty(), "{name}"),
+        }
+        seen += 1;
+    }
+    assert!(seen >= 4, "{seen} example specs");
+}
