@@ -339,7 +339,7 @@ export function buildStudy(root, page) {
         for (const r of rows) run.rows[r.index] = r;
         run.done += rows.length;
         run.firstMs ??= performance.now() - run.t0;
-        scheduleDraw(run);
+        scheduleDraw();
         emit({ state: 'progress', runs: info.runs, done: run.done, ms: performance.now() - run.t0 });
       });
     } catch (e) {
@@ -390,17 +390,18 @@ export function buildStudy(root, page) {
   // While a study runs, its chunks arrive about 20 times a second; the plots and the
   // status line follow at most every DRAW_MS (the first chunk at once). On two cores the
   // main thread's drawing takes time from the workers: drawing every chunk cost about
-  // 1 s of main-thread time over the 441-run sweep, at this pace about 0.5 s.
+  // 2 s of main-thread time over the 441-run sweep, at this pace about 0.8 s.
   const DRAW_MS = 250;
   let pending = false;
   let lastDraw = -Infinity;
-  const scheduleDraw = (run) => {
+  const scheduleDraw = () => {
     if (pending) return;
     pending = true;
     const wait = Math.max(0, lastDraw + DRAW_MS - performance.now());
     setTimeout(() => requestAnimationFrame(() => {
       pending = false;
-      if (cur !== run || run.state !== 'running') return;
+      const run = cur; // the study running now (a new one may have started meanwhile)
+      if (run?.state !== 'running') return;
       lastDraw = performance.now();
       status.textContent = `Running: ${run.done} of ${run.info.runs} runs…`;
       drawNow(run);
