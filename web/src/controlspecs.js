@@ -48,6 +48,16 @@ export function controlIds({ kinds, axes }) {
   return [...Object.keys(CONTROL_SPECS), ...gains];
 }
 
+/** The config paths the sidebar's controls set (every control, every gain of every axis, the RBF centres). */
+export function controlledPaths(cat) {
+  const out = new Set(['controller.proposed.rbf_centres', 'record_every']);
+  for (const id of controlIds(cat)) {
+    const s = controlSpec(id, cat);
+    for (const p of s?.paths ?? (s?.path ? [s.path] : [])) out.add(p);
+  }
+  return out;
+}
+
 /** Checks a list of control ids; throws an Error naming the first unknown one. */
 export function checkControls(ids, cat, extra = []) {
   for (const id of ids) {

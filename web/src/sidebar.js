@@ -6,7 +6,8 @@ import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
 import { swatch } from './readable.js';
 import { downloadBlob } from './charts.js';
 import { el } from './controls.js';
-import { makeControl } from './controlspecs.js';
+import { controlledPaths, makeControl } from './controlspecs.js';
+import { diff, formatValue } from './state.js';
 import { offlinePage } from './offline.js';
 
 const $ = (id) => document.getElementById(id);
@@ -49,6 +50,7 @@ export function follow(page) {
     for (const sel of document.querySelectorAll('#preset, #embed-preset')) sel.value = s.preset;
     const d = $('preset-desc');
     if (d) d.textContent = page.cat.scenarios.find((x) => x.id === s.preset).description;
+    showUncontrolled(page, s);
   };
   sync(page.store.get());
   refreshShare(page);
@@ -60,6 +62,7 @@ export function follow(page) {
       refreshExport(s.shown.runs);
       refreshShare(page); // the link carries the drawn run's digest
     }
+    if (s.config !== prev.config) showUncontrolled(page, s);
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
       clearTimeout(shareTimer);
       shareTimer = setTimeout(() => refreshShare(page), 250);
@@ -67,11 +70,26 @@ export function follow(page) {
   });
 }
 
+// What the config sets beyond the preset that no control here shows (a link's plant.m,
+// a loaded study run's sensor noise), so that a figure never differs from the preset
+// without a word on the page. At most SHOWN entries, then how many more.
+const SHOWN = 6;
+let controlled = null;
+function showUncontrolled(page, s) {
+  const box = $('preset-extra');
+  if (!box) return;
+  controlled ??= controlledPaths(page.cat);
+  const extra = diff(s.config, page.presetDefaults(s.preset)).filter(([p]) => !controlled.has(p));
+  box.hidden = extra.length === 0;
+  const list = extra.slice(0, SHOWN).map(([p, v]) => `${p} = ${formatValue(v)}`).join('; ');
+  box.textContent = extra.length ? `Also set, with no control here: ${list}${extra.length > SHOWN ? `; and ${extra.length - SHOWN} more` : ''}.` : '';
+}
+
 export function buildSidebar(root, page) {
   const { cat, store, controls: c } = page;
   const reset = el('button', { type: 'button', text: 'Reset to the preset' });
   reset.addEventListener('click', () => store.dispatch({ type: 'preset', preset: store.get().preset }));
-  root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), controllerBoxes(page, 'main'), reset));
+  root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), el('p', { id: 'preset-extra', class: 'desc', hidden: true }), controllerBoxes(page, 'main'), reset));
 
   const make = (id) => makeControl(c, id, cat);
   root.append(section('Simulation', true, ...['duration', 'dt', 'u1max', 'dist', 'dist-scale', 'attref'].map((id) => make(id).row)));
