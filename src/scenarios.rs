@@ -337,6 +337,9 @@ pub struct Catalogue {
     pub columns: Vec<ColumnInfo>,
     /// Config caps.
     pub caps: Caps,
+    /// The parameters a true plant (`plant`, beside the controllers'
+    /// `params`) may set.
+    pub plant_fields: [&'static str; 5],
 }
 
 /// The catalogue (see [`Catalogue`]).
@@ -378,6 +381,7 @@ pub fn catalogue() -> Catalogue {
             max_trace_rows: MAX_TRACE_ROWS,
             max_rbf_centres: MAX_CENTRES,
         },
+        plant_fields: crate::sim::world::PlantOverride::FIELDS,
     }
 }
 

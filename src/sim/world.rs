@@ -32,6 +32,10 @@ pub struct PlantOverride {
 }
 
 impl PlantOverride {
+    /// The fields a true plant may set, as they are spelled in a config
+    /// (`plant.m`); the catalogue passes them to front ends.
+    pub const FIELDS: [&'static str; 5] = ["m", "ix", "iy", "iz", "g"];
+
     /// `p` with the overridden fields replaced.
     pub fn apply(&self, p: &Params) -> Params {
         Params {
@@ -163,6 +167,24 @@ impl Lag {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// FIELDS names exactly the fields of a true plant, as a config spells them.
+    #[test]
+    fn plant_fields_are_the_struct_fields() {
+        let all = PlantOverride {
+            m: Some(1.0),
+            ix: Some(1.0),
+            iy: Some(1.0),
+            iz: Some(1.0),
+            g: Some(1.0),
+        };
+        let v = serde_json::to_value(all).unwrap();
+        let mut got: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        let mut want = PlantOverride::FIELDS.to_vec();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(got, want);
+    }
 
     /// The lag is the exact solution of U̇ = (ū − U)/T for a held ū: after
     /// n steps U = ū + (U₀ − ū)e^{−n dt/T}, and it starts at m·g of the true plant.

@@ -99,7 +99,7 @@ class App {
     }
     const out = parseQuery('?' + q, {
       presets: this.cat.scenarios.map((s) => s.id), controllers: this.cat.controllers.map((c) => c.id),
-      figures: this.figures.map((f) => f.id), defaults: (p) => this.presetDefaults(p), validate: this.validate,
+      figures: this.figures.map((f) => f.id), defaults: (p) => this.presetDefaults(p), validate: this.validate, plantFields: this.cat.plant_fields,
     });
     out.messages = out.messages.map((m) => m.replace(/^ctl:/, 'controllers:'));
     return out;
@@ -184,7 +184,7 @@ class Group {
 
   /** { path: value } read as the address's `set`; resolves to the run's detail. */
   set(entries) {
-    const config = applySet(this.store.get().config, entries, this.app.validate);
+    const config = applySet(this.store.get().config, entries, this.app.validate, { plantFields: this.app.cat.plant_fields });
     return new Promise((ok, fail) => {
       this.store.dispatch({ type: 'config', config });
       this.waiting.push({ gen: this.scheduler.gen, ok, fail });

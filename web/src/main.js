@@ -115,7 +115,7 @@ async function start() {
   const FIGURES = figureRegistry(cat);
   const ids = cat.controllers.map((c) => c.id);
   const { messages, study: studyText, smetric, ...parsed } = parseQuery(location.search || builtInState(), {
-    presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate,
+    presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate, plantFields: cat.plant_fields,
   });
   const act = actions(ids);
   const store = createStore((s, a) => act[a.type](s, a), { ...parsed, metric: 'iae', messages: { url: messages, run: [], link: [] }, shown: null });
@@ -201,7 +201,7 @@ async function start() {
     } else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
     if (s.config !== prev.config) theory.sync(s.config);
   });
-  if (window.parent !== window) listen({ store, scheduler, validate });
+  if (window.parent !== window) listen({ store, scheduler, validate, plantFields: cat.plant_fields });
   follow(page);
   if (!s0.embed) {
     study = buildStudy($('study-panel'), {
@@ -230,7 +230,7 @@ function linkCheck(made, r, version) {
  * address's `set` (state.js applySet), all or nothing; messages from other windows,
  * or whose type does not start with `rotorlab:`, are ignored.
  */
-function listen({ store, scheduler, validate }) {
+function listen({ store, scheduler, validate, plantFields }) {
   const waiting = []; // { to(msg), gen }
   const runMessage = (s, runs) => {
     const r = primaryRun(runs);
@@ -251,7 +251,7 @@ function listen({ store, scheduler, validate }) {
     } else if (d.type === 'rotorlab:set') {
       let config;
       try {
-        config = applySet(s.config, d.set, validate);
+        config = applySet(s.config, d.set, validate, { plantFields });
       } catch (err) {
         return to({ type: 'rotorlab:error', message: String(err.message ?? err) });
       }

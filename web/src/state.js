@@ -32,13 +32,15 @@ export function flatten(obj, prefix = '', out = new Map()) {
 
 /**
  * The paths `set` may name on `base`, with the value each starts from: its leaves,
- * and `plant.K` for every parameter K of `params` (the true plant is a sparse record
- * of the parameters that differ from the controllers' model; null when none does).
+ * and `plant.K` for each of `plantFields` (the catalogue's `plant_fields`), starting
+ * from `params.K`: the true plant is a sparse record of the parameters that differ
+ * from the controllers' model, null when none does.
  */
-export function settable(base) {
+export function settable(base, plantFields = []) {
   const out = flatten(base);
   out.delete('plant');
-  for (const [k, v] of Object.entries(base.params ?? {})) {
+  for (const k of plantFields) {
+    const v = base.params?.[k];
     if (typeof v === 'number' && !out.has(`plant.${k}`)) out.set(`plant.${k}`, v);
   }
   for (const p of DERIVED) out.delete(p);
@@ -139,7 +141,7 @@ function parseValue(path, raw, def) {
  * Returns { preset, ctl, config, embed, fig, made, study, smetric, messages }; made: null, or the
  * { version, digest } a link was made with; study, smetric: the text given or null (study.js reads them).
  */
-export function parseQuery(search, { presets, controllers, figures, defaults, validate }) {
+export function parseQuery(search, { presets, controllers, figures, defaults, validate, plantFields = [] }) {
   const messages = [];
   let params;
   try {
@@ -174,7 +176,7 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
   }
 
   const base = defaults(preset);
-  const leaves = settable(base);
+  const leaves = settable(base, plantFields);
   const items = []; // parsed { path, value }, in the order given
   const s = last('set');
   if (s !== null) {
@@ -218,7 +220,7 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
         accepted.push(it);
       } catch (e) {
         const why = e.message.startsWith(it.path) ? e.message : `${it.path} = ${formatValue(it.value)} conflicts: ${e.message}`;
-        messages.push(`set: ${why}; using the default (${formatValue(getPath(applyAll(accepted), it.path))}).`);
+        messages.push(`set: ${why}; using the default (${formatValue(getPath(applyAll(accepted), it.path) ?? leaves.get(it.path))}).`);
       }
     }
     config = applyAll(accepted);
@@ -260,12 +262,12 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
  * parsing of each value, then the core's validation as a whole). All or nothing:
  * throws an Error naming the field, the value and what is allowed.
  */
-export function applySet(config, set, validate, { maxEntries = 64 } = {}) {
+export function applySet(config, set, validate, { maxEntries = 64, plantFields = [] } = {}) {
   if (set === null || typeof set !== 'object' || Array.isArray(set)) throw new Error('set: must be an object of { path: value }');
   const entries = Object.entries(set);
   if (!entries.length) throw new Error('set: names no field');
   if (entries.length > maxEntries) throw new Error(`set: ${entries.length} fields; at most ${maxEntries} at once`);
-  const leaves = settable(config);
+  const leaves = settable(config, plantFields);
   let out = clone(config);
   for (const [path, v] of entries) {
     if (!leaves.has(path)) throw new Error(`set: ${quote(path)} is not a settable field`);

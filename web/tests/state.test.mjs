@@ -19,6 +19,7 @@ const opts = {
   figures: FIGURES.map((f) => f.id),
   defaults: (p) => rl.defaultConfig(p, 'proposed'),
   validate: (c) => rl.effectiveConfig(c, undefined),
+  plantFields: cat.plant_fields,
 };
 const parse = (q) => parseQuery(q, opts);
 
@@ -118,10 +119,14 @@ test('the world models a study can change survive the link: plant.K where the pr
   assert.equal(q, `?preset=F&ctl=pd&set=plant.m:${f.params.m}`);
   assert.deepEqual(parse(q).messages, []);
   // Bad ones are named, as everywhere.
+  assert.deepEqual(cat.plant_fields, ['m', 'ix', 'iy', 'iz', 'g']);
   assert.deepEqual(parse('?set=plant.q:1').messages, ['set: "plant.q" is not a settable field; ignored.']);
-  assert.match(parse('?set=plant.m:-1').messages[0], /^set: plant\.m = -1: must be greater than 0/);
+  // params has more than a true plant takes (the arm length l, b, d): those are not plant fields.
+  assert.deepEqual(parse('?set=plant.l:0.3').messages, ['set: "plant.l" is not a settable field; ignored.']);
+  assert.match(parse('?set=plant.m:-1').messages[0], /^set: plant\.m = -1: must be greater than 0 and at most 1000; using the default \(0\.65\)\.$/);
   assert.match(parse('?preset=E&set=disturbance.terms.3.peak:1').messages[0], /not a settable field/);
-  assert.deepEqual(applySet(rl.defaultConfig('B', 'proposed'), { 'plant.m': 0.7 }, opts.validate).plant, { m: 0.7 });
+  assert.deepEqual(applySet(rl.defaultConfig('B', 'proposed'), { 'plant.m': 0.7 }, opts.validate, opts).plant, { m: 0.7 });
+  assert.throws(() => applySet(rl.defaultConfig('B', 'proposed'), { 'plant.m': 0.7 }, opts.validate), /not a settable field/, 'without the catalogue\'s plant fields');
 });
 
 test('every message quotes user text in bounded length', () => {
