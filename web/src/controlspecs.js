@@ -48,9 +48,13 @@ export function controlIds({ kinds, axes }) {
   return [...Object.keys(CONTROL_SPECS), ...gains];
 }
 
-/** The config paths the sidebar's controls set (every control, every gain of every axis, the RBF centres). */
+/**
+ * The config paths the sidebar's controls set (every control, every gain of every axis,
+ * the RBF centres). Not record_every: it follows dt, and a link that sets it otherwise
+ * has no control to show it.
+ */
 export function controlledPaths(cat) {
-  const out = new Set(['controller.proposed.rbf_centres', 'record_every']);
+  const out = new Set(['controller.proposed.rbf_centres']);
   for (const id of controlIds(cat)) {
     const s = controlSpec(id, cat);
     for (const p of s?.paths ?? (s?.path ? [s.path] : [])) out.add(p);

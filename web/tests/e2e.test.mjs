@@ -322,11 +322,11 @@ test('a garbled or hostile URL shows a message naming the parameter and uses the
 });
 
 test('a link that sets what no control shows (a true plant, sensor noise) says so under the scenario, until the preset is reset', async () => {
-  const { page, problems, close } = await open('?set=plant.m:0.78;sensor_noise.position:0.01;controller.proposed.gains.z.k1:2');
+  const { page, problems, close } = await open('?set=plant.m:0.78;sensor_noise.position:0.01;controller.proposed.gains.z.k1:2;record_every:5');
   const extra = page.locator('#preset-extra');
   assert.equal(await extra.isVisible(), true);
   // The gain has a control (it shows there), so only the other two are listed.
-  assert.equal(await extra.innerText(), 'Also set, with no control here: sensor_noise.position = 0.01; plant.m = 0.78.');
+  assert.equal(await extra.innerText(), 'Also set, with no control here: record_every = 5; sensor_noise.position = 0.01; plant.m = 0.78.');
   const draws = (await seen(page)).draws;
   await page.getByRole('button', { name: 'Reset to the preset' }).click();
   await nextDraw(page, draws);
