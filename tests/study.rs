@@ -476,14 +476,17 @@ fn world_model_paths_draw() {
 }
 
 /// Every spec in examples/studies/ (the README's commands run them) is a valid
-/// study that the page can run too, with the run count its file name or the
-/// README promises for the two the benchmarks use.
+/// study that the page can run too; the two the benchmarks use have the run
+/// counts the README gives (441 and 40).
 #[test]
 fn example_specs_plan() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/studies");
     let mut seen = 0;
     for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{dir}: {e}")) {
         let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
         let p = Study::from_json(&text)
             .and_then(|s| s.plan(PAGE_MAX_RUNS))
