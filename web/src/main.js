@@ -166,7 +166,8 @@ async function start() {
   if (s0.embed) {
     document.body.classList.add('embed');
     buildEmbedBar($('embed-bar'), page);
-    // The header stays for screen readers (the page's one h1), out of sight (style.css).
+    // The header stays for screen readers (the page's one h1), out of sight.
+    $('site-head').classList.add('visually-hidden');
     for (const id of ['sidebar', 'notes-panel', ...(metricsView ? [] : ['metrics-panel'])]) $(id).hidden = true;
     window.addEventListener('resize', () => fitEmbed(views[0]));
   } else {
