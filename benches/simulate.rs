@@ -8,7 +8,7 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("scenario_B");
     g.sample_size(30);
-    for ctl in ["proposed", "proposed-no-rbf", "pd", "lqr", "backstepping"] {
+    for ctl in rotorlab::scenarios::CONTROLLERS.map(|c| c.id) {
         let cfg = rotorlab::scenarios::config("B", ctl).expect("catalogued");
         g.bench_function(ctl, |b| {
             b.iter(|| rotorlab::simulate(black_box(&cfg)).expect("valid"))

@@ -10,7 +10,9 @@ use crate::scenarios::{self, CONTROLLERS};
 use crate::sim::simulate;
 use serde::Serialize;
 
-/// Column order of the IAE tables (the catalogue's controller ids).
+/// The paper's comparison: the catalogue presets its Tables 3 and 4 report,
+/// in its column order. This is data (the tables below are keyed by it), not
+/// the list of controllers: presets beyond the paper's are not in its tables.
 pub const TABLE_CONTROLLERS: [&str; 5] =
     ["pd", "lqr", "backstepping", "proposed-no-rbf", "proposed"];
 
@@ -507,4 +509,21 @@ pub fn reproduce() -> Result<Reproduction, ConfigError> {
         claims,
         notes: PAPER_NOTES.to_vec(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's columns are catalogued presets, each once.
+    #[test]
+    fn table_columns_are_catalogued_presets() {
+        for (i, id) in TABLE_CONTROLLERS.iter().enumerate() {
+            assert!(
+                scenarios::controller(id).is_ok(),
+                "{id} is not in the catalogue"
+            );
+            assert!(!TABLE_CONTROLLERS[..i].contains(id), "{id} twice");
+        }
+    }
 }

@@ -120,15 +120,7 @@ fn case() -> impl Strategy<Value = Case> {
         (
             ids(&scen),
             ids(&ctrl),
-            prop::option::weighted(
-                0.3,
-                select(vec![
-                    ControllerKind::Proposed,
-                    ControllerKind::Pd,
-                    ControllerKind::Lqr,
-                    ControllerKind::Backstepping,
-                ]),
-            ),
+            prop::option::weighted(0.3, select(ControllerKind::ALL.to_vec())),
         ),
         prop_oneof![
             6 => 0.0..2.0f64,

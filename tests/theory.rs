@@ -6,7 +6,7 @@
 //! what it claims; the compensating-signal scheme follows its equations step
 //! by step; scenario G saturates for long; and none of it perturbs the run.
 
-use rotorlab::axes::{Axis, PerAxis};
+use rotorlab::axes::Axis;
 use rotorlab::control::antisat::AntiSaturationScheme;
 use rotorlab::control::dsc::{DscAxis, DscGains, DscOptions, FilterStart};
 use rotorlab::control::rbf::RbfBasis;
@@ -472,5 +472,4 @@ fn theory_options_are_validated() {
     assert_eq!(ok.theory.epsilon, Epsilon::Set(2.5));
     assert_eq!(ok.to_value()["theory"]["epsilon"], 2.5);
     assert_eq!(b().to_value()["theory"]["epsilon"], "auto");
-    let _ = PerAxis::<f64>::default();
 }

@@ -73,7 +73,7 @@ mod cli {
         /// Scenario id from the catalogue (`rotorlab scenarios` lists them: A–C from the paper, D–G beyond it).
         #[arg(long, short, default_value = "B")]
         scenario: String,
-        /// Controller: proposed, proposed-no-rbf, pd, lqr, backstepping.
+        /// Controller preset id from the catalogue (`rotorlab scenarios` lists them).
         #[arg(long, short, default_value = "proposed")]
         controller: String,
         /// A config JSON file; its fields override the selected scenario's (omitted fields keep it).

@@ -84,6 +84,10 @@ impl Default for BacksteppingConfig {
 }
 
 impl Controller for BacksteppingConfig {
+    const ID: &'static str = "backstepping";
+    const TITLE: &'static str = "Backstepping";
+    const GAINS_PATH: &'static str = "controller.backstepping.gains";
+    const TUNING: &'static [Tunable] = BacksteppingGains::TUNING;
     type Law = BacksteppingAxis;
 
     fn laws(&self) -> Result<PerAxis<BacksteppingAxis>, ConfigError> {

@@ -262,6 +262,9 @@ impl AxisLaw for DscAxis {
             lam,
             dhat,
             filter: a_next,
+            z1,
+            z2,
+            y: a - xbar2,
         }
     }
 
@@ -329,6 +332,10 @@ impl Default for ProposedConfig {
 }
 
 impl Controller for ProposedConfig {
+    const ID: &'static str = "proposed";
+    const TITLE: &'static str = "Proposed controller (DSC + RBF + anti-saturation)";
+    const GAINS_PATH: &'static str = "controller.proposed.gains";
+    const TUNING: &'static [Tunable] = DscGains::TUNING;
     type Law = DscAxis;
 
     fn laws(&self) -> Result<PerAxis<DscAxis>, ConfigError> {

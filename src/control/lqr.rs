@@ -155,6 +155,10 @@ impl Default for LqrConfig {
 }
 
 impl Controller for LqrConfig {
+    const ID: &'static str = "lqr";
+    const TITLE: &'static str = "LQR";
+    const GAINS_PATH: &'static str = "controller.lqr.weights";
+    const TUNING: &'static [Tunable] = LqrWeights::TUNING;
     /// PD with the Riccati gains.
     type Law = PdAxis;
 

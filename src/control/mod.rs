@@ -7,11 +7,14 @@
 //!
 //! behind one small trait, [`AxisLaw`].
 //!
-//! This module is also the register of controllers: [`ControllerKind`] names
-//! them, [`ControllerConfig`] holds every controller's settings side by side,
-//! and each settings type implements [`Controller`] (its laws and its
-//! validation) in the controller's own file. Adding a controller is that
-//! file, the match arms here, and its preset in `scenarios.rs`.
+//! This module is also the register of controllers. Each controller's file
+//! declares its settings type and implements [`Controller`] for it: its id,
+//! title, gains path and sliders as associated items, its laws and its
+//! validation. One line per controller in the `register!` call below then
+//! generates [`ControllerKind`], [`ControllerConfig`] (every controller's
+//! settings side by side) and the dispatch on the kind. Adding a controller
+//! is its file, its `pub mod` and its register line here, and its preset in
+//! `scenarios.rs`.
 
 pub mod antisat;
 pub mod backstepping;
@@ -20,6 +23,7 @@ pub mod dsc;
 pub mod lqr;
 pub mod pd;
 pub mod rbf;
+pub mod stability;
 
 pub use backstepping::BacksteppingConfig;
 pub use dsc::ProposedConfig;
@@ -30,10 +34,6 @@ use crate::axes::PerAxis;
 use crate::error::rules::R;
 use crate::error::ConfigError;
 use crate::model::Range;
-use backstepping::BacksteppingGains;
-use dsc::DscGains;
-use lqr::LqrWeights;
-use pd::PdGains;
 use serde::{Deserialize, Serialize};
 
 /// A gain a front end offers as a slider, per loop group: its field name in
@@ -109,6 +109,13 @@ pub struct AxisOutput {
     pub dhat: f64,
     /// Filter state a after this step's update (proposed only; else 0).
     pub filter: f64,
+    /// First surface z1 = x1 − xd (Eq. 15; proposed only, else 0).
+    pub z1: f64,
+    /// Second surface z2 = x2 − a, with a the filter state this step started
+    /// with (Eq. 25; proposed only, else 0).
+    pub z2: f64,
+    /// Filter error y = a − x̄2 (Eq. 29; proposed only, else 0).
+    pub y: f64,
 }
 
 impl AxisOutput {
@@ -121,6 +128,9 @@ impl AxisOutput {
             lam: 0.0,
             dhat: 0.0,
             filter: 0.0,
+            z1: 0.0,
+            z2: 0.0,
+            y: 0.0,
         }
     }
 }
@@ -143,9 +153,20 @@ pub trait AxisLaw {
     }
 }
 
-/// A controller's settings: the laws they give on the six loops, and the
-/// rules they must satisfy.
+/// A controller's settings: what it is called, the laws they give on the six
+/// loops, and the rules they must satisfy. Each controller's file implements
+/// it; the [`register!`] line in this module does the rest.
 pub trait Controller {
+    /// The id in configs (`controller.kind`) and the key of its settings
+    /// (`controller.ID`); the register checks, at compile time, that it is
+    /// the settings field's name.
+    const ID: &'static str;
+    /// A title for its settings panel.
+    const TITLE: &'static str;
+    /// Dotted path of its per-axis gains in the config (`controller.ID.gains`).
+    const GAINS_PATH: &'static str;
+    /// The gains a front end offers as sliders.
+    const TUNING: &'static [Tunable];
     /// The law on one loop.
     type Law: AxisLaw;
     /// The six laws, ready for the first step (the settings are valid).
@@ -163,114 +184,182 @@ pub trait WithLaws {
     fn with<L: AxisLaw>(self, laws: PerAxis<L>) -> Self::Output;
 }
 
-/// Which law runs on the six subsystems.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
+/// `a == b` for strings, in a const context (the register's checks).
+const fn same(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// `path` lies under `controller.field.` (the register's checks).
+const fn under(path: &str, field: &str) -> bool {
+    let (p, f, head) = (path.as_bytes(), field.as_bytes(), b"controller.");
+    if p.len() <= head.len() + f.len() + 1 {
+        return false;
+    }
+    let mut i = 0;
+    while i < p.len() {
+        let want = if i < head.len() {
+            head[i]
+        } else if i < head.len() + f.len() {
+            f[i - head.len()]
+        } else if i == head.len() + f.len() {
+            b'.'
+        } else {
+            return true;
+        };
+        if p[i] != want {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// Generates the register from one line per controller: `Variant => field:
+/// Settings`. It gives [`ControllerKind`] (and `ALL`, `id`, `title`,
+/// `gains_path`, `tuning` from the settings' [`Controller`] items),
+/// [`ControllerConfig`] with one field per controller, and the two
+/// dispatches, `validate` and `with_laws`. At compile time it checks that
+/// each settings' `ID` is its field's name and that `GAINS_PATH` lies under
+/// `controller.ID`.
+macro_rules! register {
+    ($($(#[$attr:meta])* $variant:ident => $field:ident : $settings:ty,)+) => {
+        /// Which law runs on the six subsystems.
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+        #[serde(rename_all = "snake_case")]
+        pub enum ControllerKind {
+            $($(#[$attr])* $variant,)+
+        }
+
+        $(
+            const _: () = assert!(
+                same(<$settings as Controller>::ID, stringify!($field)),
+                concat!("the ID of ", stringify!($settings), " must be its field's name, ", stringify!($field))
+            );
+            const _: () = assert!(
+                under(<$settings as Controller>::GAINS_PATH, stringify!($field)),
+                concat!("the GAINS_PATH of ", stringify!($settings), " must lie under controller.", stringify!($field))
+            );
+        )+
+
+        impl ControllerKind {
+            /// Every kind, in the register's order (the order front ends list their settings).
+            pub const ALL: [ControllerKind; [$(stringify!($variant)),+].len()] =
+                [$(ControllerKind::$variant),+];
+
+            /// The id in configs (`controller.kind`) and the key of its settings.
+            pub const fn id(self) -> &'static str {
+                match self { $(ControllerKind::$variant => <$settings as Controller>::ID,)+ }
+            }
+
+            /// A title for its settings panel.
+            pub const fn title(self) -> &'static str {
+                match self { $(ControllerKind::$variant => <$settings as Controller>::TITLE,)+ }
+            }
+
+            /// Dotted path of its per-axis gains in the config.
+            pub const fn gains_path(self) -> &'static str {
+                match self { $(ControllerKind::$variant => <$settings as Controller>::GAINS_PATH,)+ }
+            }
+
+            /// The gains a front end offers as sliders.
+            pub const fn tuning(self) -> &'static [Tunable] {
+                match self { $(ControllerKind::$variant => <$settings as Controller>::TUNING,)+ }
+            }
+        }
+
+        /// The controller to run, with the settings of every controller kept
+        /// side by side, so switching `kind` (or overlaying several controllers
+        /// on one run) keeps each one's settings.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+        #[serde(deny_unknown_fields)]
+        pub struct ControllerConfig {
+            /// Which controller runs.
+            pub kind: ControllerKind,
+            $(
+                #[doc = concat!("Settings of ", stringify!($variant), " (`controller.", stringify!($field), "`).")]
+                pub $field: $settings,
+            )+
+        }
+
+        impl ControllerConfig {
+            /// Checks every controller's settings, not only the one that runs, so a
+            /// config stays valid when `kind` changes.
+            pub fn validate(&self, dt: f64) -> R {
+                $(self.$field.validate(concat!("controller.", stringify!($field)), dt)?;)+
+                Ok(())
+            }
+
+            /// Builds the laws of the controller that runs and hands them to `user`.
+            pub fn with_laws<U: WithLaws>(&self, user: U) -> Result<U::Output, ConfigError> {
+                Ok(match self.kind {
+                    $(ControllerKind::$variant => user.with(self.$field.laws()?),)+
+                })
+            }
+        }
+    };
+}
+
+// The register: one line per controller, in the order front ends list them.
+register! {
     /// DSC + RBF + anti-saturation (Eqs. 11–28); RBF and λ can be switched off.
     #[default]
-    Proposed,
+    Proposed => proposed: ProposedConfig,
     /// PD.
-    Pd,
+    Pd => pd: PdConfig,
     /// LQR on each double integrator.
-    Lqr,
+    Lqr => lqr: LqrConfig,
     /// Backstepping.
-    Backstepping,
+    Backstepping => backstepping: BacksteppingConfig,
 }
 
-impl ControllerKind {
-    /// Every kind, in the order front ends list their settings.
-    pub const ALL: [ControllerKind; 4] = [
-        ControllerKind::Proposed,
-        ControllerKind::Pd,
-        ControllerKind::Lqr,
-        ControllerKind::Backstepping,
-    ];
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-    /// The id in configs (`controller.kind`) and the key of its settings.
-    pub const fn id(self) -> &'static str {
-        match self {
-            ControllerKind::Proposed => "proposed",
-            ControllerKind::Pd => "pd",
-            ControllerKind::Lqr => "lqr",
-            ControllerKind::Backstepping => "backstepping",
-        }
-    }
-
-    /// A title for its settings panel.
-    pub const fn title(self) -> &'static str {
-        match self {
-            ControllerKind::Proposed => "Proposed controller (DSC + RBF + anti-saturation)",
-            ControllerKind::Pd => "PD",
-            ControllerKind::Lqr => "LQR",
-            ControllerKind::Backstepping => "Backstepping",
-        }
-    }
-
-    /// Dotted path of its per-axis gains in the config.
-    pub const fn gains_path(self) -> &'static str {
-        match self {
-            ControllerKind::Proposed => "controller.proposed.gains",
-            ControllerKind::Pd => "controller.pd.gains",
-            ControllerKind::Lqr => "controller.lqr.weights",
-            ControllerKind::Backstepping => "controller.backstepping.gains",
-        }
-    }
-
-    /// The gains a front end offers as sliders.
-    pub const fn tuning(self) -> &'static [Tunable] {
-        match self {
-            ControllerKind::Proposed => DscGains::TUNING,
-            ControllerKind::Pd => PdGains::TUNING,
-            ControllerKind::Lqr => LqrWeights::TUNING,
-            ControllerKind::Backstepping => BacksteppingGains::TUNING,
-        }
-    }
-}
-
-/// The controller to run, with the settings of every controller kept side by
-/// side, so switching `kind` (or overlaying several controllers on one run)
-/// keeps each one's settings.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(deny_unknown_fields)]
-pub struct ControllerConfig {
-    /// Which controller runs.
-    pub kind: ControllerKind,
-    /// The proposed controller.
-    pub proposed: ProposedConfig,
-    /// PD.
-    pub pd: PdConfig,
-    /// LQR.
-    pub lqr: LqrConfig,
-    /// Backstepping.
-    pub backstepping: BacksteppingConfig,
-}
-
-impl ControllerConfig {
-    /// Checks every controller's settings, not only the one that runs, so a
-    /// config stays valid when `kind` changes.
-    pub fn validate(&self, dt: f64) -> R {
+    /// The register spells each controller once: its kind serialises as its
+    /// settings' ID, and the config's settings fields are the IDs, in order.
+    #[test]
+    fn kinds_ids_and_settings_fields_agree() {
         for k in ControllerKind::ALL {
-            let path = format!("controller.{}", k.id());
-            match k {
-                ControllerKind::Proposed => self.proposed.validate(&path, dt),
-                ControllerKind::Pd => self.pd.validate(&path, dt),
-                ControllerKind::Lqr => self.lqr.validate(&path, dt),
-                ControllerKind::Backstepping => self.backstepping.validate(&path, dt),
-            }?;
+            assert_eq!(serde_json::to_value(k).ok(), Some(k.id().into()));
+            let back: ControllerKind = serde_json::from_value(k.id().into()).unwrap();
+            assert_eq!(back, k);
+            assert!(k
+                .gains_path()
+                .starts_with(&format!("controller.{}.", k.id())));
+            assert!(!k.tuning().is_empty() && !k.title().is_empty());
         }
-        Ok(())
+        let v = serde_json::to_value(ControllerConfig::default()).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(|s| s.as_str()).collect();
+        let mut want = vec!["kind"];
+        want.extend(ControllerKind::ALL.map(|k| k.id()));
+        let mut sorted = want.clone();
+        sorted.sort_unstable();
+        let mut got = keys.clone();
+        got.sort_unstable();
+        assert_eq!(got, sorted);
     }
 
-    /// Builds the laws of the controller that runs and hands them to `user`.
-    pub fn with_laws<U: WithLaws>(&self, user: U) -> Result<U::Output, ConfigError> {
-        Ok(match self.kind {
-            ControllerKind::Proposed => user.with(self.proposed.laws()?),
-            ControllerKind::Pd => user.with(self.pd.laws()?),
-            ControllerKind::Lqr => user.with(self.lqr.laws()?),
-            ControllerKind::Backstepping => user.with(self.backstepping.laws()?),
-        })
+    /// The const helpers behind the register's compile-time checks.
+    #[test]
+    fn const_string_checks() {
+        assert!(same("pd", "pd") && !same("pd", "pid") && !same("pd", "pq"));
+        assert!(under("controller.pd.gains", "pd"));
+        assert!(!under("controller.pid.gains", "pd"));
+        assert!(!under("controller.pd", "pd"));
+        assert!(!under("controllers.pd.gains", "pd"));
     }
 }

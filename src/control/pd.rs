@@ -82,6 +82,10 @@ impl Default for PdConfig {
 }
 
 impl Controller for PdConfig {
+    const ID: &'static str = "pd";
+    const TITLE: &'static str = "PD";
+    const GAINS_PATH: &'static str = "controller.pd.gains";
+    const TUNING: &'static [Tunable] = PdGains::TUNING;
     type Law = PdAxis;
 
     fn laws(&self) -> Result<PerAxis<PdAxis>, ConfigError> {

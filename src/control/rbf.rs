@@ -406,7 +406,8 @@ pub mod reference {
     pub struct PlainRbf {
         /// The N centres dj in neuron order: (c[j div n], c[j mod n]).
         centres: Vec<[f64; 2]>,
-        width: f64,
+        /// 1/(2w²) for the width w.
+        k: f64,
     }
 
     impl PlainRbf {
@@ -416,7 +417,25 @@ pub mod reference {
                 .iter()
                 .flat_map(|&a| centres.iter().map(move |&b| [a, b]))
                 .collect();
-            Self { centres, width }
+            Self::from_centres(centres, width)
+        }
+
+        /// The network with the N centres `centres` (in neuron order) and width `w`.
+        pub fn from_centres(centres: Vec<[f64; 2]>, width: f64) -> Self {
+            Self {
+                centres,
+                k: 1.0 / (2.0 * width * width),
+            }
+        }
+
+        /// The centres dj in neuron order.
+        pub fn centres(&self) -> &[[f64; 2]] {
+            &self.centres
+        }
+
+        /// ‖e − dj‖²: the squared distance from e to centre j.
+        fn sq(e: [f64; 2], d: &[f64; 2]) -> f64 {
+            (e[0] - d[0]) * (e[0] - d[0]) + (e[1] - d[1]) * (e[1] - d[1])
         }
 
         /// Number of neurons N = n².
@@ -436,14 +455,30 @@ pub mod reference {
 
         /// ξ(e) of Eq. 22: `ξj = exp(−‖e − dj‖² / (2w²))`.
         pub fn xi(&self, e: [f64; 2]) -> Vec<f64> {
-            let w = self.width;
             self.centres
                 .iter()
-                .map(|d| {
-                    let sq = (e[0] - d[0]) * (e[0] - d[0]) + (e[1] - d[1]) * (e[1] - d[1]);
-                    math::exp(-sq / (2.0 * w * w))
-                })
+                .map(|d| math::exp(-Self::sq(e, d) * self.k))
                 .collect()
+        }
+
+        /// Δ̂(e) = θ̂ᵀξ(e) (Eq. 23) for the weights `theta` (N values).
+        pub fn estimate(&self, theta: &[f64], e: [f64; 2]) -> f64 {
+            self.centres
+                .iter()
+                .zip(theta)
+                .map(|(d, t)| t * math::exp(-Self::sq(e, d) * self.k))
+                .sum()
+        }
+
+        /// The network's reach at e, max_j ξj(e) = exp(−min_j ‖e − dj‖²/(2w²)):
+        /// 0 for a non-finite e.
+        pub fn max_activation(&self, e: [f64; 2]) -> f64 {
+            let nearest = self
+                .centres
+                .iter()
+                .map(|d| Self::sq(e, d))
+                .fold(f64::INFINITY, math::min);
+            math::exp(-nearest * self.k)
         }
 
         /// Returns Δ̂ = θ̂ᵀξ(e) (Eq. 23) with the weights before the update,

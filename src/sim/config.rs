@@ -3,13 +3,13 @@
 //! fields take their defaults; [`SimConfig::default`] is the paper's Table 4 run
 //! (scenario B) with the proposed controller.
 
-pub use super::theory::TheoryConfig;
 pub use super::world::{Actuator, PlantOverride, SensorNoise};
 pub use crate::control::backstepping::BacksteppingConfig;
 use crate::control::cascade::CascadeOptions;
 pub use crate::control::dsc::ProposedConfig;
 pub use crate::control::lqr::LqrConfig;
 pub use crate::control::pd::PdConfig;
+pub use crate::control::stability::Epsilon;
 pub use crate::control::{ControllerConfig, ControllerKind};
 use crate::disturbance::Disturbance;
 use crate::error::ConfigError;
@@ -309,4 +309,27 @@ fn merge(base: &mut Value, overlay: Value) {
         }
         (slot, v) => *slot = v,
     }
+}
+
+/// Most weight values (loops × neurons × samples) one run may keep for
+/// `theory.record` (V3 needs θ̂ at every trace row) or for the weight
+/// snapshots: 80 MB of f64 each, so a page's Wasm memory stays bounded.
+pub const MAX_WEIGHT_VALUES: u64 = 10_000_000;
+
+/// What the run records for the theory (all off by default: the default run
+/// does no extra work and its trace and digest stay as they are).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[serde(deny_unknown_fields)]
+pub struct TheoryConfig {
+    /// Observe the proposed controller at every step (M, σM, the share outside
+    /// the network's reach) and add the `theory.record` trace columns
+    /// (z2, y, V_obs, V3, the Eq. 44 envelope); needed by the stability report.
+    pub record: bool,
+    /// Keep the RBF weights θ̂ of every loop every this many steps (0: never),
+    /// for maps of Δ̂(e) = θ̂ᵀξ(e) at any time; see `sim::observer::WeightSnapshots`.
+    pub weights_every: u32,
+    /// ε of Young's inequality: `"auto"` or a number > 0.
+    #[cfg_attr(feature = "typescript", tsify(type = "\"auto\" | number"))]
+    pub epsilon: Epsilon,
 }

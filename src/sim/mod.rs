@@ -1,6 +1,7 @@
 //! Configuration, validation, the step loop and its trace.
 
 pub mod config;
+pub mod observer;
 pub mod runner;
 pub mod theory;
 pub mod trace;

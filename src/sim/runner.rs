@@ -1,12 +1,13 @@
 //! The step loop: sample, control, record, integrate, check.
 
 use super::config::SimConfig;
-use super::theory::{Observer, TheoryObservations, WeightSnapshots};
+use super::observer::{Observer, WeightSnapshots};
 use super::trace::{optional_row, row, Fnv64, Optional, Recorder, StepRecord, Trace};
 use super::validate::validate;
 use super::world::{Lag, Sensor};
 use crate::axes::{Axis, Input, PerAxis};
 use crate::control::cascade::{Cascade, StepOutput};
+use crate::control::stability::TheoryObservations;
 use crate::control::{AxisLaw, WithLaws};
 use crate::disturbance::DisturbanceEval;
 use crate::error::ConfigError;
@@ -40,7 +41,7 @@ pub struct RunResult {
     pub final_state: State,
     /// Recorded columns.
     pub trace: Trace,
-    /// What `theory.record` measured at every step (for [`super::theory::stability`]).
+    /// What `theory.record` measured at every step (for [`crate::sim::stability`]).
     #[serde(skip)]
     pub theory: Option<TheoryObservations>,
     /// The RBF weights every `theory.weights_every` steps (absent unless asked).

@@ -188,7 +188,7 @@ pub fn validate(c: &SimConfig) -> R {
     }
 
     c.controller.validate(c.dt)?;
-    super::theory::validate(c)
+    theory(c)
 }
 
 /// An extra disturbance term: axes named, exactly its kind's fields, each
@@ -298,6 +298,41 @@ fn waypoints(path: &str, points: &[Waypoint]) -> R {
                 format!(
                     "must be after the previous point's t = {}",
                     fmt(points[i - 1].t)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks `theory.*` of `c` (after the time grid and the controller).
+fn theory(c: &SimConfig) -> R {
+    let th = &c.theory;
+    if let Epsilon::Set(e) = th.epsilon {
+        positive("theory.epsilon", e, 1e12)?;
+    }
+    let p = &c.controller.proposed;
+    let per_sample = 6 * (p.rbf_centres.len() * p.rbf_centres.len()) as u64;
+    if th.record && c.trace_rows() * per_sample > MAX_WEIGHT_VALUES {
+        return Err(ConfigError::invalid(
+            "theory.record",
+            "true",
+            format!(
+                "V3 needs the weights at every trace row: {} rows × {per_sample} weights exceed {MAX_WEIGHT_VALUES} values; raise record_every to at least {}",
+                c.trace_rows(),
+                c.steps().div_ceil(MAX_WEIGHT_VALUES / per_sample)
+            ),
+        ));
+    }
+    if th.weights_every > 0 {
+        let snaps = c.steps().div_ceil(u64::from(th.weights_every));
+        if snaps * per_sample > MAX_WEIGHT_VALUES {
+            return Err(ConfigError::invalid(
+                "theory.weights_every",
+                th.weights_every,
+                format!(
+                    "gives {snaps} snapshots × {per_sample} weights, more than {MAX_WEIGHT_VALUES} values; use at least {}",
+                    c.steps().div_ceil(MAX_WEIGHT_VALUES / per_sample)
                 ),
             ));
         }

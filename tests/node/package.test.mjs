@@ -102,7 +102,11 @@ test('catalogue, notes, reference tables and version are exposed', () => {
   const cat = rl.scenarios();
   assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C', 'D', 'E', 'F', 'G']);
   assert.deepEqual(cat.scenarios.map((s) => s.beyond_paper), [false, false, false, true, true, true, true]);
-  assert.deepEqual(cat.controllers.map((c) => c.id), ['pd', 'lqr', 'backstepping', 'proposed-no-rbf', 'proposed']);
+  // The package's catalogue is the native one: the same presets and kinds, in the same order.
+  const native = JSON.parse(execFileSync(path.join(root, 'target/release/rotorlab'), ['scenarios', '--json'], { encoding: 'utf8' }));
+  assert.deepEqual(cat.controllers.map((c) => c.id), native.controllers.map((c) => c.id));
+  assert.deepEqual(cat.kinds.map((k) => k.id), native.kinds.map((k) => k.id));
+  assert.ok(cat.controllers.length >= 5 && cat.kinds.length >= 4);
   assert.ok(rl.paperNotes().length >= 5);
   assert.equal(rl.referenceTable('B').name, 'Table 4');
   assert.equal(rl.referenceTable('C'), null);
