@@ -350,10 +350,10 @@ fn reproduce_prints_tables_and_claims() {
 
 /// `columns` lists the trace's columns in order, with units, then the
 /// optional ones, each with its condition (`when`): a run with it on appends
-/// exactly those (sensor noise, actuator lag, theory.record); the README's
-/// table is its `--markdown` output, word for word.
+/// exactly those (sensor noise, actuator lag, theory.record); the table in
+/// docs/columns.md is its `--markdown` output, word for word.
 #[test]
-fn columns_list_matches_trace_and_readme() {
+fn columns_list_matches_trace_and_docs() {
     let listed = json(&["columns", "--json"]);
     let listed_where = |when: Option<&str>| -> Vec<String> {
         listed
@@ -394,11 +394,11 @@ fn columns_list_matches_trace_and_readme() {
         .all(|c| !c["unit"].as_str().unwrap().is_empty()
             && !c["meaning"].as_str().unwrap().is_empty()));
     let table = ok(&["columns", "--markdown"]);
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let page =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/columns.md")).unwrap();
     assert!(
-        readme.contains(&table),
-        "README's column table differs from `rotorlab columns --markdown`"
+        page.contains(&table),
+        "docs/columns.md's table differs from `rotorlab columns --markdown`"
     );
     assert!(ok(&["columns"]).lines().count() == names.len());
 }
