@@ -6,6 +6,7 @@ import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
 import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
+import { nativeBin } from './native.mjs';
 import path from 'node:path';
 import fs from 'node:fs';
 
@@ -33,9 +34,8 @@ test('scenario B with the proposed controller: metrics, columns and digest as st
   }
 });
 
-test('the same config gives the same IAE digits as the native command line', (t) => {
-  const bin = path.join(root, 'target/release/rotorlab');
-  if (!fs.existsSync(bin)) return t.skip('native binary not built');
+test('the same config gives the same IAE digits as the native command line', () => {
+  const bin = nativeBin();
   const native = JSON.parse(execFileSync(bin, ['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
   const run = rl.simulate(rl.defaultConfig('C', 'pd'));
   for (const k of Object.keys(native.iae)) assert.equal(String(run.iae[k]), String(native.iae[k]), k);
@@ -103,7 +103,7 @@ test('catalogue, notes, reference tables and version are exposed', () => {
   assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C', 'D', 'E', 'F', 'G']);
   assert.deepEqual(cat.scenarios.map((s) => s.beyond_paper), [false, false, false, true, true, true, true]);
   // The package's catalogue is the native one: the same presets and kinds, in the same order.
-  const native = JSON.parse(execFileSync(path.join(root, 'target/release/rotorlab'), ['scenarios', '--json'], { encoding: 'utf8' }));
+  const native = JSON.parse(execFileSync(nativeBin(), ['scenarios', '--json'], { encoding: 'utf8' }));
   assert.deepEqual(cat.controllers.map((c) => c.id), native.controllers.map((c) => c.id));
   assert.deepEqual(cat.kinds.map((k) => k.id), native.kinds.map((k) => k.id));
   assert.ok(cat.controllers.length >= 5 && cat.kinds.length >= 4);

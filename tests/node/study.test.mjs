@@ -8,6 +8,7 @@ import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
 import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
+import { nativeBin } from './native.mjs';
 import path from 'node:path';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -36,7 +37,7 @@ test('expandStudy says what the study expands to, with the page cap', () => {
   assert.deepEqual(rl.studyLimits(), { max_runs: 5000, max_runs_cli: 100000, max_axes: 2, max_draws_per_cell: 65536 });
 });
 
-test('rows in chunks equal one call, and the summary and CSV match the CLI', (t) => {
+test('rows in chunks equal one call, and the summary and CSV match the CLI', () => {
   const all = rl.runStudyIndices(spec, 0, 8);
   const chunks = [...rl.runStudyIndices(spec, 5, 8), ...rl.runStudyIndices(spec, 0, 5)];
   assert.deepEqual(chunks.sort((a, b) => a.index - b.index), all);
@@ -48,8 +49,7 @@ test('rows in chunks equal one call, and the summary and CSV match the CLI', (t)
   const run = rl.simulate(cfg);
   assert.deepEqual(run.metrics, all[3].metrics, 'the run of studyRunConfig has the row\'s metrics');
   run.free();
-  const bin = path.join(root, 'target/release/rotorlab');
-  if (!fs.existsSync(bin)) return t.skip('native binary not built');
+  const bin = nativeBin();
   const file = path.join(os.tmpdir(), `rotorlab-node-study-${process.pid}.json`);
   fs.writeFileSync(file, JSON.stringify(spec));
   try {
