@@ -19,43 +19,64 @@ function axisSize(self, values, axisIdx, cycleNum) {
 
 const axisStyle = { font: FONT, labelFont: LABEL_FONT, stroke: '#111', grid: { stroke: '#dcdcdc', width: 1 }, ticks: { stroke: '#999', width: 1 } };
 
-let syncing = false;
-const chartsOf = new Map(); // sync key → its charts (zoom and cursor follow within one key)
-const group = (key) => {
-  if (!chartsOf.has(key)) chartsOf.set(key, new Set());
-  return chartsOf.get(key);
-};
-
-// Figures off screen are redrawn when they scroll into view (or when idle), so a
-// change redraws what is visible first.
-const lazyFigures = new Map();
-const io = typeof IntersectionObserver === 'undefined' ? null : new IntersectionObserver((entries) => {
-  for (const e of entries) {
-    const f = lazyFigures.get(e.target);
-    if (!f) continue;
-    f.visible = e.isIntersecting;
-    if (f.visible) f.flush();
+/**
+ * What the figures of one page share, owned by the front end's core (core.js): the
+ * charts of each sync key (zoom and cursor follow within one key) and the observer
+ * that redraws a figure off screen when it scrolls into view (or when idle), so a
+ * change redraws what is visible first.
+ */
+export class ChartContext {
+  constructor() {
+    this.syncing = false; // a zoom being passed on to the other charts of its key
+    this.chartsOf = new Map(); // sync key → its charts
+    this.lazyFigures = new Map(); // element → its view
+    this.io = typeof IntersectionObserver === 'undefined' ? null : new IntersectionObserver((entries) => {
+      for (const e of entries) {
+        const f = this.lazyFigures.get(e.target);
+        if (!f) continue;
+        f.visible = e.isIntersecting;
+        if (f.visible) f.flush();
+      }
+    }, { rootMargin: '40px' });
   }
-}, { rootMargin: '40px' });
 
-/** Gives `fig` (with .el and .update(runs) → points per chart) setRuns/flush; returns it. */
-export function makeLazy(fig) {
-  fig.visible = null; // unknown until the observer reports: draw
-  fig.pending = null;
-  fig.setRuns = (runs) => {
-    fig.pending = runs;
-    return fig.visible !== false ? fig.flush() : null;
-  };
-  fig.flush = () => {
-    if (!fig.pending) return null;
-    const runs = fig.pending;
+  /** The charts of sync key `key`. */
+  group(key) {
+    if (!this.chartsOf.has(key)) this.chartsOf.set(key, new Set());
+    return this.chartsOf.get(key);
+  }
+
+  /** Gives `fig` (with .el and .update(runs) → points per chart) setRuns/flush; returns it. */
+  makeLazy(fig) {
+    fig.visible = null; // unknown until the observer reports: draw
     fig.pending = null;
-    return fig.update(runs);
-  };
-  lazyFigures.set(fig.el, fig);
-  io?.observe(fig.el);
-  if (!io) fig.visible = true;
-  return fig;
+    fig.setRuns = (runs) => {
+      fig.pending = runs;
+      return fig.visible !== false ? fig.flush() : null;
+    };
+    fig.flush = () => {
+      if (!fig.pending) return null;
+      const runs = fig.pending;
+      fig.pending = null;
+      return fig.update(runs);
+    };
+    this.lazyFigures.set(fig.el, fig);
+    this.io?.observe(fig.el);
+    if (!this.io) fig.visible = true;
+    return fig;
+  }
+
+  /** Puts the shared cursor of the charts under `sync` at sample `idx`; false if none is drawn. */
+  moveCursor(idx, sync = 'rotorlab') {
+    const u = [...this.group(sync)].find((p) => p.root.isConnected && p.data[0]?.length > idx);
+    if (!u) return false;
+    const t = u.data[0][idx];
+    const { min, max } = u.scales.x;
+    if (t < min || t > max) u.setScale('x', { min: Math.max(u.data[0][0], t - (max - min) / 2), max: Math.max(u.data[0][0], t - (max - min) / 2) + (max - min) });
+    const y = u.data.slice(1).find((a) => a[idx] != null);
+    u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
+    return true;
+  }
 }
 
 const num = (v) => (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toPrecision(4));
@@ -115,18 +136,20 @@ function lowerBound(a, v) {
 
 /**
  * One time figure (an entry of figures.js): a section with a title, a legend, a
- * summary, its charts and its table view. Options: height (per chart), onCursor(idx),
- * sync (the key whose charts share cursor and zoom), describe(runs) → the summary.
+ * summary, its charts and its table view. Options: context (the page's ChartContext),
+ * height (per chart), onCursor(idx), sync (the key whose charts share cursor and zoom),
+ * describe(runs) → the summary. The views registry (views.js) makes it lazy.
  */
 export class Figure {
-  constructor(def, parent, { height = 170, onCursor, sync = 'rotorlab', describe } = {}) {
+  constructor(def, parent, { context, height = 170, onCursor, sync = 'rotorlab', describe }) {
     const id = def.id;
     this.id = id;
     this.def = def;
     this.height = height;
     this.onCursor = onCursor;
     this.sync = sync;
-    this.charts = group(sync);
+    this.context = context;
+    this.charts = context.group(sync);
     this.describe = describe;
     this.runs = null;
     this.el = document.createElement('section');
@@ -217,7 +240,6 @@ export class Figure {
     });
     this.ro.observe(this.el);
     this.legendSig = '';
-    makeLazy(this);
   }
 
   // Cached from the ResizeObserver, so drawing never forces a layout.
@@ -379,11 +401,12 @@ export class Figure {
       series: [{ label: 't' }, ...list.map((ser) => ({ label: ser.label, stroke: ser.stroke, width: ser.width, dash: ser.dash, points: { show: false } }))],
       hooks: {
         setScale: [(u, key) => {
-          if (key !== 'x' || syncing) return;
-          syncing = true;
+          const ctx = fig.context;
+          if (key !== 'x' || ctx.syncing) return;
+          ctx.syncing = true;
           const { min, max } = u.scales.x;
           for (const o of fig.charts) if (o !== u && o.scales.x.min !== min) o.setScale('x', { min, max });
-          syncing = false;
+          ctx.syncing = false;
         }],
         setCursor: [(u) => {
           showReadout(slot.readout, u);
@@ -471,18 +494,6 @@ export class Figure {
     if (download) downloadBlob(blob, `rotorlab-${this.id}.png`);
     return blob;
   }
-}
-
-/** Puts the shared cursor of the charts under `sync` at sample `idx`; false if none is drawn. */
-export function moveCursor(idx, sync = 'rotorlab') {
-  const u = [...group(sync)].find((p) => p.root.isConnected && p.data[0]?.length > idx);
-  if (!u) return false;
-  const t = u.data[0][idx];
-  const { min, max } = u.scales.x;
-  if (t < min || t > max) u.setScale('x', { min: Math.max(u.data[0][0], t - (max - min) / 2), max: Math.max(u.data[0][0], t - (max - min) / 2) + (max - min) });
-  const y = u.data.slice(1).find((a) => a[idx] != null);
-  u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
-  return true;
 }
 
 // A log axis over a window with no positive value (or none at all) keeps a sane range:

@@ -4,7 +4,6 @@
 // switches that exist sit beside their equations (the same config paths as the sidebar,
 // validated by the core like every control).
 import { el } from './controls.js';
-import { makeLazy } from './charts.js';
 
 const NS = 'http://www.w3.org/1998/Math/MathML';
 const OPS = new Set(['=', '+', '−', '(', ')', '/', ',', '≥', '<', '|', 'if', 'else', ';', '∈', '{', '}', '·']);
@@ -68,7 +67,6 @@ export class LawPanel {
       this.status, this.list);
     parent.append(this.el);
     this.render();
-    makeLazy(this);
   }
 
   /** Follows the config: these switches, and the sidebar's for the same paths (either may have moved). */

@@ -1,71 +1,21 @@
-// rotorlab playground: start-up and wiring. The page state lives in one store
-// (store.js) and changes only through the actions below; the address, the
-// scheduler (scheduler.js), the sidebar (sidebar.js), the messages and the figures
-// (figures.js) follow it. After each draw the page dispatches `rotorlab:drawn` on
+// rotorlab playground: start-up and wiring. The page's state is one Group of the
+// front end's core (core.js: its store, scheduler, apply and set); the address, the
+// sidebar (sidebar.js), the messages and the figures (figures.js, drawn by the views
+// of views.js) follow it. After each draw the page dispatches `rotorlab:drawn` on
 // window, and `rotorlab:failed` if it cannot start (see the README). In a frame it
 // also answers its parent's messages (`rotorlab:set`, `rotorlab:get`; see listen()).
-import init, * as rl from '../pkg/rotorlab.js';
-import { boot } from './boot.js';
-import { applySet, applyWrite, clone, diff, encodeQuery, parseQuery, recordEveryFor } from './state.js';
-import { createStore } from './store.js';
-import { Scheduler } from './scheduler.js';
-import { figureRegistry } from './figures.js';
-import { Figure, makeLazy } from './charts.js';
-import { PathView } from './path3d.js';
+import * as rl from '../pkg/rotorlab.js';
+import { renderMessages, runResults, startCore } from './core.js';
+import { diff, encodeQuery } from './state.js';
 import { Controls, el } from './controls.js';
-import { METRICS, renderMetrics, renderNotes } from './metrics.js';
-import { SimPool } from './sim.js';
+import { METRICS, renderNotes } from './metrics.js';
 import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js';
-import { primaryRun, summarize } from './readable.js';
+import { primaryRun } from './readable.js';
 import { builtInState } from './offline.js';
 import { buildStudy } from './study.js';
 import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
-const pool = new SimPool({ workers: boot.workers, makeWorker: boot.makeWorker });
-const presetCache = new Map();
-const presetDefaults = (p) => {
-  if (!presetCache.has(p)) {
-    const c = rl.defaultConfig(p, 'proposed');
-    c.record_every = recordEveryFor(c.dt);
-    presetCache.set(p, c);
-  }
-  return clone(presetCache.get(p));
-};
-const validate = (c) => rl.effectiveConfig(c, undefined);
-
-/** The actions: each returns the fields of the state it changes. */
-const actions = (ids) => ({
-  preset: (s, { preset }) => ({ preset, config: presetDefaults(preset) }),
-  config: (s, { config }) => ({ config }), // validated by the caller (apply)
-  controllers: (s, { ctl }) => ({ ctl: ids.filter((id) => ctl.includes(id)) }),
-  metric: (s, { metric }) => ({ metric }),
-  // A run of the Study panel (study.js): its scenario, config and controllers.
-  load: (s, { preset, config, ctl }) => ({ preset, config, ctl: ids.filter((id) => ctl.includes(id)) }),
-  dismiss: (s) => ({ messages: { ...s.messages, url: [] } }),
-  link: (s, { text }) => ({ messages: { ...s.messages, link: [text] } }),
-  // A batch finished (scheduler.js): its messages, and its runs when they are drawn.
-  ran: (s, { gen, t0, messages, runs }) => ({ messages: { ...s.messages, run: messages }, ...(runs && { shown: { gen, t0, runs } }) }),
-});
-
-/** A control's write: validated, then dispatched; returns the error message or null. */
-function apply(store, write) {
-  const { config, error } = applyWrite(store.get().config, write, validate);
-  if (!error) store.dispatch({ type: 'config', config });
-  return error ?? null;
-}
-
-function renderMessages({ url, run, link }, dismiss) {
-  const box = $('messages');
-  const all = [...link.map((t) => [t.startsWith('Reproduced') ? 'ok' : 'url', t]), ...url.map((t) => ['url', t]), ...run.map((t) => ['run', t])];
-  box.replaceChildren(...all.map(([k, t]) => el('p', { class: `msg msg-${k}`, text: t })));
-  if (url.length) {
-    const b = el('button', { type: 'button', class: 'small', text: 'Dismiss address messages' });
-    b.addEventListener('click', dismiss);
-    box.append(b);
-  }
-  box.hidden = all.length === 0;
-}
 
 // Figures off screen wait until nothing has changed for a moment, then draw when idle.
 function idleFlusher(views, busy) {
@@ -94,7 +44,7 @@ async function draw(views, { gen, t0, runs }, embed) {
     fitEmbed(views[0]);
     requestAnimationFrame(() => fitEmbed(views[0])); // again once the summary has wrapped to the final width
   }
-  const detail = { gen, latency, points, runs: structuredClone(runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest }))) };
+  const detail = { gen, latency, points, runs: runResults(runs) };
   window.dispatchEvent(new CustomEvent('rotorlab:drawn', { detail }));
 }
 
@@ -107,26 +57,15 @@ function fitEmbed(f) {
   if (Math.abs(h - f.height) > 2) f.setHeight(h);
 }
 
-async function start() {
-  const module = await boot.module;
-  await init({ module_or_path: module });
-  pool.init(module).catch(fatal);
-  const cat = rl.catalogue();
-  const FIGURES = figureRegistry(cat);
-  const ids = cat.controllers.map((c) => c.id);
-  const { messages, study: studyText, smetric, ...parsed } = parseQuery(location.search || builtInState(), {
-    presets: cat.scenarios.map((s) => s.id), controllers: ids, figures: FIGURES.map((f) => f.id), defaults: presetDefaults, validate, plantFields: cat.plant_fields,
-  });
-  const act = actions(ids);
-  const store = createStore((s, a) => act[a.type](s, a), { ...parsed, metric: 'iae', messages: { url: messages, run: [], link: [] }, shown: null });
-  const scheduler = new Scheduler({
-    run: (ctl, config) => pool.run(ctl, config),
-    configFor: rl.controllerConfig,
-    controllers: cat.controllers,
-    onOutcome: (outcome) => store.dispatch({ type: 'ran', ...outcome }),
-  });
+/** Builds the page on `core` (core.js). */
+function start(core) {
+  const { cat, pool } = core;
+  const presetDefaults = (p) => core.presetDefaults(p);
+  const FIGURES = core.figures;
+  const { messages, study: studyText, smetric, ...parsed } = core.parse(location.search || builtInState());
+  const group = core.group({ ...parsed, messages });
+  const { store, scheduler } = group;
   const s0 = store.get();
-  scheduler.request(s0.config, s0.ctl); // the workers start on it while the page is built
 
   let study = null; // the Study panel (study.js)
   const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric() });
@@ -138,29 +77,26 @@ async function start() {
   const shareQuery = () => {
     const s = store.get();
     const r = s.shown && s.shown.gen === scheduler.gen ? primaryRun(s.shown.runs) : null;
-    return query({ ...(r && { version: rl.version(), digest: r.digest }), ...studyQuery() });
+    return query({ ...(r && { version: core.version, digest: r.digest }), ...studyQuery() });
   };
-  const controls = new Controls({ config: () => store.get().config, apply: (write) => apply(store, write), axes: cat.axes, caps: cat.caps });
-  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: rl.version() };
+  const controls = new Controls({ config: () => store.get().config, apply: (write) => group.apply(write), axes: cat.axes, caps: cat.caps });
+  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: core.version };
   $('version').textContent = `rotorlab ${page.version}`;
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };
-  const describe = (f) => (runs) => summarize(f.id, runs, cat);
-  const theory = theoryViews({ page, root, onCursor, views: () => views, busy: () => scheduler.busy });
-  const VIEWS = {
-    time: (f) => new Figure(f, root, { onCursor, describe: describe(f), ...(s0.embed && { height: 150 }) }),
-    path: (f) => new PathView(f, root, { describe: describe(f), seek: theory.seek }),
-    ...theory.VIEWS,
-    metrics: () => makeLazy({
-      el: $('metrics-panel'),
-      update: (runs) => {
-        const s = store.get();
-        renderMetrics($('metrics'), { runs, table: rl.referenceTable(s.preset), metric: s.metric, preset: s.preset, axes: cat.axes });
-      },
-    }),
-  };
-  const shown = s0.embed ? FIGURES.filter((f) => f.id === s0.fig) : FIGURES;
-  const views = shown.map((f) => VIEWS[f.view](f));
+  const theory = theoryViews({ page, charts: core.charts, onCursor, views: () => views, busy: () => scheduler.busy });
+  const ctx = { group, parent: root, onCursor, panel: $('metrics-panel'), ...theory.context };
+  const wanted = s0.embed ? FIGURES.filter((f) => f.id === s0.fig) : FIGURES;
+  const shown = [];
+  const views = [];
+  for (const f of wanted) {
+    try {
+      views.push(core.view(f, { ...ctx, ...(s0.embed && f.view === 'time' && { height: 150 }) }));
+      shown.push(f);
+    } catch (e) {
+      store.dispatch({ type: 'note', text: e.message });
+    }
+  }
   theory.start(shown, views);
   const metricsView = views[shown.findIndex((f) => f.view === 'metrics')];
   if (s0.embed) {
@@ -189,11 +125,10 @@ async function start() {
   let urlTimer = null;
   store.subscribe((s, prev) => {
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
-      scheduler.request(s.config, s.ctl);
       clearTimeout(urlTimer);
       urlTimer = setTimeout(writeUrl, 250);
     }
-    if (s.messages.url !== prev.messages.url || s.messages.link !== prev.messages.link || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages(s.messages, dismiss);
+    if (s.messages.url !== prev.messages.url || s.messages.link !== prev.messages.link || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages($('messages'), s.messages, dismiss);
     if (s.shown !== prev.shown) {
       draw(views.filter((v) => !theory.owns(v)), s.shown, s0.embed);
       theory.shown(s.shown.runs);
@@ -202,15 +137,15 @@ async function start() {
     } else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
     if (s.config !== prev.config) theory.sync(s.config);
   });
-  if (window.parent !== window) listen({ store, scheduler, validate, plantFields: cat.plant_fields });
+  if (window.parent !== window) listen(group);
   follow(page);
   if (!s0.embed) {
     study = buildStudy($('study-panel'), {
-      cat, store, module: boot.module, makeWorker: boot.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
+      cat, store, module: core.module, makeWorker: core.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
       writeUrl: () => { writeUrl(); refreshShare(page); },
     });
   } else $('study-panel').hidden = true;
-  renderMessages(s0.messages, dismiss);
+  renderMessages($('messages'), store.get().messages, dismiss);
   writeUrl();
 }
 
@@ -228,46 +163,31 @@ function linkCheck(made, r, version) {
  * {type: 'rotorlab:get'}; the page answers that window, at its origin only, with
  * {type: 'rotorlab:run', config, ctl, metrics, diverged, digest, runs} once the runs
  * are drawn, or {type: 'rotorlab:error', message}. A set is read exactly as the
- * address's `set` (state.js applySet), all or nothing; messages from other windows,
+ * address's `set` (the core's Group.set), all or nothing; messages from other windows,
  * or whose type does not start with `rotorlab:`, are ignored.
  */
-function listen({ store, scheduler, validate, plantFields }) {
-  const waiting = []; // { to(msg), gen }
-  const runMessage = (s, runs) => {
-    const r = primaryRun(runs);
-    return {
-      type: 'rotorlab:run', config: clone(s.config), ctl: r.ctl, metrics: r.metrics, diverged: r.diverged, digest: r.digest,
-      runs: runs.map(({ ctl, metrics, diverged, digest }) => ({ ctl, metrics, diverged, digest })),
-    };
-  };
+function listen(group) {
+  const error = (e) => ({ type: 'rotorlab:error', message: String(e?.message ?? e) });
   window.addEventListener('message', (e) => {
     const d = e.data;
     if (e.source !== window.parent || d === null || typeof d !== 'object' || typeof d.type !== 'string' || !d.type.startsWith('rotorlab:')) return;
     // An opaque origin (a parent opened from file://) cannot be named: then only that window gets it.
     const to = (msg) => e.source.postMessage(msg, e.origin === 'null' ? '*' : e.origin);
-    const s = store.get();
+    const answer = (p) => p.then((detail) => to({ type: 'rotorlab:run', ...detail }), (err) => to(error(err)));
     if (d.type === 'rotorlab:get') {
-      if (s.shown && s.shown.gen === scheduler.gen) to(runMessage(s, s.shown.runs));
-      else waiting.push({ to, gen: scheduler.gen });
+      const now = group.current();
+      if (now) to({ type: 'rotorlab:run', ...now });
+      else answer(group.waitRun());
     } else if (d.type === 'rotorlab:set') {
-      let config;
+      let run;
       try {
-        config = applySet(s.config, d.set, validate, { plantFields });
+        run = group.set(d.set);
       } catch (err) {
-        return to({ type: 'rotorlab:error', message: String(err.message ?? err) });
+        return to(error(err));
       }
-      store.dispatch({ type: 'config', config });
-      waiting.push({ to, gen: scheduler.gen });
+      answer(run);
     } else {
       to({ type: 'rotorlab:error', message: `type: ${JSON.stringify(d.type.slice(0, 40))} is not rotorlab:set or rotorlab:get` });
-    }
-  });
-  store.subscribe((s, prev, action) => {
-    if (action.type !== 'ran') return;
-    for (const w of waiting.filter((x) => x.gen <= action.gen)) {
-      waiting.splice(waiting.indexOf(w), 1);
-      if (action.runs) w.to(runMessage(s, action.runs));
-      else w.to({ type: 'rotorlab:error', message: s.messages.run.join(' ') });
     }
   });
 }
@@ -278,4 +198,4 @@ function fatal(e) {
   box.replaceChildren(el('p', { class: 'msg msg-run', text: `The playground could not start: ${e.message}` }));
   window.dispatchEvent(new CustomEvent('rotorlab:failed', { detail: { message: e.message } }));
 }
-start().catch(fatal);
+startCore({ pageFigures: true, onPoolError: fatal }).ready.then(start).catch(fatal);

@@ -3,7 +3,7 @@
 // At the shared cursor's time each controller's quadrotor is drawn (an X-frame with
 // four rotors, turned by φ, θ, ψ); Play moves that cursor (1×, 5×, 20×) for every
 // chart. Nothing plays by itself (prefers-reduced-motion or not).
-import { downloadBlob, makeLazy } from './charts.js';
+import { downloadBlob } from './charts.js';
 import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
 import { dataTable, drawMarker, swatch } from './readable.js';
 
@@ -104,7 +104,6 @@ export class PathView {
       this.w = Math.max(240, Math.floor(entries[0].contentRect.width));
       this.draw();
     }).observe(this.el);
-    makeLazy(this);
   }
 
   bind() {

@@ -4,7 +4,7 @@
 // colour scale. e1 = z1 = x1 − xd, e2 = x2 − ẋd = z2 + y − k1 z1 (Eqs. 15–17, 29), from
 // the theory run's columns; the weights are its snapshots (theory.weights_every).
 import { el } from './controls.js';
-import { downloadBlob, makeLazy, moveCursor } from './charts.js';
+import { downloadBlob } from './charts.js';
 
 const N = 64; // map resolution per side
 const fmt = (v, n = 3) => (v == null || !Number.isFinite(v) ? '—' : String(Number(v.toPrecision(n))).replace('-', '−'));
@@ -45,9 +45,11 @@ const lastAtOrBefore = (a, t) => {
 };
 
 export class RbfMapView {
-  constructor(def, parent, { axes }) {
+  /** moveCursor(i) puts every chart's cursor at sample i; false when no chart is drawn. */
+  constructor(def, parent, { axes, moveCursor }) {
     this.def = def;
     this.axes = axes;
+    this.moveCursor = moveCursor;
     this.loop = 'z';
     this.idx = null;
     this.run = null;
@@ -68,7 +70,7 @@ export class RbfMapView {
     this.time.addEventListener('input', () => {
       const i = Math.round(Number(this.time.value));
       if (!Number.isInteger(i) || !this.run || i < 0 || i >= this.run.columns.t.length) return;
-      if (!moveCursor(i)) this.setMarker(i); // every chart follows; without a chart drawn, just this view
+      if (!this.moveCursor(i)) this.setMarker(i); // every chart follows; without a chart drawn, just this view
     });
     this.canvas = el('canvas', { class: 'rbfmap', role: 'img', 'aria-label': 'Map of the RBF estimate over the error plane' });
     this.canvas.dataset.chart = 'rbfmap';
@@ -81,7 +83,6 @@ export class RbfMapView {
     parent.append(this.el);
     this.w = 560;
     new ResizeObserver((en) => { this.w = Math.max(300, Math.min(760, Math.floor(en[0].contentRect.width))); this.draw(); }).observe(this.el);
-    makeLazy(this);
   }
 
   update(runs) {

@@ -2,9 +2,8 @@
 // catalogue, export and share) and the embed bar. They read and change the page
 // state through the store only. page = { cat, store, controls, pool, figureIds,
 // presetDefaults(preset), query(extra) → query string, version }.
-import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
-import { swatch } from './readable.js';
 import { downloadBlob } from './charts.js';
+import { controllerPicker } from './picker.js';
 import { el } from './controls.js';
 import { controlledPaths, makeControl } from './controlspecs.js';
 import { diff, formatValue } from './state.js';
@@ -21,36 +20,15 @@ function presetSelect({ cat, store }, id) {
   return el('div', { class: 'ctl-row stack' }, el('label', { for: id, text: 'Preset (scenario)', class: 'ctl-label' }), sel);
 }
 
-function controllerBoxes({ cat, store }, prefix) {
-  const fs = el('fieldset', { class: 'controllers' }, el('legend', { text: 'Controllers (overlaid)' }));
-  const err = el('p', { class: 'err', hidden: true, role: 'alert', id: `${prefix}-ctl-err` });
-  for (const c of cat.controllers) {
-    const id = `${prefix}-ctl-${c.id}`;
-    const box = el('input', { type: 'checkbox', id, checked: store.get().ctl.includes(c.id) });
-    box.dataset.ctl = c.id;
-    const sw = swatch({ stroke: CTL_COLOURS[c.id], marker: CTL_MARKERS[c.id] });
-    box.addEventListener('change', () => {
-      const { ctl } = store.get();
-      const next = box.checked ? [...ctl, c.id] : ctl.filter((x) => x !== c.id);
-      err.hidden = next.length > 0;
-      err.textContent = next.length ? '' : 'Keep at least one controller.';
-      if (next.length) store.dispatch({ type: 'controllers', ctl: next });
-      else box.checked = true;
-    });
-    fs.append(el('div', { class: 'ctl-row check' }, box, el('label', { for: id }, sw, document.createTextNode(c.label))));
-  }
-  fs.append(err);
-  return fs;
-}
-
 /** The controls follow the state: all on a preset, the boxes on a controller change, the export list on a draw, the share panel after a change. */
 export function follow(page) {
+  const controlled = controlledPaths(page.cat);
   const sync = (s) => {
     page.controls.sync(s.config);
     for (const sel of document.querySelectorAll('#preset, #embed-preset')) sel.value = s.preset;
     const d = $('preset-desc');
     if (d) d.textContent = page.cat.scenarios.find((x) => x.id === s.preset).description;
-    showUncontrolled(page, s);
+    showUncontrolled(page, s, controlled);
   };
   sync(page.store.get());
   refreshShare(page);
@@ -62,7 +40,7 @@ export function follow(page) {
       refreshExport(s.shown.runs);
       refreshShare(page); // the link carries the drawn run's digest
     }
-    if (s.config !== prev.config) showUncontrolled(page, s);
+    if (s.config !== prev.config) showUncontrolled(page, s, controlled);
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
       clearTimeout(shareTimer);
       shareTimer = setTimeout(() => refreshShare(page), 250);
@@ -72,13 +50,12 @@ export function follow(page) {
 
 // What the config sets beyond the preset that no control here shows (a link's plant.m,
 // a loaded study run's sensor noise), so that a figure never differs from the preset
-// without a word on the page. At most SHOWN entries, then how many more.
+// without a word on the page. At most SHOWN entries, then how many more. controlled:
+// the paths the controls write (controlspecs.js controlledPaths).
 const SHOWN = 6;
-let controlled = null;
-function showUncontrolled(page, s) {
+function showUncontrolled(page, s, controlled) {
   const box = $('preset-extra');
   if (!box) return;
-  controlled ??= controlledPaths(page.cat);
   const extra = diff(s.config, page.presetDefaults(s.preset)).filter(([p]) => !controlled.has(p));
   box.hidden = extra.length === 0;
   const list = extra.slice(0, SHOWN).map(([p, v]) => `${p} = ${formatValue(v)}`).join('; ');
@@ -89,7 +66,7 @@ export function buildSidebar(root, page) {
   const { cat, store, controls: c } = page;
   const reset = el('button', { type: 'button', text: 'Reset to the preset' });
   reset.addEventListener('click', () => store.dispatch({ type: 'preset', preset: store.get().preset }));
-  root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), el('p', { id: 'preset-extra', class: 'desc', hidden: true }), controllerBoxes(page, 'main'), reset));
+  root.append(section('Scenario', true, presetSelect(page, 'preset'), el('p', { id: 'preset-desc', class: 'desc' }), el('p', { id: 'preset-extra', class: 'desc', hidden: true }), controllerPicker(page, { prefix: 'main' }).el, reset));
 
   const make = (id) => makeControl(c, id, cat);
   root.append(section('Simulation', true, ...['duration', 'dt', 'u1max', 'dist', 'dist-scale', 'attref'].map((id) => make(id).row)));
@@ -205,7 +182,7 @@ export function buildEmbedBar(root, page) {
   const c = page.controls;
   const open = el('a', { href: '#', target: '_blank', rel: 'noopener', text: 'Open in the playground ↗', id: 'open-full' });
   open.addEventListener('click', () => { open.href = location.pathname + page.query(); });
-  root.append(presetSelect(page, 'embed-preset'), controllerBoxes(page, 'embed'),
+  root.append(presetSelect(page, 'embed-preset'), controllerPicker(page, { prefix: 'embed' }).el,
     c.check({ id: 'dist', label: 'disturbance', path: 'disturbance.enabled' }).row,
     c.check({ id: 'rbf', label: 'RBF', path: 'controller.proposed.rbf' }).row,
     c.check({ id: 'antisat', label: 'anti-saturation', path: 'controller.proposed.anti_saturation' }).row,

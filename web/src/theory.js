@@ -6,7 +6,6 @@
 //   - AntiWindupPanel: scenario G with Eq. 27, none and the compensating signal.
 // Everything shown is text (textContent), never HTML.
 import { el } from './controls.js';
-import { makeLazy } from './charts.js';
 import { settleTime } from './readable.js';
 
 const fmt = (v, n = 3) => (v == null || !Number.isFinite(v) ? '—'
@@ -94,7 +93,6 @@ export class StabilityPanel {
     this.body.append(el('p', { class: 'desc', text: 'Simulating the proposed controller with the theory recorded…' }));
     this.el.append(this.words, this.body, this.notes);
     parent.append(this.el);
-    makeLazy(this);
   }
 
   update(runs) {
@@ -175,7 +173,6 @@ export class AntiWindupPanel {
       this.words, this.body);
     parent.append(this.el);
     this.rows = null;
-    makeLazy(this);
     if (typeof IntersectionObserver === 'undefined') this.load();
     else {
       const io = new IntersectionObserver((es) => { if (es.some((e) => e.isIntersecting)) { io.disconnect(); this.load(); } }, { rootMargin: '200px' });

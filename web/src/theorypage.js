@@ -1,17 +1,15 @@
-// The theory figures on the playground page (issue 11), wired in with a few hooks
-// from main.js: their views, the extra run that records the theory (theory.js's
-// theoryFeed: the primary proposed run only, when idle and a theory figure is on
-// screen), the law's highlights and the shared cursor for the 3-D view's Play.
-import { moveCursor } from './charts.js';
+// The theory figures on the playground page, wired in with a few hooks from
+// main.js: what their views read besides the core (views.js: the law's highlights,
+// the shared cursor for the 3-D view's Play), the extra run that records the theory
+// (theory.js's theoryFeed: the primary proposed run only, when idle and a theory
+// figure is on screen) and their place on the page.
 import { el } from './controls.js';
-import { AntiWindupPanel, StabilityPanel, theoryFeed } from './theory.js';
-import { RbfMapView } from './rbfmap.js';
-import { LawPanel } from './law.js';
+import { theoryFeed } from './theory.js';
 
 const pct = (v) => `${String(Number((v * 100).toPrecision(3)))} %`;
 
-/** page: main.js's ({ cat, pool, controls }); views() → every view of the page. */
-export function theoryViews({ page, root, onCursor, views, busy }) {
+/** page: main.js's ({ cat, pool, controls, store }); charts: the core's ChartContext; views() → every view of the page. */
+export function theoryViews({ page, charts, onCursor, views, busy }) {
   const { cat, pool, controls } = page;
   const owned = new Set();
   let law = null;
@@ -22,17 +20,17 @@ export function theoryViews({ page, root, onCursor, views, busy }) {
     return where;
   };
   return {
-    VIEWS: {
-      stability: (f) => new StabilityPanel(f, root, { axes: cat.axes }),
-      rbfmap: (f) => new RbfMapView(f, root, { axes: cat.axes }),
-      law: (f) => (law = new LawPanel(f, root, { axes: cat.axes, controls, highlight })),
-      antiwindup: (f) => new AntiWindupPanel(f, root, { pool }),
+    /** What the views registry gives the page's views besides the core (views.js ViewContext). */
+    context: {
+      controls,
+      highlight,
+      /** Puts every chart's cursor at sample i (the views follow through onCursor). */
+      seek: (i) => charts.moveCursor(i) || onCursor(i),
     },
-    /** Puts every chart's cursor at sample i (the views follow through onCursor). */
-    seek: (i) => moveCursor(i) || onCursor(i),
     /** After the views are built: the theory ones get their runs from the feed. */
     start(defs, list) {
       defs.forEach((f, i) => { if (f.theory) owned.add(list[i]); });
+      law = list.find((v, i) => defs[i].view === 'law') ?? null;
       // On the full page they follow the metrics, under a heading of their own.
       const metrics = document.getElementById('metrics-panel');
       const mine = list.filter((v, i) => defs[i].page);

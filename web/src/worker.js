@@ -12,17 +12,18 @@
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
 
-let ready = null;
+// This worker's state: the instance being initialised (a Promise, after 'init').
+const worker = { ready: null };
 
 self.onmessage = async ({ data: msg }) => {
   if (msg.type === 'init') {
-    ready = init({ module_or_path: msg.module }).then(
+    worker.ready = init({ module_or_path: msg.module }).then(
       () => self.postMessage({ type: 'ready' }),
       (e) => self.postMessage({ type: 'error', id: -1, message: `Wasm init failed: ${e.message}` }),
     );
     return;
   }
-  await ready;
+  await worker.ready;
   if (msg.type === 'study') return study(msg);
   let run;
   try {

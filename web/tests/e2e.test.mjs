@@ -385,6 +385,24 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
   await close();
 });
 
+test('a figure whose view the registry does not have is an error naming the figure, its view and the views there are; never drawn', async () => {
+  const { page, close } = await open('?embed=1&fig=position');
+  const result = await page.evaluate(async () => {
+    const { makeView, VIEW_IDS } = await import('./src/views.js');
+    const parent = document.createElement('div');
+    try {
+      makeView({ id: 'gauge', title: 'A gauge', view: 'gauge', columns: [] }, { parent });
+      return { drawn: parent.childElementCount, ids: VIEW_IDS };
+    } catch (e) {
+      return { error: e.message, drawn: parent.childElementCount, ids: VIEW_IDS };
+    }
+  });
+  assert.equal(result.drawn, 0);
+  assert.ok(result.ids.includes('metrics') && result.ids.includes('time'), result.ids.join());
+  assert.equal(result.error, `fig: "gauge" is drawn by the view "gauge", which is not a view (${result.ids.join(', ')}); it is not shown`);
+  await close();
+});
+
 test('a browser without WebAssembly SIMD gets a message naming the browsers that work', async () => {
   const context = await browser.newContext();
   const page = await context.newPage();

@@ -2,7 +2,8 @@
 // the figure registry against the core's columns; the store and the scheduler.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
 import { applySet, diff, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
@@ -267,4 +268,16 @@ test('a link\'s version and digest are read, or named when malformed', () => {
   assert.equal(s.made, null);
   assert.ok(s.messages.some((m) => m.startsWith('v: "<x>" is not a version')), s.messages.join('\n'));
   assert.match(encodeQuery({ preset: 'B', ctl: ['pd', 'proposed'], version: '0.1.0', digest: 'ab'.repeat(8) }), /^\?v=0\.1\.0&digest=abab/);
+});
+
+test('the front end keeps no mutable state at module level: no top-level let or var, no Map or empty Set there (the core or an instance it creates owns it)', () => {
+  const dir = fileURLToPath(new URL('../src/', import.meta.url));
+  const found = [];
+  for (const f of readdirSync(dir).filter((x) => x.endsWith('.js'))) {
+    readFileSync(join(dir, f), 'utf8').split('\n').forEach((line, i) => {
+      // Only lines at column 0 are at module level (the files are indented by two).
+      if (/^(export\s+)?(let|var)\s/.test(line) || /^(export\s+)?const\s+\w+\s*=\s*new\s+(Map|WeakMap|Set\(\))/.test(line)) found.push(`${f}:${i + 1}: ${line.trim()}`);
+    });
+  }
+  assert.deepEqual(found, []);
 });
