@@ -33,7 +33,8 @@ export const DASH = [7, 5];
 export const DOT = [2, 4];
 // What a run has is read from its config, never from its id.
 const proposed = (run) => run.config.controller.kind === 'proposed';
-const rbfRun = (runs) => runs.find((r) => proposed(r) && r.config.controller.proposed.rbf);
+// The run the RBF figures draw: the first proposed one with the RBF on.
+export const rbfRun = (runs) => runs.find((r) => proposed(r) && r.config.controller.proposed.rbf);
 
 // A line: { label, stroke, width, dash, marker, col (column name) | data (array), run }
 const ctlSeries = (runs, col, extra = {}) =>

@@ -149,13 +149,22 @@ function start(core) {
   writeUrl();
 }
 
-/** The notice of a link made with `made` ({ version, digest }), now that its primary run `r` is drawn. */
+/**
+ * The notice of a link made with `made` ({ version, digest }), now that its primary run
+ * `r` is drawn. Digests that differ are shown up to and including the first digit
+ * where they differ (at least 12 digits), and that digit is named.
+ */
 function linkCheck(made, r, version) {
   const short = (d) => d.slice(0, 12) + '…';
   if (r.digest === made.digest) {
     return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(r.digest)}).`;
   }
-  return `This link was made with rotorlab ${made.version}; this is rotorlab ${version}, and the numbers differ from when it was made (${r.label}: digest ${short(made.digest)} then, ${short(r.digest)} now).`;
+  const [a, b] = [made.digest, r.digest];
+  let i = 0;
+  while (i < a.length && i < b.length && a[i] === b[i]) i++;
+  const n = Math.max(12, i + 1);
+  const upTo = (d) => (d.length > n ? d.slice(0, n) + '…' : d);
+  return `This link was made with rotorlab ${made.version}; this is rotorlab ${version}, and the numbers differ from when it was made (${r.label}: digest ${upTo(a)} then, ${upTo(b)} now; they first differ at digit ${i + 1}).`;
 }
 
 /**

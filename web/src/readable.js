@@ -2,6 +2,7 @@
 // controllers' marker shapes (canvas and legend), the figure's two-sentence summary,
 // and its data as a table (downsampled, with units).
 import { el } from './controls.js';
+import { rbfRun } from './figures.js';
 
 const SVG = 'http://www.w3.org/2000/svg';
 
@@ -93,18 +94,22 @@ export function settleTime(t, value, ref, tol) {
   return t[i];
 }
 
+const diverged = (who, r) => `${who} the run diverged at t = ${fmt(r.diverged.t, 4)} s (${r.diverged.reason}). The plots stop there.`;
+
 /**
- * Two sentences on what figure `id` shows for `runs`: how the primary run tracks the
- * figure's worst axis, and how long its input is saturated (with its peak command).
- * cat: the core's catalogue (axes, inputs).
+ * Two sentences on what figure `id` shows for `runs`. The RBF estimate, the weights'
+ * norms and the thrust have their own (rbfSummary, weightSummary, thrustSummary);
+ * the others say how the primary run tracks the figure's worst axis, and how long its
+ * input is saturated (with its peak command). cat: the core's catalogue (axes,
+ * inputs, columns).
  */
-export function summarize(id, runs, { axes, inputs }) {
+export function summarize(id, runs, cat) {
+  if (Object.hasOwn(OWN, id)) return OWN[id](runs, cat);
+  const { axes, inputs } = cat;
   const r = primaryRun(runs);
   if (!r) return '';
   const who = `With the ${r.label} controller`;
-  if (r.diverged) {
-    return `${who} the run diverged at t = ${fmt(r.diverged.t, 4)} s (${r.diverged.reason}). The plots stop there.`;
-  }
+  if (r.diverged) return diverged(who, r);
   const angular = ['attitude', 'torques'].includes(id);
   const group = axes.filter((a) => a.position !== angular);
   const iae = r.metrics.iae;
@@ -133,6 +138,103 @@ export function summarize(id, runs, { axes, inputs }) {
     : `${u.symbol} never reaches its limit; its largest command is ${fmt(peak, 4)} ${u.unit}.`;
   return `${first}. ${second}`;
 }
+
+const unitOf = (columns, col) => columns.find((c) => c.name === col)?.unit ?? '';
+const rms = (a) => {
+  let s = 0;
+  for (const v of a) s += v * v;
+  return a.length ? Math.sqrt(s / a.length) : 0;
+};
+
+/**
+ * The RBF figure (Fig. 8): how far the estimate Δ̂ is from the true disturbance Δ
+ * over the run (RMS over the trace's samples), in the worst position loop and the
+ * worst attitude loop, each beside the RMS of Δ itself.
+ */
+export function rbfSummary(runs, { axes, columns }) {
+  const r = rbfRun(runs);
+  if (!r) return runs.length ? 'No run shown has an RBF estimate: it exists only in “Proposed” with the RBF on.' : '';
+  const who = `With the ${r.label} controller`;
+  if (r.diverged) return diverged(who, r);
+  const c = r.columns;
+  const loop = (a) => {
+    const dhat = c[`dhat_${a.id}`];
+    const delta = c[`delta_${a.id}`];
+    return { a, err: rms(dhat.map((v, i) => v - delta[i])), size: rms(delta), unit: unitOf(columns, `delta_${a.id}`) };
+  };
+  const worst = (group) => group.map(loop).reduce((b, x) => (x.err > b.err ? x : b));
+  const pos = worst(axes.filter((a) => a.position));
+  const att = worst(axes.filter((a) => !a.position));
+  const says = (w) => `an RMS error of ${fmt(w.err)} ${w.unit} ${w.size > 0 ? `against an RMS Δ of ${fmt(w.size)} ${w.unit}` : 'where there is no disturbance (Δ = 0)'}`;
+  return `${who} the RBF estimate Δ̂ is furthest from the true disturbance Δ in ${pos.a.symbol}: ${says(pos)}. `
+    + `Among the attitude loops it is furthest in ${att.a.symbol}: ${says(att)}.`;
+}
+
+/**
+ * The weights figure (Fig. 7): which loop's ‖θ̂‖ grows most, its peak and when, where
+ * it ends; and how large the others get.
+ */
+export function weightSummary(runs, { axes }) {
+  const r = rbfRun(runs);
+  if (!r) return runs.length ? 'No run shown has RBF weights: they exist only in “Proposed” with the RBF on.' : '';
+  const who = `With the ${r.label} controller`;
+  if (r.diverged) return diverged(who, r);
+  const c = r.columns;
+  const loops = axes.map((a) => {
+    const n = c[`theta_norm_${a.id}`];
+    let k = 0;
+    for (let i = 1; i < n.length; i++) if (n[i] > n[k]) k = i;
+    return { a, peak: n[k], at: c.t[k], end: n[n.length - 1] };
+  });
+  const top = loops.reduce((b, x) => (x.peak > b.peak ? x : b));
+  const rest = loops.filter((x) => x !== top);
+  const next = rest.reduce((b, x) => (x.peak > b.peak ? x : b), rest[0]);
+  const T = c.t[c.t.length - 1];
+  const first = top.peak === 0
+    ? `${who} the RBF weights stay 0 in every loop`
+    : `${who} the RBF weights grow most in the ${top.a.symbol} loop: ‖θ̂‖ reaches ${fmt(top.peak)} at t = ${fmt(top.at)} s and is ${fmt(top.end)} at the end (t = ${fmt(T)} s)`;
+  const second = !next || top.peak === 0 ? '' : ` In the other loops ‖θ̂‖ stays at or below ${fmt(next.peak)} (${next.a.symbol}).`;
+  return `${first}.${second}`;
+}
+
+/**
+ * The thrust figure (Figs. 9, 10): how long the primary run's U1 is at its limit and
+ * its peak command (beside the run at the limit longest), then how far λz goes.
+ */
+export function thrustSummary(runs, { inputs, columns }) {
+  const r = primaryRun(runs);
+  if (!r) return '';
+  const who = `With the ${r.label} controller`;
+  if (r.diverged) return diverged(who, r);
+  const u = inputs.find((i) => i.id === 'u1');
+  const limit = r.config.limits.u1.max;
+  const sat = r.metrics.time_saturated.u1;
+  const peak = r.metrics.peak_cmd.u1;
+  let first = sat > 0
+    ? `${who} ${u.symbol} is held at its ${fmt(limit, 4)} ${u.unit} limit for ${fmt(sat)} s, its command peaking at ${fmt(peak, 4)} ${u.unit}`
+    : `${who} ${u.symbol} never reaches its ${fmt(limit, 4)} ${u.unit} limit; its largest command is ${fmt(peak, 4)} ${u.unit}`;
+  const others = runs.filter((x) => x !== r && !x.diverged);
+  if (others.length) {
+    const longest = others.reduce((b, x) => (x.metrics.time_saturated.u1 > b.metrics.time_saturated.u1 ? x : b));
+    const t = longest.metrics.time_saturated.u1;
+    if (t > sat) first += `; ${longest.label} is at the limit longest, ${fmt(t)} s (command peak ${fmt(longest.metrics.peak_cmd.u1, 4)} ${u.unit})`;
+    else if (sat > 0) first += `, the longest of the ${others.length + 1} shown`;
+  }
+  const p = r.config.controller.kind === 'proposed' ? r : runs.find((x) => x.config.controller.kind === 'proposed' && !x.diverged);
+  let second = 'λz exists only in the proposed controller.';
+  if (p) {
+    let m = 0;
+    for (const v of p.columns.lam_z) if (Math.abs(v) > Math.abs(m)) m = v;
+    const unit = unitOf(columns, 'lam_z');
+    second = m === 0
+      ? `λz, the anti-saturation state of ${p.label}, stays 0${p.config.controller.proposed.anti_saturation ? '' : ' (anti-saturation off)'}.`
+      : `λz, the anti-saturation state of ${p.label}, goes as far as ${fmt(m, 4)} ${unit}.`;
+  }
+  return `${first}. ${second}`;
+}
+
+// The figures whose summary speaks of their own quantity.
+const OWN = { rbf: rbfSummary, theta: weightSummary, thrust: thrustSummary };
 
 /** At most `max` evenly spaced row indices of n, always with the last. */
 export function sampleRows(n, max = 61) {

@@ -222,8 +222,18 @@ test('a link carries version and digest: reopened it says "reproduced"; with the
   const altered = link.replace(/digest=[0-9a-f]/, (m) => m.slice(0, -1) + (m.at(-1) === '0' ? '1' : '0'));
   const other = await open(altered.replace(/v=[^&]+/, 'v=0.0.9'));
   await other.page.waitForFunction(() => /differ/.test(document.getElementById('messages').innerText), null, { timeout: 15000 });
-  assert.match(await other.page.locator('#messages').innerText(), /made with rotorlab 0\.0\.9; this is rotorlab \d+\.\d+\.\d+[^,]*, and the numbers differ/);
+  const notice = await other.page.locator('#messages').innerText();
+  assert.match(notice, /made with rotorlab 0\.0\.9; this is rotorlab \d+\.\d+\.\d+[^,]*, and the numbers differ/);
+  const alteredDigest = altered.match(/digest=([0-9a-f]+)/)[1];
+  assert.ok(notice.includes(`digest ${alteredDigest.slice(0, 12)}… then, ${digest.slice(0, 12)}… now; they first differ at digit 1)`), notice);
   await other.close();
+  // Digests that share all but their last digit: the notice shows them up to where they differ.
+  const last = digest.slice(0, -1) + (digest.at(-1) === '0' ? '1' : '0');
+  const late = await open(link.replace(`digest=${digest}`, `digest=${last}`));
+  await late.page.waitForFunction(() => /differ/.test(document.getElementById('messages').innerText), null, { timeout: 15000 });
+  const lateNotice = await late.page.locator('#messages').innerText();
+  assert.ok(lateNotice.includes(`digest ${last} then, ${digest} now; they first differ at digit ${digest.length})`), lateNotice);
+  await late.close();
 });
 
 test('the single file opens from file://, draws every figure, re-simulates on a slider; the export panel downloads it with the state', async () => {

@@ -385,6 +385,54 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
   await close();
 });
 
+test('each figure\'s summary speaks of what it shows: the thrust its time at the limit, the RBF its estimate\'s error, the weights their growth; politely', async () => {
+  const { page, problems, close } = await open('?preset=C&ctl=pd,proposed');
+  await page.waitForFunction(() => ['u1', 'rbf-pos', 'rbf-att', 'theta-norm'].every((c) => window.__test.points()[c] === 3000), null, { timeout: 15000 });
+  const text = (id) => page.locator(`#fig-${id} .summary`).innerText();
+  const [position, thrust, rbf, theta] = await Promise.all(['position', 'thrust', 'rbf', 'theta'].map(text));
+  assert.equal(new Set([position, thrust, rbf, theta]).size, 4, [position, thrust, rbf, theta].join('\n'));
+  for (const id of ['position', 'thrust', 'rbf', 'theta']) assert.equal(await page.locator(`#fig-${id} .summary`).getAttribute('aria-live'), 'polite');
+  const sig = (v, n = 3) => String(Number(v.toPrecision(n)));
+  // Thrust: the primary (proposed) run's time at the U1 limit and its peak command, as the metrics have them.
+  const { metrics } = (await page.evaluate(() => window.__test.drawn.at(-1).runs)).find((r) => r.ctl === 'proposed');
+  assert.ok(metrics.time_saturated.u1 > 0, 'scenario C saturates U1');
+  assert.ok(thrust.includes(`U1 is held at its 107 N limit for ${sig(metrics.time_saturated.u1)} s, its command peaking at ${sig(metrics.peak_cmd.u1, 4)} N`), thrust);
+  assert.match(thrust, /λz, the anti-saturation state of Proposed, goes as far as -?[\d.]+ N\./);
+  // RBF and weights: recomputed here from the lines the charts draw.
+  const drawn = await page.evaluate(() => {
+    const plot = (id) => [...window.__test.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);
+    const rms = (a) => Math.sqrt(a.reduce((s, v) => s + v * v, 0) / a.length);
+    const errors = (id) => {
+      const u = plot(id);
+      const out = [];
+      for (let k = 1; k < u.series.length; k += 2) {
+        const [dhat, delta] = [u.data[k], u.data[k + 1]];
+        out.push({ axis: u.series[k].label.replace('Δ̂ ', ''), err: rms(Array.from(dhat, (v, i) => v - delta[i])), size: rms(Array.from(delta)) });
+      }
+      return out.reduce((b, x) => (x.err > b.err ? x : b));
+    };
+    const w = plot('theta-norm');
+    const peaks = w.series.slice(1).map((s, k) => ({ axis: s.label.replace('‖θ̂‖ ', ''), peak: Math.max(...w.data[k + 1]) })).sort((a, b) => b.peak - a.peak);
+    return { pos: errors('rbf-pos'), att: errors('rbf-att'), peaks };
+  });
+  for (const [w, head] of [[drawn.pos, 'is furthest from the true disturbance Δ in'], [drawn.att, 'Among the attitude loops it is furthest in']]) {
+    assert.ok(rbf.includes(`${head} ${w.axis}: an RMS error of ${sig(w.err)} `), `${rbf}\n${JSON.stringify(w)}`);
+    assert.ok(rbf.includes(w.size > 0 ? `against an RMS Δ of ${sig(w.size)} ` : 'where there is no disturbance (Δ = 0)'), rbf);
+  }
+  assert.ok(theta.includes(`the RBF weights grow most in the ${drawn.peaks[0].axis} loop: ‖θ̂‖ reaches ${sig(drawn.peaks[0].peak)} at t = `), `${theta}\n${JSON.stringify(drawn.peaks)}`);
+  assert.ok(theta.includes(`In the other loops ‖θ̂‖ stays at or below ${sig(drawn.peaks[1].peak)} (${drawn.peaks[1].axis}).`), theta);
+  // Without the RBF the estimate's figures say there is none, and the thrust still speaks of U1.
+  const draws = (await seen(page)).draws;
+  await page.locator('#rbf').uncheck();
+  await nextDraw(page, draws);
+  await page.waitForFunction(() => window.__test.points()['rbf-pos'] === 0 && window.__test.points()['theta-norm'] === 0); // off screen: redrawn when idle
+  assert.match(await text('rbf'), /^No run shown has an RBF estimate/);
+  assert.match(await text('theta'), /^No run shown has RBF weights/);
+  assert.match(await text('thrust'), /U1 is held at its 107 N limit/);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('a figure whose view the registry does not have is an error naming the figure, its view and the views there are; never drawn', async () => {
   const { page, close } = await open('?embed=1&fig=position');
   const result = await page.evaluate(async () => {
