@@ -45,7 +45,7 @@ use std::collections::BTreeMap;
 
 /// Most runs a study may have on the command line.
 pub const CLI_MAX_RUNS: u64 = 100_000;
-/// Most runs a study may have in the page (its worker pool, `expandStudy`).
+/// Most runs a study may have in the page (its worker pool, `StudyPlan` in Wasm).
 pub const PAGE_MAX_RUNS: u64 = 5_000;
 /// Most sweep axes.
 pub const MAX_AXES: usize = 2;
@@ -240,6 +240,47 @@ pub struct RunIndex {
     pub draw: u64,
     /// Position of the controller in the study's list.
     pub controller: usize,
+}
+
+/// One cell of a study: where it sits on each sweep axis, its values and a label.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct CellInfo {
+    /// Cell number (row-major over the sweep axes).
+    pub cell: u64,
+    /// Its position on each sweep axis (the last axis varies fastest).
+    pub coords: Vec<usize>,
+    /// Its value on each sweep axis.
+    #[cfg_attr(feature = "typescript", tsify(type = "StudyValue[]"))]
+    pub values: Vec<Value>,
+    /// `path = value` per axis, joined by `, ` (empty without a sweep); the
+    /// values exact, as in the rows.
+    pub label: String,
+}
+
+/// Which run an index is, told without running it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct RunInfo {
+    /// The run index.
+    pub index: u64,
+    /// Cell number.
+    pub cell: u64,
+    /// Draw number k within the cell.
+    pub draw: u64,
+    /// Controller id.
+    pub controller: String,
+    /// Position of the controller in the study's list.
+    pub position: usize,
+    /// The cell's label ([`CellInfo::label`]).
+    pub cell_label: String,
+    /// The drawn value of each random path (as the run's row has them).
+    #[cfg_attr(feature = "typescript", tsify(type = "Record<string, number>"))]
+    pub drawn: Map<String, Value>,
+    /// The controller's label, the cell's label, `draw k` when there are
+    /// several draws, and the drawn values in brackets: `PD, draw 1
+    /// (disturbance.scale = 1.02, plant.m = 0.71)`.
+    pub label: String,
 }
 
 /// A checked, expanded study: run index → config, run, summary.
@@ -1038,27 +1079,118 @@ impl Plan {
         })
     }
 
-    /// The run index of (cell, draw, controller position).
+    /// The run index of (cell, draw, controller position); each must be in
+    /// range (below [`Plan::cells`], the study's `runs`, the controllers).
     pub fn index_of(&self, cell: u64, draw: u64, controller: usize) -> u64 {
         (cell * self.study.runs + draw) * self.presets.len() as u64 + controller as u64
     }
 
-    /// Cell c's value on each axis (row-major: the last axis varies fastest).
-    pub fn cell_values(&self, c: u64) -> Vec<Value> {
+    /// Cell c's position on each axis (row-major: the last axis varies
+    /// fastest); `None` past the last cell.
+    pub fn cell_coords(&self, c: u64) -> Option<Vec<usize>> {
+        if c >= self.cells {
+            return None;
+        }
         let mut rest = c;
-        let mut out: Vec<Value> = self
+        let mut out: Vec<usize> = self
             .axes
             .iter()
             .rev()
             .map(|a| {
                 let n = a.values.len() as u64;
-                let v = a.values[(rest % n) as usize].clone();
+                let k = (rest % n) as usize;
                 rest /= n;
-                v
+                k
             })
             .collect();
         out.reverse();
-        out
+        Some(out)
+    }
+
+    /// The cell at `coords`, one position per axis (the inverse of
+    /// [`Plan::cell_coords`]); `None` for a wrong count or a position past
+    /// its axis.
+    pub fn cell_at(&self, coords: &[usize]) -> Option<u64> {
+        if coords.len() != self.axes.len() {
+            return None;
+        }
+        self.axes.iter().zip(coords).try_fold(0u64, |c, (a, &k)| {
+            (k < a.values.len()).then(|| c * a.values.len() as u64 + k as u64)
+        })
+    }
+
+    /// Cell c's value on each axis (row-major: the last axis varies fastest).
+    pub fn cell_values(&self, c: u64) -> Vec<Value> {
+        let coords = self.cell_coords(c % self.cells.max(1)).unwrap_or_default();
+        self.axes
+            .iter()
+            .zip(coords)
+            .map(|(a, k)| a.values[k].clone())
+            .collect()
+    }
+
+    /// `path = value` per axis of cell c, joined by `, ` (empty without a
+    /// sweep); numbers exact, in their shortest round-trip form.
+    pub fn cell_label(&self, c: u64) -> String {
+        self.axes
+            .iter()
+            .zip(self.cell_values(c))
+            .map(|(a, v)| format!("{} = {}", a.path, show(&v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Cell c: its position, values and label; `None` past the last cell.
+    pub fn cell(&self, c: u64) -> Option<CellInfo> {
+        Some(CellInfo {
+            cell: c,
+            coords: self.cell_coords(c)?,
+            values: self.cell_values(c),
+            label: self.cell_label(c),
+        })
+    }
+
+    /// The run indices of cell c for the controller at `position`, one per
+    /// draw, in draw order; `None` past the last cell or controller.
+    pub fn runs_of(&self, cell: u64, position: usize) -> Option<Vec<u64>> {
+        (cell < self.cells && position < self.presets.len()).then(|| {
+            (0..self.study.runs)
+                .map(|k| self.index_of(cell, k, position))
+                .collect()
+        })
+    }
+
+    /// Which run `index` is: cell, draw, controller, drawn values and a
+    /// label for readouts; `None` past the last run.
+    pub fn describe(&self, index: u64) -> Option<RunInfo> {
+        let at_ = self.locate(index)?;
+        let preset = self.presets[at_.controller];
+        let cell_label = self.cell_label(at_.cell);
+        let drawn = self.drawn(at_);
+        let mut label = preset.label.to_string();
+        if !cell_label.is_empty() {
+            label += &format!(", {cell_label}");
+        }
+        if self.study.runs > 1 {
+            label += &format!(", draw {}", at_.draw);
+        }
+        if !drawn.is_empty() {
+            let each: Vec<String> = drawn
+                .iter()
+                .map(|(p, v)| format!("{p} = {}", show(v)))
+                .collect();
+            label += &format!(" ({})", each.join(", "));
+        }
+        Some(RunInfo {
+            index,
+            cell: at_.cell,
+            draw: at_.draw,
+            controller: preset.id.to_string(),
+            position: at_.controller,
+            cell_label,
+            drawn,
+            label,
+        })
     }
 
     /// The drawn values of a run, by path.

@@ -70,6 +70,72 @@ fn expansion_order_and_counts() {
     assert_eq!((one.len(), one.cells(), one.cell_values(0)), (1, 1, vec![]));
 }
 
+/// Each cell's position, values and label come from the plan: coords and
+/// cell_at invert each other over every cell (row-major, the last axis
+/// fastest), runs_of lists exactly the indices whose locate gives that cell
+/// and controller, and describe names the run as its row does.
+#[test]
+fn cells_and_runs_are_described_by_the_plan() {
+    let p = plan(small());
+    for c in 0..p.cells() {
+        let coords = p.cell_coords(c).unwrap();
+        assert_eq!(coords, vec![(c / 2) as usize, (c % 2) as usize], "cell {c}");
+        assert_eq!(p.cell_at(&coords), Some(c));
+        let cell = p.cell(c).unwrap();
+        assert_eq!(cell.values, p.cell_values(c));
+        for j in 0..2 {
+            let runs = p.runs_of(c, j).unwrap();
+            assert_eq!(runs.len(), 2);
+            for (k, &i) in runs.iter().enumerate() {
+                let at = p.locate(i).unwrap();
+                assert_eq!((at.cell, at.draw, at.controller), (c, k as u64, j));
+            }
+        }
+    }
+    assert_eq!(
+        (
+            p.cell_coords(6),
+            p.cell(6),
+            p.runs_of(6, 0),
+            p.runs_of(0, 2)
+        ),
+        (None, None, None, None)
+    );
+    assert_eq!(
+        (p.cell_at(&[3, 0]), p.cell_at(&[0, 2]), p.cell_at(&[0])),
+        (None, None, None)
+    );
+    assert_eq!(
+        p.cell(5).unwrap().label,
+        "controller.proposed.gains.z.k1 = 3, controller.proposed.gains.z.k2 = 4"
+    );
+    // Run 13: cell 3 (k1 = 2, k2 = 4), draw 0, PD; the label names the draws exactly.
+    let d = p.describe(13).unwrap();
+    assert_eq!(
+        (d.cell, d.draw, d.controller.as_str(), d.position),
+        (3, 0, "pd", 1)
+    );
+    let row = p.run(13).unwrap();
+    assert_eq!(d.drawn, row.drawn);
+    let m = row.drawn["params.m"].as_f64().unwrap();
+    let s = row.drawn["disturbance.scale"].as_f64().unwrap();
+    assert_eq!(
+        d.label,
+        format!("PD, controller.proposed.gains.z.k1 = 2, controller.proposed.gains.z.k2 = 4, draw 0 (disturbance.scale = {s}, params.m = {m})")
+    );
+    assert!(p.describe(24).is_none());
+    // No sweep and one draw: the label is the controller's alone.
+    let one = plan(json!({"scenario": "A", "controllers": ["pd"]}));
+    assert_eq!(
+        (one.cell_coords(0), one.cell_at(&[])),
+        (Some(vec![]), Some(0))
+    );
+    assert_eq!(
+        (one.cell_label(0), one.describe(0).unwrap().label),
+        (String::new(), "PD".to_string())
+    );
+}
+
 /// A run's config depends on (spec, index) only: two plans, forward and
 /// backward, give the same configs; and it is what `rotorlab run` builds from
 /// the same settings (scenario + preset, then each --set).
