@@ -4,10 +4,10 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
-import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 import fs from 'node:fs';
+import { cli } from './cli.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const require = createRequire(import.meta.url);
@@ -33,10 +33,8 @@ test('scenario B with the proposed controller: metrics, columns and digest as st
   }
 });
 
-test('the same config gives the same IAE digits as the native command line', (t) => {
-  const bin = path.join(root, 'target/release/rotorlab');
-  if (!fs.existsSync(bin)) return t.skip('native binary not built');
-  const native = JSON.parse(execFileSync(bin, ['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
+test('the same config gives the same IAE digits as the native command line (built if missing)', () => {
+  const native = JSON.parse(cli(['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
   const run = rl.simulate(rl.defaultConfig('C', 'pd'));
   for (const k of Object.keys(native.iae)) assert.equal(String(run.iae[k]), String(native.iae[k]), k);
   assert.equal(run.digest(), native.digest);

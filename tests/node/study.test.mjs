@@ -6,13 +6,11 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
-import { execFileSync } from 'node:child_process';
-import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 import fs from 'node:fs';
 import os from 'node:os';
+import { cli, root } from './cli.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const require = createRequire(import.meta.url);
 const rl = require(path.join(root, 'target/pkg-node/rotorlab.js'));
 
@@ -36,7 +34,7 @@ test('expandStudy says what the study expands to, with the page cap', () => {
   assert.deepEqual(rl.studyLimits(), { max_runs: 5000, max_runs_cli: 100000, max_axes: 2, max_draws_per_cell: 65536 });
 });
 
-test('rows in chunks equal one call, and the summary and CSV match the CLI', (t) => {
+test('rows in chunks equal one call, and the summary and CSV match the CLI (built if missing)', () => {
   const all = rl.runStudyIndices(spec, 0, 8);
   const chunks = [...rl.runStudyIndices(spec, 5, 8), ...rl.runStudyIndices(spec, 0, 5)];
   assert.deepEqual(chunks.sort((a, b) => a.index - b.index), all);
@@ -48,16 +46,12 @@ test('rows in chunks equal one call, and the summary and CSV match the CLI', (t)
   const run = rl.simulate(cfg);
   assert.deepEqual(run.metrics, all[3].metrics, 'the run of studyRunConfig has the row\'s metrics');
   run.free();
-  const bin = path.join(root, 'target/release/rotorlab');
-  if (!fs.existsSync(bin)) return t.skip('native binary not built');
   const file = path.join(os.tmpdir(), `rotorlab-node-study-${process.pid}.json`);
   fs.writeFileSync(file, JSON.stringify(spec));
   try {
-    const native = execFileSync(bin, ['study', file, '--threads', '2']).toString();
     // The same document: every number to the bit (JS and serde_json spell some numbers differently, e.g. 1 and 1.0).
-    assert.deepEqual(rl.studyOutput(spec, all), JSON.parse(native));
-    const csv = execFileSync(bin, ['study', file, '--format', 'csv']).toString();
-    assert.equal(rl.studyRowsCsv(spec, all), csv);
+    assert.deepEqual(rl.studyOutput(spec, all), JSON.parse(cli(['study', file, '--threads', '2'])));
+    assert.equal(rl.studyRowsCsv(spec, all), cli(['study', file, '--format', 'csv']));
   } finally {
     fs.rmSync(file, { force: true });
   }

@@ -3,64 +3,29 @@
 // that carry version and digest, and axe-core over the four kinds of page.
 //   node --test web/tests/course.test.mjs   (builds web/dist first)
 // Screenshots go to test-artifacts/ (ROTORLAB_SHOTS=DIR: there instead).
-import { test, before, after } from 'node:test';
+import { test, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { copyFileSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { dirname, join } from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { createRequire } from 'node:module';
-import { chromium } from 'playwright-core';
-import { build } from '../build.mjs';
-import { startServer } from '../serve.mjs';
 import { BUDGET, STANDALONE } from '../standalone.mjs';
-import { instrument } from './inject.mjs';
+import { cliIae as cliDigits, openPage, repo, shotsDir, useBrowser, web } from './harness.mjs';
 
-const web = join(dirname(fileURLToPath(import.meta.url)), '..');
-const repo = join(web, '..');
-const shots = process.env.ROTORLAB_SHOTS || join(repo, 'test-artifacts');
-const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
+const shots = shotsDir('ROTORLAB_SHOTS');
 const axeSource = readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
-
-let dist, pages, browser; // dist: the built folder's server; pages: web/tests/pages on another port (another origin)
-const requests = [];
+// The built folder's server, and web/tests/pages on another port (another origin).
+const env = useBrowser({ extra: { pages: join(web, 'tests', 'pages') } });
 const moderate = {}; // axe's moderate and minor findings per page, printed at the end
-
-before(async () => {
-  mkdirSync(shots, { recursive: true });
-  await build({ quiet: true });
-  dist = await startServer({ root: join(web, 'dist'), port: 0 });
-  pages = await startServer({ root: join(web, 'tests', 'pages'), port: 0 });
-  assert.notEqual(new URL(dist.url).origin, new URL(pages.url).origin);
-  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
-});
-after(async () => {
-  await browser?.close();
-  await dist?.close();
-  await pages?.close();
+after(() => {
   if (Object.keys(moderate).length) console.log('axe-core, moderate and minor findings left:\n' + JSON.stringify(moderate, null, 1));
 });
 
-async function open(url, { width = 1280, height = 900, wrap = false, bypassCSP = false } = {}) {
-  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true, bypassCSP }); // bypassCSP: for axe's script
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  context.on('request', (r) => requests.push(r.url()));
-  await instrument(page, { wrap });
-  await page.goto(url);
-  return { page, context, problems, close: () => context.close() };
-}
+const open = (url, { width = 1280, height = 900, wrap = false, bypassCSP = false } = {}) =>
+  openPage(env.browser, url, { width, height, wrap, bypassCSP }); // bypassCSP: for axe's script
 
-function cliIae(scenario, controller, ...sets) {
-  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
-  const out = execFileSync(cli, ['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none', ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8' });
-  const block = out.match(/"iae":\s*\{([^}]*)\}/)[1];
-  return Object.fromEntries([...block.matchAll(/"(\w+)":\s*([-0-9.eE+]+)/g)].map(([, k, v]) => [k, v]));
-}
+const cliIae = (scenario, controller, ...sets) => cliDigits(scenario, controller, sets);
 const digits = (iae) => Object.fromEntries(Object.entries(iae).map(([k, v]) => [k, String(v)]));
 
 /** Runs axe-core on the page; fails on serious or critical violations and on a page
@@ -77,11 +42,12 @@ async function axe(page, name) {
   if (rest.length) moderate[name] = rest;
 }
 
-const figuresUrl = () => `${pages.url}figures.html?embed=${encodeURIComponent(dist.url + 'rotorlab-embed.js')}`;
+const figuresUrl = () => `${env.extra.pages.url}figures.html?embed=${encodeURIComponent(env.server.url + 'rotorlab-embed.js')}`;
 const runsOf = (page) => page.evaluate(() => window.__test.runs.map(({ id, ctl, runs, digest }) => ({ id, ctl, runs, digest })));
 
 test('five <rotorlab-figure>s in two groups on another origin: one module, one run per distinct config, a group re-simulates once', async () => {
-  const { page, problems, close } = await open(figuresUrl());
+  assert.notEqual(new URL(env.server.url).origin, new URL(env.extra.pages.url).origin, 'two origins');
+  const { page, problems, requests, close } = await open(figuresUrl());
   // Every figure starts when it comes near the viewport: bring each one in.
   for (const id of ['a1', 'a2', 'a3', 'b1', 'b2']) {
     await page.locator(`#${id}`).scrollIntoViewIfNeeded();
@@ -92,7 +58,7 @@ test('five <rotorlab-figure>s in two groups on another origin: one module, one r
   assert.deepEqual([...new Set(first.map((r) => r.id))].sort(), ['a1', 'a2', 'a3', 'b1', 'b2']);
   // Distinct configs: PD and proposed on B (group a), proposed on B (group b: the same as a's).
   assert.equal(await page.evaluate(() => window.__test.results), 2, 'one simulation per distinct config');
-  const loaded = (end) => requests.filter((u) => u.startsWith(dist.url) && u.endsWith(end)).length;
+  const loaded = (end) => requests.filter((u) => u.startsWith(env.server.url) && u.endsWith(end)).length;
   assert.equal(loaded('src/elements.js'), 1, 'one module instance');
   assert.equal(loaded('pkg/rotorlab_bg.wasm'), 1, 'one Wasm fetch');
   const workers = await page.evaluate(() => window.__test.workers);
@@ -141,11 +107,11 @@ test('five <rotorlab-figure>s in two groups on another origin: one module, one r
 });
 
 test('bad attributes get a message naming the attribute, the value and what is allowed', async () => {
-  const { page, close } = await open(`${pages.url}figures.html`);
+  const { page, close } = await open(`${env.extra.pages.url}figures.html`);
   await page.evaluate((src) => {
     document.body.innerHTML = '<rotorlab-figure id="x" fig="nope" preset="Q" controllers="pd,<b>x</b>" set="dt:7" controls="u1max,evil" height="5"></rotorlab-figure>';
     return import(src);
-  }, dist.url + 'rotorlab-embed.js');
+  }, env.server.url + 'rotorlab-embed.js');
   await page.waitForFunction(() => window.__test.runs.length > 0, null, { timeout: 20000 });
   const text = await page.locator('#x .messages').innerText();
   assert.match(text, /preset: "Q" is not a preset \(A, B, C(, [D-Z])*\)/); // the catalogue's scenarios
@@ -159,18 +125,18 @@ test('bad attributes get a message naming the attribute, the value and what is a
 });
 
 test('the iframe protocol: a parent on another origin sets a gain and gets the metrics; bad messages are answered with an error and change nothing', async () => {
-  const frameUrl = `${dist.url}?embed=1&fig=position&ctl=proposed`;
-  const { page, problems, close } = await open(`${pages.url}frame-parent.html?frame=${encodeURIComponent(frameUrl)}`);
+  const frameUrl = `${env.server.url}?embed=1&fig=position&ctl=proposed`;
+  const { page, problems, close } = await open(`${env.extra.pages.url}frame-parent.html?frame=${encodeURIComponent(frameUrl)}`);
   const frame = page.frameLocator('#frame');
   await frame.locator('[data-chart="pos-x"][data-points="3000"]').waitFor({ timeout: 20000 });
   const post = async (msg) => {
     const n = await page.evaluate(() => window.replies.length);
-    await page.evaluate(([m, o]) => document.getElementById('frame').contentWindow.postMessage(m, o), [msg, new URL(dist.url).origin]);
+    await page.evaluate(([m, o]) => document.getElementById('frame').contentWindow.postMessage(m, o), [msg, new URL(env.server.url).origin]);
     await page.waitForFunction((k) => window.replies.length > k, n, { timeout: 15000 });
     return page.evaluate((k) => window.replies.slice(k), n);
   };
   const [got] = await post({ type: 'rotorlab:get' });
-  assert.equal(got.origin, new URL(dist.url).origin);
+  assert.equal(got.origin, new URL(env.server.url).origin);
   assert.equal(got.data.type, 'rotorlab:run');
   assert.deepEqual(digits(got.data.metrics.iae), cliIae('B', 'proposed'));
   const [set] = await post({ type: 'rotorlab:set', set: { 'controller.proposed.gains.z.k1': 2 } });
@@ -204,7 +170,7 @@ test('the iframe protocol: a parent on another origin sets a gain and gets the m
 });
 
 test('a link carries version and digest: reopened it says "reproduced"; with the digest altered it says the numbers differ', async () => {
-  const { page, close } = await open(`${dist.url}?preset=C&ctl=pd,proposed`);
+  const { page, close } = await open(`${env.server.url}?preset=C&ctl=pd,proposed`);
   await page.waitForFunction(() => window.__test.drawn.length);
   await page.locator('#proposed-pos-k1-slider').fill('0.6');
   await page.waitForFunction(() => /digest=[0-9a-f]{16}/.test(document.getElementById('share-url').value) && window.__test.drawn.length > 1);
@@ -232,8 +198,7 @@ test('the single file opens from file://, draws every figure, re-simulates on a 
   assert.match(readFileSync(join(repo, 'README.md'), 'utf8'), /`rotorlab-standalone\.html`: [\d ]+ bytes \(budget\s+1 000 000/, 'README gives its size');
   const dir = mkdtempSync(join(tmpdir(), 'rotorlab-file-'));
   copyFileSync(join(web, 'dist', STANDALONE), join(dir, STANDALONE)); // alone in its folder
-  const n0 = requests.length;
-  const { page, problems, close } = await open(pathToFileURL(join(dir, STANDALONE)).href);
+  const { page, problems, requests, close } = await open(pathToFileURL(join(dir, STANDALONE)).href);
   await page.waitForFunction(() => window.__test.drawn.length || window.__test.failed, null, { timeout: 20000 });
   assert.equal(await page.evaluate(() => window.__test.failed), null);
   const charts = ['pos-x', 'pos-y', 'pos-z', 'att-phi', 'att-theta', 'att-psi', 'u1', 'lam-z', 'u2', 'u3', 'u4', 'rbf-pos', 'rbf-att', 'theta-norm', 'path'];
@@ -261,12 +226,12 @@ test('the single file opens from file://, draws every figure, re-simulates on a 
   assert.equal(await again.page.locator('#proposed-pos-k1').inputValue(), '3.98');
   assert.deepEqual(await again.page.evaluate(() => window.__test.iae().proposed), after.proposed);
   await again.close();
-  const outside = requests.slice(n0).filter((u) => !u.startsWith('file:') && !u.startsWith('blob:') && !u.startsWith('data:'));
+  const outside = [...requests, ...again.requests].filter((u) => !u.startsWith('file:') && !u.startsWith('blob:') && !u.startsWith('data:'));
   assert.deepEqual(outside, [], 'no request leaves the file');
 });
 
 test('the served page\'s export panel downloads the single file with its state', async () => {
-  const { page, close } = await open(`${dist.url}?preset=C&ctl=proposed`);
+  const { page, close } = await open(`${env.server.url}?preset=C&ctl=proposed`);
   await page.waitForFunction(() => window.__test.drawn.length);
   const [dl] = await Promise.all([page.waitForEvent('download'), page.locator('#export-offline').click()]);
   const text = readFileSync(await dl.path(), 'utf8');
@@ -276,7 +241,7 @@ test('the served page\'s export panel downloads the single file with its state',
 });
 
 test('the lesson page: three figures in one group, two controls, a live check', async () => {
-  const { page, problems, close } = await open(`${dist.url}examples/saturation-lesson.html`, { height: 1000 });
+  const { page, problems, close } = await open(`${env.server.url}examples/saturation-lesson.html`, { height: 1000 });
   for (const id of ['lesson-position', 'lesson-thrust', 'lesson-metrics']) {
     await page.locator(`#${id}`).scrollIntoViewIfNeeded();
     await page.waitForFunction((i) => window.__test.runs.some((r) => r.id === i), id, { timeout: 20000 });
@@ -305,12 +270,12 @@ test('the lesson page: three figures in one group, two controls, a live check', 
 
 test('axe-core: no serious or critical violations on the main page, the embed, the lesson and a page of custom elements', async () => {
   const cases = [
-    ['main page', `${dist.url}`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
+    ['main page', `${env.server.url}`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
     // The Study panel with a Monte Carlo's strip plot and win rates, opened from its link.
-    ['main page, Study panel with results', `${dist.url}?study=${encodeURIComponent(JSON.stringify({ scenario: 'B', controllers: ['pd', 'proposed'], set: { duration: 3 }, random: [{ path: 'plant.m', uniform: [0.6, 0.8] }], runs: 4 }))}`,
+    ['main page, Study panel with results', `${env.server.url}?study=${encodeURIComponent(JSON.stringify({ scenario: 'B', controllers: ['pd', 'proposed'], set: { duration: 3 }, random: [{ path: 'plant.m', uniform: [0.6, 0.8] }], runs: 4 }))}`,
       async (page) => page.waitForSelector('#study-wins li', { timeout: 30000 })],
-    ['embed mode', `${dist.url}?embed=1&fig=thrust&ctl=pd,proposed`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
-    ['lesson', `${dist.url}examples/saturation-lesson.html`, async (page) => page.waitForFunction(() => window.__test.runs.length >= 1, null, { timeout: 20000 })],
+    ['embed mode', `${env.server.url}?embed=1&fig=thrust&ctl=pd,proposed`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
+    ['lesson', `${env.server.url}examples/saturation-lesson.html`, async (page) => page.waitForFunction(() => window.__test.runs.length >= 1, null, { timeout: 20000 })],
     ['custom elements', figuresUrl(), async (page) => {
       for (const id of ['a1', 'a2', 'a3', 'b1', 'b2']) await page.locator(`#${id}`).scrollIntoViewIfNeeded();
       await page.waitForFunction(() => new Set(window.__test.runs.map((r) => r.id)).size === 5, null, { timeout: 20000 });

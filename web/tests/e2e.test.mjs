@@ -2,52 +2,18 @@
 //   node --test web/tests/          (from the repository root; builds web/dist first)
 // The page is read through its DOM and its events; what else a test needs is
 // injected by inject.mjs (nothing of it ships: the last test checks that).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
-import { dirname, join } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-import { build } from '../build.mjs';
-import { startServer } from '../serve.mjs';
-import { instrument } from './inject.mjs';
+import { readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { cliIae, openPage, shotsDir, useBrowser, web } from './harness.mjs';
 
-const web = join(dirname(fileURLToPath(import.meta.url)), '..');
-const repo = join(web, '..');
-const artifacts = join(repo, 'test-artifacts');
-const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
-
-let server, browser, origin;
-const requests = [];
-
-before(async () => {
-  mkdirSync(artifacts, { recursive: true });
-  await build({ quiet: true });
-  server = await startServer({ root: join(web, 'dist'), port: 0 });
-  origin = server.url.replace(/\/$/, '');
-  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const artifacts = shotsDir();
+const env = useBrowser();
 
 /** A fresh page on `query`, waiting for the first complete plot (`wrap`, `timeoutMs`: see inject.mjs). */
-async function open(query = '', { width = 1366, height = 768, wait = true, wrap = true, timeoutMs } = {}) {
-  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true });
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  context.on('request', (r) => requests.push(r.url()));
-  await instrument(page, { wrap, timeoutMs });
-  await page.goto(server.url + query);
-  if (wait) await page.waitForFunction(() => window.__test.drawn.length || window.__test.failed, null, { timeout: 15000 });
-  assert.equal(await page.evaluate(() => window.__test.failed), null);
-  return { page, problems, close: () => context.close() };
-}
+const open = (query = '', { width = 1366, height = 768, wait = true, wrap = true, timeoutMs } = {}) =>
+  openPage(env.browser, env.server.url + query, { width, height, wrap, timeoutMs, drawn: wait });
 
 // What the page has shown: draws so far (rotorlab:drawn events), the last one's IAE per run, the messages.
 const seen = (page) => page.evaluate(() => ({
@@ -57,14 +23,6 @@ const seen = (page) => page.evaluate(() => ({
 const nextDraw = (page, draws) => page.waitForFunction((d) => window.__test.drawn.length > d, draws, { timeout: 10000 });
 const chartData = (page, id) => page.evaluate((c) => window.__test.chartData(c), id);
 const xRange = (page, id) => page.evaluate((c) => window.__test.xRange(c), id);
-
-// The IAE digits exactly as the native CLI prints them.
-function cliIae(scenario, controller) {
-  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
-  const out = execFileSync(cli, ['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none'], { encoding: 'utf8' });
-  const block = out.match(/"iae":\s*\{([^}]*)\}/)[1];
-  return Object.fromEntries([...block.matchAll(/"(\w+)":\s*([-0-9.eE+]+)/g)].map(([, k, v]) => [k, v]));
-}
 
 test('main view loads cleanly, every figure has data, every control is labelled', async () => {
   const { page, problems, close } = await open('', { wrap: false }); // the shipped modules only
@@ -386,15 +344,11 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
 });
 
 test('a browser without WebAssembly SIMD gets a message naming the browsers that work', async () => {
-  const context = await browser.newContext();
-  const page = await context.newPage();
-  await page.addInitScript(() => { WebAssembly.validate = () => false; });
-  await instrument(page, { wrap: false });
-  await page.goto(server.url);
+  const { page, close } = await openPage(env.browser, env.server.url, { wrap: false, init: [() => { WebAssembly.validate = () => false; }] });
   await page.waitForFunction(() => window.__test.failed, null, { timeout: 15000 });
   assert.match(await page.evaluate(() => window.__test.failed), /^this browser does not run WebAssembly SIMD/);
   assert.match(await page.locator('#messages').innerText(), /could not start: this browser does not run WebAssembly SIMD.*Safari 16\.4/);
-  await context.close();
+  await close();
 });
 
 test('the shipped files hold no test hooks', () => {
@@ -409,8 +363,26 @@ test('the shipped files hold no test hooks', () => {
   }
 });
 
-test('no request leaves 127.0.0.1', () => {
-  assert.ok(requests.length > 20);
-  const outside = requests.filter((u) => !u.startsWith(origin + '/') && !u.startsWith('blob:' + origin + '/') && !u.startsWith('data:'));
-  assert.deepEqual(outside, []);
+test('no request leaves 127.0.0.1: the page, every figure, a study in its workers, and the embed', async () => {
+  const origin = env.server.url.replace(/\/$/, '');
+  const inside = (u) => u.startsWith(origin + '/') || u.startsWith('blob:' + origin + '/') || u.startsWith('data:');
+  const main = await open('', { wrap: false });
+  // Every figure drawn (the ones off screen when the page is idle), then a small study.
+  await main.page.waitForFunction(() => Object.values(window.__test.points()).filter((n) => n > 0).length >= 15, null, { timeout: 20000 });
+  await main.page.evaluate(() => new Promise((done) => {
+    addEventListener('rotorlab:study', (e) => { if (e.detail.state === 'done' || e.detail.state === 'invalid') done(); });
+    const json = document.getElementById('study-json');
+    json.value = JSON.stringify({ scenario: 'B', controllers: ['pd'], set: { duration: 1 }, sweep: [{ path: 'plant.m', values: [0.6, 0.7] }] });
+    json.dispatchEvent(new Event('change'));
+    document.getElementById('study-run').click();
+  }));
+  const embed = await open('?embed=1&fig=path', { wrap: false });
+  const requests = [...main.requests, ...embed.requests];
+  for (const want of ['/src/main.js', '/src/worker.js', '/pkg/rotorlab_bg.wasm', '/vendor/uPlot.esm.js']) {
+    assert.ok(requests.some((u) => new URL(u).pathname.endsWith(want)), `the pages asked for ${want}: ${requests.join(' ')}`);
+  }
+  assert.deepEqual(requests.filter((u) => !inside(u)), []);
+  assert.deepEqual([...main.problems, ...embed.problems], []);
+  await main.close();
+  await embed.close();
 });

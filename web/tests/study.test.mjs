@@ -3,22 +3,13 @@
 // the address round trip, bad input beside its control. Screenshots of both views go
 // to $STUDY_SHOTS (default test-artifacts/). The page is read through its DOM and its
 // documented `rotorlab:study` and `rotorlab:drawn` events (inject.mjs records the latter).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync } from 'node:fs';
-import { dirname, join } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-import { build } from '../build.mjs';
-import { startServer } from '../serve.mjs';
-import { instrument } from './inject.mjs';
+import { join } from 'node:path';
+import { cliRun, openPage, shotsDir, useBrowser } from './harness.mjs';
 
-const web = join(dirname(fileURLToPath(import.meta.url)), '..');
-const repo = join(web, '..');
-const shots = process.env.STUDY_SHOTS || join(repo, 'test-artifacts');
-const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+const shots = shotsDir('STUDY_SHOTS');
+const env = useBrowser();
 
 const SWEEP = {
   scenario: 'B', controllers: ['proposed'], set: { duration: 5 },
@@ -30,32 +21,13 @@ const MC = {
 };
 const BIG = { scenario: 'B', controllers: ['proposed'], set: { duration: 30 }, sweep: [{ path: 'controller.proposed.gains.z.k1', linspace: [0.5, 5, 21] }, { path: 'controller.proposed.gains.z.k2', linspace: [0.5, 5, 21] }] };
 
-let server, browser;
-before(async () => {
-  mkdirSync(shots, { recursive: true });
-  await build({ quiet: true });
-  server = await startServer({ root: join(web, 'dist'), port: 0 });
-  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
 async function open(query = '') {
-  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  await page.addInitScript(() => {
+  const recordStudy = () => {
     window.__study = [];
     addEventListener('rotorlab:study', (e) => window.__study.push({ ...e.detail, at: performance.now() }));
-  });
-  await instrument(page, { wrap: false });
-  await page.goto(server.url + query);
-  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
-  return { page, problems, close: () => context.close() };
+  };
+  const p = await openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [recordStudy], drawn: true, drawnTimeout: 20000 });
+  return p;
 }
 
 const until = (page, state, n = 1) => page.waitForFunction(([s, k]) => window.__study.filter((e) => e.state === s).length >= k, [state, n], { timeout: 60000 });
@@ -68,11 +40,7 @@ async function runSpec(page, spec) {
   await page.click('#study-run');
 }
 
-function cliIae(scenario, controller, sets) {
-  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
-  const out = execFileSync(cli, ['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none', ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8' });
-  return JSON.parse(out).iae;
-}
+const cliIae = (scenario, controller, sets) => cliRun(['--scenario', scenario, '--controller', controller, ...sets.flatMap((x) => ['--set', x])]).iae;
 
 test('a small sweep: heat map, a cell (keyboard) loads that run with the CLI\'s IAE, the address reopens it', async () => {
   const { page, problems, close } = await open();
@@ -178,16 +146,46 @@ test('cancel stops a running study within 0.1 s; bad input shows the core\'s mes
   await close();
 });
 
-test('screenshots: the gain map of the z loop (a 21 × 21 sweep) and "RBF under a gust" (a line chart)', async () => {
-  const { page, close } = await open();
+test('the presets "RBF under a gust" (a line chart, every point drawn) and the gain map of the z loop (21 × 21, every cell coloured), with screenshots', async () => {
+  const { page, problems, close } = await open();
   await page.selectOption('#study-preset', 'rbf-gust');
   await page.click('#study-run');
   await until(page, 'done');
+  // 17 gust peaks × 2 controllers; one line chart with a legend of both.
+  assert.equal((await events(page)).find((e) => e.state === 'done').runs, 34);
+  assert.equal(await page.locator('.study-line canvas').count(), 1);
+  assert.deepEqual(await page.locator('#study-plots .legend li').allTextContents(), ['Proposed', 'Proposed, no RBF']);
+  // The keyboard walks the points in the core's order: the first gust peak, then the next.
+  await page.focus('.study-line canvas');
+  assert.match(await page.textContent('#study-readout'), /^Run 0: Proposed, disturbance\.terms\.0\.peak = 0: IAE x = \d/);
+  await page.keyboard.press('ArrowRight');
+  assert.match(await page.textContent('#study-readout'), /^Run 2: Proposed, disturbance\.terms\.0\.peak = 0\.5: IAE x = \d/);
+  await page.keyboard.press('ArrowDown');
+  assert.match(await page.textContent('#study-readout'), /^Run 3: Proposed, no RBF, disturbance\.terms\.0\.peak = 0\.5: IAE x = \d/);
   await page.locator('#study-plots').screenshot({ path: join(shots, 'study-rbf-gust-line.png') });
+
   await page.selectOption('#study-preset', 'gain-map-z');
   await page.click('#study-run');
   await until(page, 'done', 2);
+  assert.equal((await events(page)).filter((e) => e.state === 'done')[1].runs, 441);
+  assert.match(await page.textContent('#study-status'), /^Done: 441 runs/);
+  // Every one of the 21 × 21 cells has its colour (none left grey, "not run yet"): the
+  // centre pixel of each cell, 14 px square (300 px / 21) from (58, 8).
+  const grey = await page.locator('.study-maps canvas').evaluate((c) => {
+    const g = c.getContext('2d');
+    const dpr = c.width / c.clientWidth;
+    let n = 0;
+    for (let j = 0; j < 21; j++) {
+      for (let i = 0; i < 21; i++) {
+        const [r, gg, b] = g.getImageData(Math.round((58 + (i + 0.5) * 14) * dpr), Math.round((8 + (j + 0.5) * 14) * dpr), 1, 1).data;
+        if ((r === 0xf3 && gg === 0xf4 && b === 0xf6) || (r === 255 && gg === 255 && b === 255)) n++;
+      }
+    }
+    return n;
+  });
+  assert.equal(grey, 0, `${grey} of 441 cells not drawn`);
   await page.locator('#study-plots').screenshot({ path: join(shots, 'study-gain-map-z.png') });
+  assert.deepEqual(problems, []);
   await close();
 });
 

@@ -2,45 +2,14 @@
 // the Eq. 42 panel against the CLI's `stability`, the RBF map and the quadrotor
 // following the shared cursor, Play from the keyboard, the law's terms highlighting
 // their curves, scenario G side by side.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
-import { dirname, join } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-import { build } from '../build.mjs';
-import { startServer } from '../serve.mjs';
-import { instrument } from './inject.mjs';
+import { cliRun, openPage, useBrowser } from './harness.mjs';
 
-const web = join(dirname(fileURLToPath(import.meta.url)), '..');
-const repo = join(web, '..');
-const cli = join(process.env.CARGO_TARGET_DIR || join(repo, 'target'), 'release', 'rotorlab');
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+const env = useBrowser();
 
-let server, browser;
-before(async () => {
-  await build({ quiet: true });
-  server = await startServer({ root: join(web, 'dist'), port: 0 });
-  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
-async function open(query = '', { reducedMotion = 'no-preference' } = {}) {
-  const context = await browser.newContext({ viewport: { width: 1366, height: 900 }, reducedMotion });
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  await instrument(page);
-  await page.goto(server.url + query);
-  await page.waitForFunction(() => window.__test.drawn.length || window.__test.failed, null, { timeout: 15000 });
-  assert.equal(await page.evaluate(() => window.__test.failed), null);
-  return { page, problems, close: () => context.close() };
-}
+const open = (query = '', { reducedMotion = 'no-preference' } = {}) =>
+  openPage(env.browser, env.server.url + query, { width: 1366, height: 900, reducedMotion, drawn: true });
 // Scrolls figure `id` into view and waits for the theory run to reach it.
 async function theoryShown(page, sel) {
   await page.locator('#fig-stability').scrollIntoViewIfNeeded();
@@ -48,10 +17,7 @@ async function theoryShown(page, sel) {
   if (sel) await page.locator(sel).scrollIntoViewIfNeeded();
 }
 
-function cliStability(args) {
-  if (!existsSync(cli)) execFileSync('cargo', ['build', '--release', '--bin', 'rotorlab'], { cwd: repo, stdio: 'inherit' });
-  return JSON.parse(execFileSync(cli, ['run', ...args, '--theory', '--format', 'json', '--columns', 'none'], { encoding: 'utf8' })).stability;
-}
+const cliStability = (args) => cliRun([...args, '--theory']).stability;
 
 test('the stability panel shows the CLI’s numbers (scenario B, proposed, Table 2 gains) and says what binds', async () => {
   const st = cliStability(['-s', 'B', '-c', 'proposed']);

@@ -1,0 +1,92 @@
+// What the browser tests share: web/dist built and served on 127.0.0.1 (an ephemeral
+// port), headless Debian Chromium through playwright-core, a fresh page per test that
+// collects its console errors, page errors and requests and carries inject.mjs's
+// instruments, and the native CLI to compare against (built when missing, see
+// tests/node/cli.mjs).
+//   import { useBrowser, openPage } from './harness.mjs';
+//   const env = useBrowser();                     // before/after hooks of the file
+//   const { page, problems, requests, close } = await openPage(env.browser, env.server.url);
+import { before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdirSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { build } from '../build.mjs';
+import { startServer } from '../serve.mjs';
+import { instrument } from './inject.mjs';
+import { cli } from '../../tests/node/cli.mjs';
+
+export const web = join(dirname(fileURLToPath(import.meta.url)), '..');
+export const repo = join(web, '..');
+
+/** Debian's Chromium, and the flags that keep it headless, offline and quiet. */
+export const CHROMIUM = '/usr/bin/chromium';
+export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+/** The folder for screenshots: $envVar when set, else test-artifacts/ (made if missing). */
+export function shotsDir(envVar) {
+  const dir = (envVar && process.env[envVar]) || join(repo, 'test-artifacts');
+  mkdirSync(dir, { recursive: true });
+  return dir;
+}
+
+/**
+ * Registers the file's before and after hooks: builds web/dist, serves it (and each
+ * folder of `extra` on a port of its own: another origin), launches Chromium; closes
+ * them all after the file's tests. Returns the object they fill in:
+ * { server, extra: { name: server }, browser }.
+ * @param {{ extra?: Record<string, string> }} [opts] extra: name → folder to serve
+ */
+export function useBrowser({ extra = {} } = {}) {
+  const env = { server: null, extra: {}, browser: null };
+  before(async () => {
+    await build({ quiet: true });
+    env.server = await startServer({ root: join(web, 'dist'), port: 0 });
+    for (const [name, root] of Object.entries(extra)) env.extra[name] = await startServer({ root, port: 0 });
+    env.browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+  });
+  after(async () => {
+    await env.browser?.close();
+    await env.server?.close();
+    for (const s of Object.values(env.extra)) await s.close();
+  });
+  return env;
+}
+
+/**
+ * A page in a fresh context, on `url`. Collects `problems` (console errors, page
+ * errors) and `requests` (every URL the context asked for, from the start); adds the
+ * `init` scripts, then inject.mjs's instruments (`wrap`, `timeoutMs`: see there).
+ * With `drawn`, waits for the first draw (or a failure, which fails the test).
+ * @returns {Promise<{ page: import('playwright-core').Page, context: import('playwright-core').BrowserContext, problems: string[], requests: string[], close: () => Promise<void> }>}
+ */
+export async function openPage(browser, url, { width = 1366, height = 768, wrap = true, timeoutMs = null, reducedMotion, bypassCSP = false, init = [], drawn = false, drawnTimeout = 15000 } = {}) {
+  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true, bypassCSP, ...(reducedMotion && { reducedMotion }) });
+  const page = await context.newPage();
+  const problems = [];
+  const requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  context.on('request', (r) => requests.push(r.url()));
+  for (const script of init) await page.addInitScript(script);
+  await instrument(page, { wrap, timeoutMs });
+  await page.goto(url);
+  if (drawn) {
+    await page.waitForFunction(() => window.__test.drawn.length || window.__test.failed, null, { timeout: drawnTimeout });
+    assert.equal(await page.evaluate(() => window.__test.failed), null);
+  }
+  return { page, context, problems, requests, close: () => context.close() };
+}
+
+/** `rotorlab run ARGS --format json --columns none`, parsed. */
+export function cliRun(args) {
+  return JSON.parse(cli(['run', ...args, '--format', 'json', '--columns', 'none']));
+}
+
+/** The CLI's IAE of a catalogued run with `--set` entries, each number's digits exactly as it prints them. */
+export function cliIae(scenario, controller, sets = []) {
+  const out = cli(['run', '--scenario', scenario, '--controller', controller, '--format', 'json', '--columns', 'none', ...sets.flatMap((s) => ['--set', s])]);
+  const block = out.match(/"iae":\s*\{([^}]*)\}/)[1];
+  return Object.fromEntries([...block.matchAll(/"(\w+)":\s*([-0-9.eE+]+)/g)].map(([, k, v]) => [k, v]));
+}
