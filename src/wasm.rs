@@ -410,34 +410,6 @@ pub fn paper_notes() -> Result<JsValue, JsError> {
     to_js(&PAPER_NOTES)
 }
 
-thread_local! {
-    /// The last study planned, by its JSON text: a worker that runs chunk
-    /// after chunk of one study checks it once, not once per chunk.
-    static LAST_PLAN: std::cell::RefCell<Option<(String, std::rc::Rc<Plan>)>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-/// Reads and plans a study spec (checked against the page's cap, [`PAGE_MAX_RUNS`]).
-fn plan_of(spec: JsValue) -> Result<std::rc::Rc<Plan>, JsError> {
-    if spec.is_undefined() || spec.is_null() {
-        return Err(JsError::new(
-            "(root): expected a study object {scenario, controllers, …}",
-        ));
-    }
-    let study = Study::from_value(read_json(spec, "a study object")?).map_err(js_err)?;
-    let key = serde_json::to_string(&study).unwrap_or_default();
-    if let Some(plan) = LAST_PLAN.with_borrow(|last| {
-        last.as_ref()
-            .filter(|(k, _)| *k == key)
-            .map(|(_, p)| p.clone())
-    }) {
-        return Ok(plan);
-    }
-    let plan = std::rc::Rc::new(study.plan(PAGE_MAX_RUNS).map_err(js_err)?);
-    LAST_PLAN.set(Some((key, plan.clone())));
-    Ok(plan)
-}
-
 /// A run index given as a JS number: a whole number from 0 to `max`.
 fn run_number(name: &str, v: f64, max: u64) -> Result<u64, JsError> {
     if v.is_finite() && v.fract() == 0.0 && v >= 0.0 && v <= max as f64 {
@@ -463,80 +435,168 @@ fn read_rows(rows: JsValue) -> Result<Vec<Row>, JsError> {
     })
 }
 
-/// Checks a study spec (every path and value, the page's cap of 5 000 runs)
-/// and says what it expands to: `{ runs, cells, draws, shape, axes, random,
-/// controllers, max_runs }`. Throws an `Error` naming the field, the value and
-/// what is allowed, with the CLI's text.
-#[wasm_bindgen(js_name = expandStudy, unchecked_return_type = "StudyInfo")]
-pub fn expand_study(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-) -> Result<JsValue, JsError> {
-    to_js(&plan_of(spec)?.info(PAGE_MAX_RUNS))
+/// A checked, expanded study (`new StudyPlan(spec)`): what it expands to,
+/// each run's config and rows, each cell's values and label, the summary and
+/// the CLI's output. Planned once: a worker keeps one for the chunks of a
+/// study. `free()` it when done (or let the garbage collector).
+#[wasm_bindgen]
+pub struct StudyPlan {
+    plan: Plan,
 }
 
-/// Runs the study's indices `from` (included) to `to` (excluded), metrics
-/// only: `[{ index, cell, draw, controller, drawn, metrics, diverged }]`, the
-/// same rows, to the bit, as `rotorlab study` gives for those indices.
-#[wasm_bindgen(js_name = runStudyIndices, unchecked_return_type = "Row[]")]
-pub fn run_study_indices(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-    from: f64,
-    to: f64,
-) -> Result<JsValue, JsError> {
-    let plan = plan_of(spec)?;
-    let from = run_number("from", from, plan.len())?;
-    let to = run_number("to", to, plan.len())?;
-    to_js(&plan.run_range(from, to).map_err(js_err)?)
-}
+#[wasm_bindgen]
+impl StudyPlan {
+    /// Checks a study spec (every path and value, the page's cap of 5 000
+    /// runs) and plans it. Throws an `Error` naming the field, the value and
+    /// what is allowed, with the CLI's text.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
+    ) -> Result<StudyPlan, JsError> {
+        if spec.is_undefined() || spec.is_null() {
+            return Err(JsError::new(
+                "(root): expected a study object {scenario, controllers, …}",
+            ));
+        }
+        let study = Study::from_value(read_json(spec, "a study object")?).map_err(js_err)?;
+        Ok(StudyPlan {
+            plan: study.plan(PAGE_MAX_RUNS).map_err(js_err)?,
+        })
+    }
 
-/// Summary per cell and controller of `rows` (any of the study's rows, in
-/// any order; cells with no row are left out): statistics of each IAE, peak
-/// commanded U1 and time saturated U1, diverged count and paired win rates.
-#[wasm_bindgen(js_name = summariseStudy, unchecked_return_type = "CellSummary[]")]
-pub fn summarise_study(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
-) -> Result<JsValue, JsError> {
-    let plan = plan_of(spec)?;
-    to_js(&plan.summarise(&read_rows(rows)?).map_err(js_err)?)
-}
+    /// Number of runs (cells × draws × controllers).
+    #[wasm_bindgen(getter)]
+    pub fn runs(&self) -> f64 {
+        self.plan.len() as f64
+    }
 
-/// The full config of run `index` (what `simulate` runs for it, with its
-/// trace): a clicked cell loads into the main figures with this.
-#[wasm_bindgen(js_name = studyRunConfig, unchecked_return_type = "SimConfig")]
-pub fn study_run_config(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-    index: f64,
-) -> Result<JsValue, JsError> {
-    let plan = plan_of(spec)?;
-    let index = run_number("index", index, plan.len().saturating_sub(1))?;
-    to_js(&plan.config(index).map_err(js_err)?)
-}
+    /// What the study expands to: `{ runs, cells, draws, shape, axes,
+    /// random, controllers, max_runs }`.
+    #[wasm_bindgen(unchecked_return_type = "StudyInfo")]
+    pub fn info(&self) -> Result<JsValue, JsError> {
+        to_js(&self.plan.info(PAGE_MAX_RUNS))
+    }
 
-/// The whole study's output document from every row (any order): the same
-/// JSON as `rotorlab study SPEC.json` prints, summary included.
-#[wasm_bindgen(js_name = studyOutput, unchecked_return_type = "StudyOutput")]
-pub fn study_output(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
-) -> Result<JsValue, JsError> {
-    let plan = plan_of(spec)?;
-    to_js(&plan.output(read_rows(rows)?, None).map_err(js_err)?)
-}
+    fn cell_number(&self, cell: f64) -> Result<u64, JsError> {
+        run_number("cell", cell, self.plan.cells().saturating_sub(1))
+    }
 
-/// The rows as CSV, as `rotorlab study --format csv` writes them (rows in index order).
-#[wasm_bindgen(js_name = studyRowsCsv)]
-pub fn study_rows_csv(
-    #[wasm_bindgen(unchecked_param_type = "Study")] spec: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
-) -> Result<String, JsError> {
-    let plan = plan_of(spec)?;
-    let rows = plan.order_rows(read_rows(rows)?).map_err(js_err)?;
-    Ok(crate::study::rows_csv(
-        &plan.axes(),
-        &plan.study().random,
-        &rows,
-    ))
+    /// Cell `cell`: `{ cell, coords (its position on each axis), values, label }`.
+    #[wasm_bindgen(unchecked_return_type = "CellInfo")]
+    pub fn cell(&self, cell: f64) -> Result<JsValue, JsError> {
+        let c = self.cell_number(cell)?;
+        to_js(&self.plan.cell(c))
+    }
+
+    /// The cell at `coords` (one position per sweep axis, row first).
+    #[wasm_bindgen(js_name = cellAt)]
+    pub fn cell_at(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number[]")] coords: JsValue,
+    ) -> Result<f64, JsError> {
+        let shape: Vec<usize> = self.plan.axes().iter().map(|a| a.values.len()).collect();
+        let bad = || {
+            JsError::new(&format!(
+                "coords: must be a list of one position per sweep axis (lengths {shape:?}), each a whole number below its axis's length"
+            ))
+        };
+        let v: Vec<f64> = serde_wasm_bindgen::from_value(coords).map_err(|_| bad())?;
+        let k = v
+            .iter()
+            .map(|&x| (x.is_finite() && x.fract() == 0.0 && x >= 0.0).then_some(x as usize))
+            .collect::<Option<Vec<usize>>>()
+            .ok_or_else(bad)?;
+        self.plan.cell_at(&k).map(|c| c as f64).ok_or_else(bad)
+    }
+
+    /// The run indices of cell `cell` for the controller at `position` in
+    /// the study's list, one per draw, in draw order.
+    #[wasm_bindgen(js_name = runsOf)]
+    pub fn runs_of(&self, cell: f64, position: f64) -> Result<Vec<f64>, JsError> {
+        let c = self.cell_number(cell)?;
+        let n = self.plan.controllers().len() as u64;
+        let j = run_number("position", position, n.saturating_sub(1))? as usize;
+        Ok(self
+            .plan
+            .runs_of(c, j)
+            .unwrap_or_default()
+            .into_iter()
+            .map(|i| i as f64)
+            .collect())
+    }
+
+    /// The run index of (cell, draw, controller position).
+    #[wasm_bindgen(js_name = indexOf)]
+    pub fn index_of(&self, cell: f64, draw: f64, position: f64) -> Result<f64, JsError> {
+        let c = self.cell_number(cell)?;
+        let k = run_number("draw", draw, self.plan.study().runs.saturating_sub(1))?;
+        let n = self.plan.controllers().len() as u64;
+        let j = run_number("position", position, n.saturating_sub(1))? as usize;
+        Ok(self.plan.index_of(c, k, j) as f64)
+    }
+
+    /// Which run `index` is: `{ index, cell, draw, controller, position,
+    /// cell_label, drawn, label }`, without running it.
+    #[wasm_bindgen(unchecked_return_type = "RunInfo")]
+    pub fn describe(&self, index: f64) -> Result<JsValue, JsError> {
+        let i = run_number("index", index, self.plan.len().saturating_sub(1))?;
+        to_js(&self.plan.describe(i))
+    }
+
+    /// Runs the indices `from` (included) to `to` (excluded), metrics only:
+    /// `[{ index, cell, draw, controller, drawn, metrics, diverged }]`, the
+    /// same rows, to the bit, as `rotorlab study` gives for those indices.
+    #[wasm_bindgen(js_name = runIndices, unchecked_return_type = "Row[]")]
+    pub fn run_indices(&self, from: f64, to: f64) -> Result<JsValue, JsError> {
+        let from = run_number("from", from, self.plan.len())?;
+        let to = run_number("to", to, self.plan.len())?;
+        to_js(&self.plan.run_range(from, to).map_err(js_err)?)
+    }
+
+    /// The full config of run `index` (what `simulate` runs for it, with its
+    /// trace): a clicked cell loads into the main figures with this.
+    #[wasm_bindgen(unchecked_return_type = "SimConfig")]
+    pub fn config(&self, index: f64) -> Result<JsValue, JsError> {
+        let index = run_number("index", index, self.plan.len().saturating_sub(1))?;
+        to_js(&self.plan.config(index).map_err(js_err)?)
+    }
+
+    /// Summary per cell and controller of `rows` (any of the study's rows,
+    /// in any order; cells with no row are left out): statistics of each
+    /// IAE, peak commanded U1 and time saturated U1, diverged count and
+    /// paired win rates.
+    #[wasm_bindgen(unchecked_return_type = "CellSummary[]")]
+    pub fn summarise(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+    ) -> Result<JsValue, JsError> {
+        to_js(&self.plan.summarise(&read_rows(rows)?).map_err(js_err)?)
+    }
+
+    /// The whole study's output document from every row (any order): the
+    /// same JSON as `rotorlab study SPEC.json` prints, summary included.
+    #[wasm_bindgen(unchecked_return_type = "StudyOutput")]
+    pub fn output(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+    ) -> Result<JsValue, JsError> {
+        to_js(&self.plan.output(read_rows(rows)?, None).map_err(js_err)?)
+    }
+
+    /// The rows as CSV, as `rotorlab study --format csv` writes them (rows
+    /// in index order).
+    #[wasm_bindgen(js_name = rowsCsv)]
+    pub fn rows_csv(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Row[]")] rows: JsValue,
+    ) -> Result<String, JsError> {
+        let rows = self.plan.order_rows(read_rows(rows)?).map_err(js_err)?;
+        Ok(crate::study::rows_csv(
+            &self.plan.axes(),
+            &self.plan.study().random,
+            &rows,
+        ))
+    }
 }
 
 #[derive(Serialize)]

@@ -3,6 +3,8 @@
 // Carlo). Each is focusable: the arrow keys move a highlighted cell or point, Enter or
 // a click calls onPick with it; `readout` (a live region) says what is highlighted.
 import { el } from './controls.js';
+import { fitCanvas, onKeys, plotCanvas } from './figparts.js';
+import { num as fmt } from './format.js';
 
 // Viridis, 9 stops (dark: low). Colour-blind safe and readable in grey.
 const VIRIDIS = ['#440154', '#472d7b', '#3b528b', '#2c728e', '#21918c', '#28ae80', '#5ec962', '#addc30', '#fde725'];
@@ -10,7 +12,6 @@ const hex = (h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
 const STOPS = VIRIDIS.map(hex);
 export const DIVERGED = '#d0d0d0';
 
-export const fmt = (v) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : String(Number(v.toPrecision(3))));
 
 /** The colour scale over `values` (finite ones): log when they span more than a factor 30 and are all > 0. */
 export function colourScale(values) {
@@ -33,16 +34,10 @@ export function colourScale(values) {
   return { lo, hi, log, colour, t };
 }
 
-function canvas(w, h, label) {
-  const c = el('canvas', { class: 'study-canvas', tabIndex: 0, role: 'img', 'aria-label': label });
-  const dpr = window.devicePixelRatio || 1;
-  c.width = Math.round(w * dpr);
-  c.height = Math.round(h * dpr);
-  c.style.width = `${w}px`;
-  c.style.height = `${h}px`;
-  const g = c.getContext('2d');
-  g.scale(dpr, dpr);
-  return { c, g, w, h };
+/** A focusable canvas of w × h CSS pixels and its context (figparts.js). */
+function canvas(w, h, label, focusable = true) {
+  const c = plotCanvas({ className: 'study-canvas', label, focusable });
+  return { c, g: fitCanvas(c, w, h), w, h };
 }
 
 const FONT = '12px system-ui, sans-serif';
@@ -50,8 +45,7 @@ const INK = '#111';
 
 /** A colour bar for `scale` (the same for every controller's map). */
 export function colourBar(scale, label) {
-  const { c, g } = canvas(260, 34, `colour scale of ${label}: ${fmt(scale.lo)} to ${fmt(scale.hi)}${scale.log ? ' (log)' : ''}`);
-  c.tabIndex = -1;
+  const { c, g } = canvas(260, 34, `colour scale of ${label}: ${fmt(scale.lo)} to ${fmt(scale.hi)}${scale.log ? ' (log)' : ''}`, false);
   for (let i = 0; i < 200; i++) {
     const v = scale.log ? scale.lo * (scale.hi / scale.lo) ** (i / 199) : scale.lo + ((scale.hi - scale.lo) * i) / 199;
     g.fillStyle = scale.colour(v);
@@ -71,55 +65,55 @@ export function colourBar(scale, label) {
 }
 
 /**
- * One controller's map: xs (last axis, columns), ys (first axis, rows, low at the
- * bottom); values[cell], cell = row · xs.length + column (the study's row-major order).
+ * One controller's map: xs (the last axis, columns), ys (the first axis, rows, low at
+ * the bottom); cellAt(row, column) → the cell number there (the study plan's), which
+ * indexes values and diverged and is what onPick and describe get.
  */
 export class HeatMap {
-  constructor({ title, xs, ys, xLabel, yLabel, onPick, describe }) {
-    Object.assign(this, { xs, ys, onPick, describe });
+  constructor({ title, xs, ys, xLabel, yLabel, cellAt, onPick, describe }) {
+    Object.assign(this, { xs, ys, cellAt, onPick, describe });
     this.size = { left: 58, top: 8, right: 8, bottom: 44, cw: Math.max(6, Math.min(48, Math.floor(300 / xs.length))), ch: Math.max(6, Math.min(48, Math.floor(300 / ys.length))) };
     const s = this.size;
     const w = Math.max(300, s.left + s.cw * xs.length + s.right);
     const h = s.top + s.ch * ys.length + s.bottom;
     this.cv = canvas(w, h, `${title}: heat map over ${yLabel} (rows) and ${xLabel} (columns); arrow keys move, Enter loads the run`);
     this.labels = { xLabel, yLabel };
-    this.focus = null;
+    this.focus = null; // { j: row, i: column }
     this.values = null;
     this.cv.c.addEventListener('click', (e) => {
       const r = this.cv.c.getBoundingClientRect();
       const i = Math.floor((e.clientX - r.left - s.left) / s.cw);
       const j = ys.length - 1 - Math.floor((e.clientY - r.top - s.top) / s.ch);
-      if (i >= 0 && i < xs.length && j >= 0 && j < ys.length) this.pick(j * xs.length + i);
+      if (i >= 0 && i < xs.length && j >= 0 && j < ys.length) this.pick({ j, i });
     });
-    this.cv.c.addEventListener('keydown', (e) => this.key(e));
-    this.cv.c.addEventListener('focus', () => { if (this.focus === null) this.highlight(0); });
+    onKeys(this.cv.c, (key) => this.key(key));
+    this.cv.c.addEventListener('focus', () => { if (this.focus === null) this.highlight({ j: 0, i: 0 }); });
     this.el = el('figure', { class: 'study-map' }, el('figcaption', { text: title }), this.cv.c);
   }
 
-  key(e) {
-    const nx = this.xs.length;
-    const c = this.focus ?? 0;
-    let i = c % nx;
-    let j = Math.floor(c / nx);
-    if (e.key === 'ArrowLeft') i = Math.max(0, i - 1);
-    else if (e.key === 'ArrowRight') i = Math.min(nx - 1, i + 1);
-    else if (e.key === 'ArrowUp') j = Math.min(this.ys.length - 1, j + 1);
-    else if (e.key === 'ArrowDown') j = Math.max(0, j - 1);
-    else if (e.key === 'Enter' || e.key === ' ') return (e.preventDefault(), this.pick(c));
-    else return;
-    e.preventDefault();
-    this.highlight(j * nx + i);
+  /** An arrow key moves the highlighted cell, Enter or Space picks it; false for other keys. */
+  key(key) {
+    const f = this.focus ?? { j: 0, i: 0 };
+    let { j, i } = f;
+    if (key === 'ArrowLeft') i = Math.max(0, i - 1);
+    else if (key === 'ArrowRight') i = Math.min(this.xs.length - 1, i + 1);
+    else if (key === 'ArrowUp') j = Math.min(this.ys.length - 1, j + 1);
+    else if (key === 'ArrowDown') j = Math.max(0, j - 1);
+    else if (key === 'Enter' || key === ' ') { this.pick(f); return true; }
+    else return false;
+    this.highlight({ j, i });
+    return true;
   }
 
-  highlight(cell) {
-    this.focus = cell;
-    this.describe?.(cell);
+  highlight(f) {
+    this.focus = f;
+    this.describe?.(this.cellAt(f.j, f.i));
     if (this.values) this.draw(this.values, this.diverged, this.scale);
   }
 
-  pick(cell) {
-    this.highlight(cell);
-    this.onPick(cell);
+  pick(f) {
+    this.highlight(f);
+    this.onPick(this.cellAt(f.j, f.i));
   }
 
   /** values: Float64Array (NaN: not in yet), diverged: Uint8Array, scale: colourScale. */
@@ -133,7 +127,7 @@ export class HeatMap {
     g.fillRect(s.left, s.top, s.cw * xs.length, s.ch * ys.length);
     for (let j = 0; j < ys.length; j++) {
       for (let i = 0; i < xs.length; i++) {
-        const c = j * xs.length + i;
+        const c = this.cellAt(j, i);
         const x = s.left + i * s.cw;
         const y = s.top + (ys.length - 1 - j) * s.ch;
         if (diverged[c]) {
@@ -149,8 +143,7 @@ export class HeatMap {
       }
     }
     if (this.focus !== null) {
-      const i = this.focus % xs.length;
-      const j = Math.floor(this.focus / xs.length);
+      const { i, j } = this.focus;
       g.strokeStyle = '#ffb000';
       g.lineWidth = 3;
       g.strokeRect(s.left + i * s.cw + 1.5, s.top + (ys.length - 1 - j) * s.ch + 1.5, s.cw - 3, s.ch - 3);
@@ -226,7 +219,7 @@ export class LinePlot {
       const hit = this.nearest(e.clientX - r.left, e.clientY - r.top);
       if (hit) this.pick(hit);
     });
-    this.cv.c.addEventListener('keydown', (e) => this.key(e));
+    onKeys(this.cv.c, (key) => this.key(key));
     this.cv.c.addEventListener('focus', () => { if (!this.focus && this.series.length) this.highlight({ s: 0, cell: 0 }); });
     this.el = el('figure', { class: 'study-line' }, el('figcaption', { text: title }), this.cv.c);
   }
@@ -254,17 +247,18 @@ export class LinePlot {
     return best;
   }
 
-  key(e) {
+  /** An arrow key moves the highlighted point (left, right: along the axis; up, down: the series), Enter or Space picks it; false for other keys. */
+  key(key) {
     const f = this.focus ?? { s: 0, cell: 0 };
     let { s, cell } = f;
-    if (e.key === 'ArrowLeft') cell = Math.max(0, cell - 1);
-    else if (e.key === 'ArrowRight') cell = Math.min(this.xs.length - 1, cell + 1);
-    else if (e.key === 'ArrowUp') s = Math.max(0, s - 1);
-    else if (e.key === 'ArrowDown') s = Math.min(this.series.length - 1, s + 1);
-    else if (e.key === 'Enter' || e.key === ' ') return (e.preventDefault(), this.pick(f));
-    else return;
-    e.preventDefault();
+    if (key === 'ArrowLeft') cell = Math.max(0, cell - 1);
+    else if (key === 'ArrowRight') cell = Math.min(this.xs.length - 1, cell + 1);
+    else if (key === 'ArrowUp') s = Math.max(0, s - 1);
+    else if (key === 'ArrowDown') s = Math.min(this.series.length - 1, s + 1);
+    else if (key === 'Enter' || key === ' ') { this.pick(f); return true; }
+    else return false;
     this.highlight({ s, cell });
+    return true;
   }
 
   highlight(f) {
@@ -355,7 +349,7 @@ export class StripPlot {
       const hit = this.nearest(e.clientX - r.left, e.clientY - r.top);
       if (hit) this.pick(hit);
     });
-    this.cv.c.addEventListener('keydown', (e) => this.key(e));
+    onKeys(this.cv.c, (key) => this.key(key));
     this.cv.c.addEventListener('focus', () => { if (!this.focus && this.groups.length) this.highlight({ s: 0, draw: 0 }); });
     this.el = el('figure', { class: 'study-strip' }, el('figcaption', { text: title }), this.cv.c);
   }
@@ -390,18 +384,19 @@ export class StripPlot {
     return best;
   }
 
-  key(e) {
+  /** An arrow key moves the highlighted point (left, right: the controller; up, down: the draw), Enter or Space picks it; false for other keys. */
+  key(key) {
     const f = this.focus ?? { s: 0, draw: 0 };
     let { s, draw } = f;
     const n = this.groups[0]?.values.length ?? 1;
-    if (e.key === 'ArrowLeft') s = Math.max(0, s - 1);
-    else if (e.key === 'ArrowRight') s = Math.min(this.groups.length - 1, s + 1);
-    else if (e.key === 'ArrowUp') draw = Math.min(n - 1, draw + 1);
-    else if (e.key === 'ArrowDown') draw = Math.max(0, draw - 1);
-    else if (e.key === 'Enter' || e.key === ' ') return (e.preventDefault(), this.pick(f));
-    else return;
-    e.preventDefault();
+    if (key === 'ArrowLeft') s = Math.max(0, s - 1);
+    else if (key === 'ArrowRight') s = Math.min(this.groups.length - 1, s + 1);
+    else if (key === 'ArrowUp') draw = Math.min(n - 1, draw + 1);
+    else if (key === 'ArrowDown') draw = Math.max(0, draw - 1);
+    else if (key === 'Enter' || key === ' ') { this.pick(f); return true; }
+    else return false;
     this.highlight({ s, draw });
+    return true;
   }
 
   highlight(f) {

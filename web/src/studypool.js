@@ -5,7 +5,8 @@
 // cells come back at once) and grow to about `chunkMs` of work each. While the main
 // figures re-simulate (`yieldTo()` true) no new chunk is handed out, so the page's own
 // runs get the cores first. cancel() terminates the workers: nothing more arrives, and
-// fresh workers are started for the next study.
+// fresh workers are started for the next study. Each study (each spec object) has a
+// key; a worker plans a key's study once (a StudyPlan) and keeps it for its chunks.
 export class StudyPool {
   /** makeWorker() → a Worker running worker.js; module: Promise of the compiled Wasm module. */
   constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false }) {
@@ -14,6 +15,14 @@ export class StudyPool {
     this.slots = [];
     this.nextId = 1;
     this.job = null; // the study being run
+    this.keys = new WeakMap(); // spec → its key
+    this.nextKey = 1;
+  }
+
+  /** The key of `spec` (the same object: the same key). */
+  keyOf(spec) {
+    if (!this.keys.has(spec)) this.keys.set(spec, this.nextKey++);
+    return this.keys.get(spec);
   }
 
   /** Starts (or returns) the workers; resolves when all are ready. */
@@ -110,7 +119,7 @@ export class StudyPool {
       const to = Math.min(job.total, from + this.chunkSize(job));
       job.next = to;
       s.busy = { id: this.nextId++, from, to, job };
-      s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, spec: job.spec, from, to });
+      s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, key: this.keyOf(job.spec), spec: job.spec, from, to });
     }
   }
 
@@ -156,7 +165,7 @@ export class StudyPool {
     return new Promise((done, fail) => {
       this.calls.set(id, { done, fail });
       slot.call = id;
-      slot.w.postMessage({ type: 'study', op, id, spec, rows });
+      slot.w.postMessage({ type: 'study', op, id, key: this.keyOf(spec), spec, rows });
     });
   }
 }

@@ -6,9 +6,11 @@
 //   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns, theory}
 //        (theory: null, or with theory.record { stability, weights: { t, grid, loops: { axis: Float64Array } } | null })
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
-//        {type:'study', id, op, spec, from, to, rows}  (the Study panel's pool, study.js):
-//          op 'rows': runStudyIndices(spec, from, to), metrics only → {type:'study', id, result: rows, ms}
-//          op 'summary' | 'output' | 'csv': summariseStudy | studyOutput | studyRowsCsv(spec, rows) → {type:'study', id, result}
+//        {type:'study', id, op, key, spec, from, to, rows}  (the Study panel's pool, studypool.js):
+//          the worker plans study `key` once (a StudyPlan of spec) and keeps it for the next
+//          messages with that key; a new key frees it and plans the new study.
+//          op 'rows': plan.runIndices(from, to), metrics only → {type:'study', id, result: rows, ms}
+//          op 'summary' | 'output' | 'csv': plan.summarise | output | rowsCsv(rows) → {type:'study', id, result}
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
 
@@ -55,11 +57,20 @@ self.onmessage = async ({ data: msg }) => {
   }
 };
 
-const STUDY = { rows: (m) => rl.runStudyIndices(m.spec, m.from, m.to), summary: (m) => rl.summariseStudy(m.spec, m.rows), output: (m) => rl.studyOutput(m.spec, m.rows), csv: (m) => rl.studyRowsCsv(m.spec, m.rows) };
+const STUDY = { rows: (p, m) => p.runIndices(m.from, m.to), summary: (p, m) => p.summarise(m.rows), output: (p, m) => p.output(m.rows), csv: (p, m) => p.rowsCsv(m.rows) };
+let plan = null; // { key, handle: StudyPlan } of the study this worker serves
+function planOf(msg) {
+  if (plan?.key !== msg.key) {
+    const handle = new rl.StudyPlan(msg.spec);
+    plan?.handle.free();
+    plan = { key: msg.key, handle };
+  }
+  return plan.handle;
+}
 function study(msg) {
   try {
     const t0 = performance.now();
-    const result = STUDY[msg.op](msg);
+    const result = STUDY[msg.op](planOf(msg), msg);
     self.postMessage({ type: 'study', id: msg.id, result, ms: performance.now() - t0 });
   } catch (e) {
     const trap = e instanceof WebAssembly.RuntimeError;

@@ -193,14 +193,14 @@ test('every parameter the panel offers is a field the core accepts, over the who
   const { page, problems, close } = await open();
   const r = await page.evaluate(async () => {
     const rl = await import('/pkg/rotorlab.js');
-    const { parameterList } = await import('/src/study.js');
+    const { parameterList } = await import('/src/studypresets.js');
     const cat = rl.catalogue();
     const list = parameterList(cat);
     const bad = [];
     for (const p of list) {
       const scenario = p.path.startsWith('disturbance.terms') ? 'E' : 'B';
       try {
-        rl.expandStudy({ scenario, controllers: cat.controllers.map((c) => c.id), sweep: [{ path: p.path, values: [p.min, p.max] }] });
+        new rl.StudyPlan({ scenario, controllers: cat.controllers.map((c) => c.id), sweep: [{ path: p.path, values: [p.min, p.max] }] }).free();
       } catch (e) {
         bad.push(`${p.path} [${p.min}, ${p.max}]: ${e.message ?? e}`);
       }
