@@ -1,6 +1,8 @@
 // The time figures (defined in figures.js): one uPlot per chart, several charts per
 // figure, every cursor synchronised. Series come straight from the worker's Float64Arrays.
 import uPlot from '../vendor/uPlot.esm.js';
+import { figureShell, legendAndSummary, onKeys, tableView, toolButton } from './figparts.js';
+import { num } from './format.js';
 import { dataTable, drawMarker, swatch } from './readable.js';
 
 const FONT = '14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -58,8 +60,6 @@ export function makeLazy(fig) {
   return fig;
 }
 
-const num = (v) => (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toPrecision(4));
-
 /** Writes t and each series' value at the cursor into `el` (hidden off the plot). */
 function showReadout(el, u) {
   const i = u.cursor.idx;
@@ -67,10 +67,10 @@ function showReadout(el, u) {
     el.hidden = true;
     return;
   }
-  const parts = [`t = ${num(u.data[0][i])} s`];
+  const parts = [`t = ${num(u.data[0][i], 4)} s`];
   for (let k = 1; k < u.series.length; k++) {
     const v = u.data[k]?.[i];
-    if (v != null && Number.isFinite(v)) parts.push(`${u.series[k].label} ${num(v)}`);
+    if (v != null && Number.isFinite(v)) parts.push(`${u.series[k].label} ${num(v, 4)}`);
   }
   el.textContent = parts.join(' · ');
   el.hidden = false;
@@ -129,47 +129,20 @@ export class Figure {
     this.charts = group(sync);
     this.describe = describe;
     this.runs = null;
-    this.el = document.createElement('section');
-    this.el.className = 'figure';
-    this.el.id = `fig-${id}`;
-    this.el.setAttribute('aria-labelledby', `fig-${id}-title`);
-    const head = document.createElement('div');
-    head.className = 'fig-head';
-    const h = document.createElement('h2');
-    h.id = `fig-${id}-title`;
-    h.textContent = def.title;
-    const button = (cls, text, label, fn) => {
-      const b = document.createElement('button');
-      b.type = 'button';
-      b.className = `small ${cls}`;
-      b.textContent = text;
-      b.setAttribute('aria-label', label);
-      b.title = label;
-      b.addEventListener('click', fn);
-      return b;
-    };
     // Keyboard (and touch) zoom in time; every plot follows, as with a drag.
-    const tools = document.createElement('div');
-    tools.className = 'fig-tools';
-    tools.append(
-      button('zoom-in', '+', 'Zoom in on time (every plot follows)', () => this.zoom(0.5)),
-      button('zoom-out', '−', 'Zoom out in time', () => this.zoom(2)),
-      button('zoom-reset', 'Full', 'Full: show the whole time range', () => this.zoom(Infinity)),
-    );
-    this.png = button('png', 'PNG', `PNG: save “${def.title}” as an image`, () => this.savePng());
-    this.tableButton = button('table-view', 'Table', `Table: “${def.title}” as numbers`, () => this.toggleTable());
-    this.tableButton.setAttribute('aria-expanded', 'false');
-    this.tableButton.setAttribute('aria-controls', `fig-${id}-table`);
-    tools.append(this.tableButton, this.png);
-    head.append(h, tools);
-    this.legend = document.createElement('ul');
-    this.legend.className = 'legend';
-    this.legend.setAttribute('aria-label', 'Legend');
-    // Announced politely after each re-simulation.
-    this.summary = document.createElement('p');
-    this.summary.className = 'summary';
-    this.summary.setAttribute('aria-live', 'polite');
-    this.el.append(head, this.legend, this.summary);
+    this.png = toolButton('png', 'PNG', `PNG: save “${def.title}” as an image`, () => this.savePng());
+    this.tableView = tableView({ id: `fig-${id}-table`, what: `“${def.title}”`, region: `${def.title}: table`, render: () => this.renderTable() });
+    this.tableButton = this.tableView.button;
+    this.table = this.tableView.table;
+    ({ el: this.el } = figureShell(id, def.title, { tools: [
+      toolButton('zoom-in', '+', 'Zoom in on time (every plot follows)', () => this.zoom(0.5)),
+      toolButton('zoom-out', '−', 'Zoom out in time', () => this.zoom(2)),
+      toolButton('zoom-reset', 'Full', 'Full: show the whole time range', () => this.zoom(Infinity)),
+      this.tableButton, this.png,
+    ] }));
+    // The summary is announced politely after each re-simulation.
+    ({ legend: this.legend, summary: this.summary } = legendAndSummary());
+    this.el.append(this.legend, this.summary);
     if (def.note) {
       const p = document.createElement('p');
       p.className = 'fig-note';
@@ -194,20 +167,13 @@ export class Figure {
       box.append(empty, readout);
       this.el.append(box);
       const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0 };
-      box.addEventListener('keydown', (e) => this.key(slot, e));
+      onKeys(box, (key, e) => this.key(slot, key, e.shiftKey));
       return slot;
     });
     // What the keyboard cursor reads, for screen readers (the mouse's readout stays silent).
     this.spoken = document.createElement('p');
     this.spoken.className = 'visually-hidden';
     this.spoken.setAttribute('aria-live', 'polite');
-    this.table = document.createElement('div');
-    this.table.className = 'table-wrap fig-table';
-    this.table.id = `fig-${id}-table`;
-    this.table.hidden = true;
-    this.table.tabIndex = 0; // it scrolls: reachable from the keyboard
-    this.table.setAttribute('role', 'region');
-    this.table.setAttribute('aria-label', `${def.title}: table`);
     this.el.append(this.spoken, this.table);
     parent.append(this.el);
     this.w = null;
@@ -243,10 +209,10 @@ export class Figure {
     });
   }
 
-  /** Moves the cursor of `slot`'s chart from the keyboard. */
-  key(slot, e) {
+  /** Moves the cursor of `slot`'s chart from the keyboard (shift: ten times the step); true when `key` did. */
+  key(slot, key, shift) {
     const u = slot.plot;
-    if (!u || e.altKey || e.ctrlKey || e.metaKey) return;
+    if (!u) return false;
     const t = u.data[0];
     const n = t.length;
     const { min, max } = u.scales.x;
@@ -255,30 +221,21 @@ export class Figure {
     if (last >= n || t[last] > max) last--;
     last = Math.max(first, last);
     let i = u.cursor.idx;
-    const step = Math.max(1, Math.round((last - first) / (e.shiftKey ? 10 : 100)));
-    if (e.key === 'ArrowRight') i = i == null ? first : Math.min(last, i + step);
-    else if (e.key === 'ArrowLeft') i = i == null ? last : Math.max(first, i - step);
-    else if (e.key === 'Home') i = first;
-    else if (e.key === 'End') i = last;
-    else if (e.key === 'Escape') {
+    const step = Math.max(1, Math.round((last - first) / (shift ? 10 : 100)));
+    if (key === 'ArrowRight') i = i == null ? first : Math.min(last, i + step);
+    else if (key === 'ArrowLeft') i = i == null ? last : Math.max(first, i - step);
+    else if (key === 'Home') i = first;
+    else if (key === 'End') i = last;
+    else if (key === 'Escape') {
       u.setCursor({ left: -10, top: -10 });
       this.spoken.textContent = '';
-      return;
-    } else return;
-    e.preventDefault();
+      return false;
+    } else return false;
     const y = u.data.slice(1).find((a) => a[i] != null);
     const top = y ? u.valToPos(y[i], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2;
     u.setCursor({ left: u.valToPos(t[i], 'x'), top });
     this.spoken.textContent = slot.readout.textContent;
-  }
-
-  toggleTable() {
-    const open = this.table.hidden;
-    this.table.hidden = !open;
-    this.tableButton.setAttribute('aria-expanded', String(open));
-    this.tableButton.textContent = open ? 'Hide table' : 'Table';
-    this.tableButton.setAttribute('aria-label', `${open ? 'Hide table' : 'Table'}: “${this.def.title}” as numbers`);
-    if (open) this.renderTable();
+    return true;
   }
 
   /** The figure's lines as columns (head: chart quantity and unit, then the line's label). */
@@ -303,7 +260,7 @@ export class Figure {
       const text = runs.length ? this.describe(runs) : '';
       if (text !== this.summary.textContent) this.summary.textContent = text;
     }
-    if (!this.table.hidden) this.renderTable();
+    this.tableView.refresh();
     const legend = new Map();
     let w;
     this.slots.forEach((s, i) => {
@@ -489,8 +446,8 @@ export function moveCursor(idx, sync = 'rotorlab') {
 // uPlot's log ticks never end for a minimum of 0.
 const logRange = (u, min, max) => (min > 0 && max >= min && Number.isFinite(max) ? uPlot.rangeLog(min, max, 10, true) : [1e-3, 1]);
 
-// Log-axis ticks: 10, 1, 0.1, then 1e-3 and below.
-const logTick = (v) => (v == null ? '' : v >= 0.01 && v < 1e4 ? String(Number(v.toPrecision(2))) : v.toExponential(0).replace('-', '−'));
+// Log-axis ticks: 10, 1, 0.1, 0.01, 0.001, then 1e−4 and below.
+const logTick = (v) => (v == null ? '' : num(v, 2));
 
 function pad(a, n) {
   const out = new Array(n).fill(null);

@@ -4,6 +4,7 @@
 // switches that exist sit beside their equations (the same config paths as the sidebar,
 // validated by the core like every control).
 import { el } from './controls.js';
+import { figureShell } from './figparts.js';
 import { makeLazy } from './charts.js';
 
 const NS = 'http://www.w3.org/1998/Math/MathML';
@@ -39,8 +40,7 @@ export class LawPanel {
     this.controls = controls;
     this.loop = 'z';
     this.own = [];
-    this.el = el('section', { class: 'figure theory law', id: `fig-${def.id}`, 'aria-labelledby': `fig-${def.id}-title` },
-      el('div', { class: 'fig-head' }, el('h2', { id: `fig-${def.id}-title`, text: def.title })));
+    ({ el: this.el } = figureShell(def.id, def.title, { className: 'figure theory law' }));
     this.sel = el('select', { id: 'law-loop' }, ...axes.map((a) => el('option', { value: a.id, text: `${a.symbol} loop` })));
     this.sel.value = this.loop;
     this.sel.addEventListener('change', () => {

@@ -1,10 +1,10 @@
 // The metrics tables (beside the paper's Table 3/4) and the "what the paper leaves open" panel.
 import { el } from './controls.js';
 import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
+import { num, percent } from './format.js';
 import { swatch as lineSwatch } from './readable.js';
 
 export const METRICS = [['iae', 'IAE'], ['ise', 'ISE'], ['itae', 'ITAE'], ['rms', 'RMS error']];
-const sig = (v, n = 4) => (v == null || !Number.isFinite(v) ? '—' : Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : String(Number(v.toPrecision(n))));
 
 const swatch = (ctl) => lineSwatch({ stroke: CTL_COLOURS[ctl], marker: CTL_MARKERS[ctl] });
 
@@ -41,7 +41,7 @@ export function renderMetrics(root, { runs, table, metric, preset, axes }) {
     const tr = el('tr', {}, el('th', { scope: 'row', text: symbol }));
     for (const r of runs) {
       const v = r.metrics[metric][d];
-      const td = el('td', { class: 'num', text: sig(v) });
+      const td = el('td', { class: 'num', text: num(v, 4) });
       td.title = String(v);
       td.dataset.ctl = r.ctl;
       td.dataset.dof = d;
@@ -54,8 +54,8 @@ export function renderMetrics(root, { runs, table, metric, preset, axes }) {
         const pc = el('td', { class: 'num paper', text: p == null ? '—' : String(p) });
         if (p == null) pc.title = 'the paper prints no value here';
         const rel = p == null || p === 0 ? null : (v - p) / p;
-        const rc = el('td', { class: 'num rel', text: rel == null ? '—' : `${rel >= 0 ? '+' : '−'}${Math.abs(rel * 100).toFixed(0)} %` });
-        if (rel != null) rc.title = `${(rel * 100).toFixed(2)} %`;
+        const rc = el('td', { class: 'num rel', text: percent(rel, 2, { sign: true }) });
+        if (rel != null) rc.title = percent(rel, 4, { sign: true });
         tr.append(pc, rc);
       }
     }
@@ -73,7 +73,7 @@ export function renderMetrics(root, { runs, table, metric, preset, axes }) {
   const cols = [
     ['peak U1 cmd (N)', (m) => m.peak_cmd.u1], ['peak U1 applied (N)', (m) => m.peak_applied.u1],
     ['U1 saturated (s)', (m) => m.time_saturated.u1],
-    ['peak |U2|, |U3| cmd (N·m)', (m) => `${sig(m.peak_cmd.u2, 3)}, ${sig(m.peak_cmd.u3, 3)}`],
+    ['peak |U2|, |U3| cmd (N·m)', (m) => `${num(m.peak_cmd.u2, 3)}, ${num(m.peak_cmd.u3, 3)}`],
     ['peak |U4| cmd (N·m)', (m) => m.peak_cmd.u4],
     ['U2–U4 saturated (s)', (m) => m.time_saturated.u2 + m.time_saturated.u3 + m.time_saturated.u4],
   ];
@@ -83,7 +83,7 @@ export function renderMetrics(root, { runs, table, metric, preset, axes }) {
     ub.append(el('tr', {}, el('th', { scope: 'row' }, swatch(r.ctl), document.createTextNode(r.label)),
       ...cols.map(([n, f]) => {
         const v = f(r.metrics);
-        const td = el('td', { class: 'num', text: typeof v === 'number' ? sig(v) : v });
+        const td = el('td', { class: 'num', text: typeof v === 'number' ? num(v, 4) : v });
         td.title = String(v);
         if (n.startsWith('peak U1')) td.dataset[n.includes('cmd') ? 'peakU1Cmd' : 'peakU1Applied'] = String(v);
         return td;
@@ -95,7 +95,7 @@ export function renderMetrics(root, { runs, table, metric, preset, axes }) {
   if (rbf) {
     extra.push(el('p', {
       class: 'fig-note',
-      text: `RMS of the RBF estimate error Δ̂ − Δ (${rbf.label}): ` + axes.map((a) => `${a.symbol} ${sig(rbf.metrics.rbf_error_rms[a.id], 3)}`).join(', '),
+      text: `RMS of the RBF estimate error Δ̂ − Δ (${rbf.label}): ` + axes.map((a) => `${a.symbol} ${num(rbf.metrics.rbf_error_rms[a.id], 3)}`).join(', '),
     }));
   }
   root.replaceChildren(el('div', { class: 'table-wrap' }, t), el('div', { class: 'table-wrap' }, u), ...extra);

@@ -4,7 +4,9 @@
 // four rotors, turned by φ, θ, ψ); Play moves that cursor (1×, 5×, 20×) for every
 // chart. Nothing plays by itself (prefers-reduced-motion or not).
 import { downloadBlob, makeLazy } from './charts.js';
+import { figureShell, fitCanvas, legendAndSummary, onKeys, plotCanvas, tableView, toolButton } from './figparts.js';
 import { CTL_COLOURS, CTL_MARKERS } from './figures.js';
+import { fixed, num } from './format.js';
 import { dataTable, drawMarker, swatch } from './readable.js';
 
 const DEG = Math.PI / 180;
@@ -15,52 +17,14 @@ export class PathView {
     this.seek = seek ?? ((i) => this.setMarker(i)); // puts the shared cursor at a sample
     this.def = def;
     this.describe = describe;
-    this.el = document.createElement('section');
-    this.el.className = 'figure';
-    this.el.id = 'fig-path';
-    this.el.setAttribute('aria-labelledby', 'fig-path-title');
-    const head = document.createElement('div');
-    head.className = 'fig-head';
-    const h = document.createElement('h2');
-    h.id = 'fig-path-title';
-    h.textContent = def.title;
-    const png = document.createElement('button');
-    png.type = 'button';
-    png.className = 'small';
-    png.textContent = 'PNG';
-    png.setAttribute('aria-label', 'PNG: save the 3-D path as an image');
-    png.addEventListener('click', () => this.savePng());
-    const tools = document.createElement('div');
-    tools.className = 'fig-tools';
-    this.tableButton = document.createElement('button');
-    this.tableButton.type = 'button';
-    this.tableButton.className = 'small table-view';
-    this.tableButton.textContent = 'Table';
-    this.tableButton.setAttribute('aria-label', 'Table: the 3-D path as numbers');
-    this.tableButton.setAttribute('aria-expanded', 'false');
-    this.tableButton.setAttribute('aria-controls', 'fig-path-table');
-    this.tableButton.addEventListener('click', () => this.toggleTable());
-    tools.append(this.tableButton, png);
-    head.append(h, tools);
-    this.legend = document.createElement('ul');
-    this.legend.className = 'legend';
-    this.legend.setAttribute('aria-label', 'Legend');
-    this.summary = document.createElement('p');
-    this.summary.className = 'summary';
-    this.summary.setAttribute('aria-live', 'polite');
-    this.table = document.createElement('div');
-    this.table.className = 'table-wrap fig-table';
-    this.table.id = 'fig-path-table';
-    this.table.hidden = true;
-    this.table.tabIndex = 0;
-    this.table.setAttribute('role', 'region');
-    this.table.setAttribute('aria-label', '3-D path: table');
-    this.canvas = document.createElement('canvas');
-    this.canvas.className = 'path3d';
-    this.canvas.tabIndex = 0;
+    const png = toolButton('png', 'PNG', 'PNG: save the 3-D path as an image', () => this.savePng());
+    this.tableView = tableView({ id: 'fig-path-table', what: 'the 3-D path', region: '3-D path: table', render: () => this.renderTable() });
+    this.tableButton = this.tableView.button;
+    this.table = this.tableView.table;
+    ({ el: this.el } = figureShell('path', def.title, { tools: [this.tableButton, png] }));
+    ({ legend: this.legend, summary: this.summary } = legendAndSummary());
+    this.canvas = plotCanvas({ className: 'path3d', label: '3-D path of each controller and the reference. Drag, or focus and use the arrow keys, to rotate; 0 resets the view.' });
     this.canvas.dataset.chart = 'path';
-    this.canvas.setAttribute('role', 'img');
-    this.canvas.setAttribute('aria-label', '3-D path of each controller and the reference. Drag, or focus and use the arrow keys, to rotate; 0 resets the view.');
     const hint = document.createElement('p');
     hint.className = 'fig-note';
     hint.textContent = 'Drag to rotate (or focus it and use the arrow keys; 0 resets; Space plays or pauses). Each axis is scaled to fit the box; the quadrotors are drawn to the box’s own scale, at the cursor time, tilted by φ, θ, ψ (front rotors filled).';
@@ -90,7 +54,7 @@ export class PathView {
     const player = document.createElement('div');
     player.className = 'buttons player';
     player.append(this.playButton, speedLabel, this.speed, this.clock);
-    this.el.append(head, this.legend, this.summary, player, this.canvas, hint, this.table);
+    this.el.append(this.legend, this.summary, player, this.canvas, hint, this.table);
     this.quad = 0; // the sample the quadrotors are drawn at (the last cursor position)
     parent.append(this.el);
     this.yaw = -50 * DEG;
@@ -122,14 +86,14 @@ export class PathView {
     const end = () => { last = null; };
     c.addEventListener('pointerup', end);
     c.addEventListener('pointercancel', end);
-    c.addEventListener('keydown', (e) => {
+    onKeys(c, (key) => {
       const step = 10 * DEG;
       const moves = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] };
-      if (moves[e.key]) this.rotate(...moves[e.key]);
-      else if (e.key === '0') { this.yaw = -50 * DEG; this.pitch = 25 * DEG; this.draw(); }
-      else if (e.key === ' ') this.togglePlay();
-      else return;
-      e.preventDefault();
+      if (moves[key]) this.rotate(...moves[key]);
+      else if (key === '0') { this.yaw = -50 * DEG; this.pitch = 25 * DEG; this.draw(); }
+      else if (key === ' ') this.togglePlay();
+      else return false;
+      return true;
     });
   }
 
@@ -148,7 +112,7 @@ export class PathView {
   update(runs) {
     this.runs = runs;
     if (this.describe) this.summary.textContent = runs.length ? this.describe(runs) : '';
-    if (!this.table.hidden) this.renderTable();
+    this.tableView.refresh();
     this.series = [];
     if (runs.length) {
       const r = runs[0].columns;
@@ -167,15 +131,6 @@ export class PathView {
     this.draw();
     this.canvas.dataset.points = this.series.length ? this.series[0].x.length : 0;
     return { path: Number(this.canvas.dataset.points) };
-  }
-
-  toggleTable() {
-    const open = this.table.hidden;
-    this.table.hidden = !open;
-    this.tableButton.setAttribute('aria-expanded', String(open));
-    this.tableButton.textContent = open ? 'Hide table' : 'Table';
-    this.tableButton.setAttribute('aria-label', `${open ? 'Hide table' : 'Table'}: the 3-D path as numbers`);
-    if (open) this.renderTable();
   }
 
   renderTable() {
@@ -230,18 +185,9 @@ export class PathView {
   }
 
   draw() {
-    const c = this.canvas;
-    const dpr = window.devicePixelRatio || 1;
     const w = this.w ?? Math.max(240, Math.floor(this.el.getBoundingClientRect().width - 18));
     const h = this.height;
-    if (c.width !== Math.round(w * dpr) || c.height !== Math.round(h * dpr)) {
-      c.width = Math.round(w * dpr);
-      c.height = Math.round(h * dpr);
-      c.style.width = `${w}px`;
-      c.style.height = `${h}px`;
-    }
-    const g = c.getContext('2d');
-    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const g = fitCanvas(this.canvas, w, h);
     g.fillStyle = '#fff';
     g.fillRect(0, 0, w, h);
     if (!this.series.length) return;
@@ -301,7 +247,6 @@ export class PathView {
     g.font = '14px system-ui, sans-serif';
     g.textAlign = 'center';
     g.textBaseline = 'middle';
-    const fmt = (v) => String(Number(v.toPrecision(3))).replace('-', '−');
     const centre = project(0, 0, 0);
     const edges = [['x', [0, -1, -1], 0], ['y', [-1, 0, -1], 1], ['z', [-1, -1, 0], 2]];
     for (const [name, at, k] of edges) {
@@ -309,7 +254,7 @@ export class PathView {
       let dx = p[0] - centre[0], dy = p[1] - centre[1];
       const len = Math.hypot(dx, dy) || 1;
       dx /= len; dy /= len;
-      const text = `${name}: ${fmt(lo[k])} … ${fmt(hi[k])} m`;
+      const text = `${name}: ${num(lo[k])} … ${num(hi[k])} m`;
       const half = g.measureText(text).width / 2 + 4;
       const x = Math.max(half, Math.min(w - half, p[0] + dx * (half * Math.abs(dx) + 14)));
       const y = Math.max(10, Math.min(h - 10, p[1] + dy * 22));
@@ -391,7 +336,7 @@ export class PathView {
     }
     if (this.t) {
       const t = this.t[Math.min(i, this.t.length - 1)];
-      this.clock.textContent = `t = ${t.toFixed(2)} s`;
+      this.clock.textContent = `t = ${fixed(t, 2)} s`;
       this.canvas.dataset.quadT = String(t);
     }
     this.canvas.dataset.quads = String(drawn);

@@ -5,9 +5,10 @@
 // the theory run's columns; the weights are its snapshots (theory.weights_every).
 import { el } from './controls.js';
 import { downloadBlob, makeLazy, moveCursor } from './charts.js';
+import { figureShell, fitCanvas, plotCanvas, toolButton } from './figparts.js';
+import { num as fmt, percent } from './format.js';
 
 const N = 64; // map resolution per side
-const fmt = (v, n = 3) => (v == null || !Number.isFinite(v) ? '—' : String(Number(v.toPrecision(n))).replace('-', '−'));
 
 /** Δ̂ on an n1 × n2 grid (e1 fastest), as the core's WeightSnapshots::map. */
 export function rbfMap(grid, w, s, [lo1, hi1, n1], [lo2, hi2, n2]) {
@@ -52,10 +53,8 @@ export class RbfMapView {
     this.idx = null;
     this.run = null;
     const id = def.id;
-    this.el = el('section', { class: 'figure theory', id: `fig-${id}`, 'aria-labelledby': `fig-${id}-title` });
-    const png = el('button', { type: 'button', class: 'small', text: 'PNG', 'aria-label': 'PNG: save the RBF map as an image' });
-    png.addEventListener('click', () => this.savePng());
-    const head = el('div', { class: 'fig-head' }, el('h2', { id: `fig-${id}-title`, text: def.title }), el('div', { class: 'fig-tools' }, png));
+    const png = toolButton('png', 'PNG', 'PNG: save the RBF map as an image', () => this.savePng());
+    ({ el: this.el } = figureShell(id, def.title, { className: 'figure theory', tools: [png] }));
     this.sel = el('select', { id: 'rbfmap-loop' }, ...axes.map((a) => el('option', { value: a.id, text: `${a.symbol} loop` })));
     this.sel.value = this.loop;
     this.sel.addEventListener('change', () => {
@@ -70,10 +69,10 @@ export class RbfMapView {
       if (!Number.isInteger(i) || !this.run || i < 0 || i >= this.run.columns.t.length) return;
       if (!moveCursor(i)) this.setMarker(i); // every chart follows; without a chart drawn, just this view
     });
-    this.canvas = el('canvas', { class: 'rbfmap', role: 'img', 'aria-label': 'Map of the RBF estimate over the error plane' });
+    this.canvas = plotCanvas({ className: 'rbfmap', label: 'Map of the RBF estimate over the error plane', focusable: false });
     this.canvas.dataset.chart = 'rbfmap';
     this.readout = el('p', { class: 'summary', id: 'rbfmap-readout', 'aria-live': 'polite' });
-    this.el.append(head,
+    this.el.append(
       el('div', { class: 'ctl-row select' }, el('label', { for: 'rbfmap-loop', text: 'Loop', class: 'ctl-label' }), this.sel),
       el('div', { class: 'ctl-row stack' }, el('label', { for: 'rbfmap-time', text: 'Time (moves the cursor of every chart; arrow keys step)' }), this.time),
       this.canvas, this.readout,
@@ -139,12 +138,8 @@ export class RbfMapView {
   }
 
   draw() {
-    const cv = this.canvas;
-    const dpr = window.devicePixelRatio || 1;
     const W = this.w, H = Math.round(Math.min(460, W * 0.72));
-    if (cv.width !== Math.round(W * dpr)) { cv.width = Math.round(W * dpr); cv.height = Math.round(H * dpr); cv.style.width = `${W}px`; cv.style.height = `${H}px`; }
-    const g = cv.getContext('2d');
-    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const g = fitCanvas(this.canvas, W, H);
     g.fillStyle = '#fff';
     g.fillRect(0, 0, W, H);
     const r = this.run;
@@ -236,7 +231,7 @@ export class RbfMapView {
     tick(dhat, 'Δ̂(e(t))', []);
     const reach = r.theory.stability?.loops[this.loop]?.outside_reach;
     this.readout.textContent = `${a.symbol} loop at t = ${fmt(c.t[i], 4)} s (weights of t = ${fmt(times[s], 4)} s): e = (${fmt(e1[i])}, ${fmt(e2[i])}), Δ̂(e) ≈ ${fmt(dhat)}, true Δ = ${fmt(delta)}.`
-      + (reach == null ? '' : ` Over the run, the error spends ${fmt(reach * 100)} % of the time outside the network’s reach on this loop.`);
+      + (reach == null ? '' : ` Over the run, the error spends ${percent(reach)} of the time outside the network’s reach on this loop.`);
     this.canvas.dataset.t = String(c.t[i]);
     this.canvas.dataset.snapshot = String(s);
     if (document.activeElement !== this.time) this.time.value = String(i);

@@ -2,6 +2,7 @@
 // controllers' marker shapes (canvas and legend), the figure's two-sentence summary,
 // and its data as a table (downsampled, with units).
 import { el } from './controls.js';
+import { num as fmt } from './format.js';
 
 const SVG = 'http://www.w3.org/2000/svg';
 
@@ -83,7 +84,6 @@ export function swatch({ stroke, dash, marker }) {
 /** The run the summary and a link's digest speak of: the proposed controller when shown, else the first. */
 export const primaryRun = (runs) => runs.find((r) => r.ctl === 'proposed') ?? runs[0] ?? null;
 
-const fmt = (v, n = 3) => (Number.isFinite(v) ? String(Number(v.toPrecision(n))) : '—');
 
 /** The time after which |value − ref| ≤ tol to the end (t[0] if always), or null if it is outside at the end. */
 export function settleTime(t, value, ref, tol) {

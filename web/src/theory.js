@@ -6,11 +6,11 @@
 //   - AntiWindupPanel: scenario G with Eq. 27, none and the compensating signal.
 // Everything shown is text (textContent), never HTML.
 import { el } from './controls.js';
+import { figureShell } from './figparts.js';
 import { makeLazy } from './charts.js';
+import { num as fmt, percent } from './format.js';
 import { settleTime } from './readable.js';
 
-const fmt = (v, n = 3) => (v == null || !Number.isFinite(v) ? '—'
-  : Math.abs(v) >= 1e5 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(n - 1).replace('-', '−') : String(Number(v.toPrecision(n))).replace('-', '−'));
 const COND = { k1: 'k1', k2: 'k2', tau: 'τ', k: 'k', eta: 'η' };
 
 /** The run the theory figures speak of: the proposed controller when shown, else another run of the proposed kind. */
@@ -86,8 +86,7 @@ export class StabilityPanel {
   constructor(def, parent, { axes }) {
     this.def = def;
     this.axes = axes;
-    this.el = el('section', { class: 'figure theory', id: `fig-${def.id}`, 'aria-labelledby': `fig-${def.id}-title` },
-      el('div', { class: 'fig-head' }, el('h2', { id: `fig-${def.id}-title`, text: def.title })));
+    ({ el: this.el } = figureShell(def.id, def.title, { className: 'figure theory' }));
     this.words = el('div', { class: 'summary', 'aria-live': 'polite', id: 'stability-words' });
     this.body = el('div', { class: 'table-wrap', id: 'stability-table', tabIndex: 0, role: 'region', 'aria-label': 'Eq. 42 per loop: table' });
     this.notes = el('ul', { class: 'fig-note notes' });
@@ -138,7 +137,7 @@ export class StabilityPanel {
         cell('r_star', L.r_star), cell('binding', L.binding, COND[L.binding] ?? L.binding), cell('m', L.m), cell('epsilon', L.epsilon),
         cell('time_constant', L.time_constant), cell('q_estimate', L.q_estimate), cell('z1_bound_estimate', L.z1_bound_estimate));
       const ts = settle(a);
-      tr.append(cell('settles', ts, ts == null ? 'not within the run' : fmt(ts)), cell('outside_reach', L.outside_reach, `${fmt(L.outside_reach * 100)} %`));
+      tr.append(cell('settles', ts, ts == null ? 'not within the run' : fmt(ts)), cell('outside_reach', L.outside_reach, percent(L.outside_reach)));
       tb.append(tr);
       sentences.push(say(a, L, ts));
     }
@@ -166,8 +165,7 @@ function say(a, L, ts) {
 export class AntiWindupPanel {
   constructor(def, parent, { pool }) {
     this.pool = pool;
-    this.el = el('section', { class: 'figure theory', id: `fig-${def.id}`, 'aria-labelledby': `fig-${def.id}-title` },
-      el('div', { class: 'fig-head' }, el('h2', { id: `fig-${def.id}-title`, text: def.title })));
+    ({ el: this.el } = figureShell(def.id, def.title, { className: 'figure theory' }));
     this.words = el('div', { class: 'summary', 'aria-live': 'polite', id: 'antiwindup-words' });
     this.body = el('div', { class: 'table-wrap', tabIndex: 0, role: 'region', 'aria-label': 'Scenario G: table' }, el('p', { class: 'desc', text: 'Runs scenario G three times when this panel comes into view…' }));
     this.el.append(
@@ -214,7 +212,7 @@ export class AntiWindupPanel {
     const eq27 = rows.find((r) => r.scheme === 'eq27');
     const none = rows.find((r) => r.scheme === 'none');
     this.words.replaceChildren(
-      el('p', { text: `The three fly alike: z IAE within ${fmt(spread * 100, 2)} % of each other (within about 1 %), and the z error ${rows.every((r) => r.z_overshoot === 0) ? 'never overshoots in any of them' : 'overshoots little'}. The law has no integrator to wind up (DSC’s filter is a first-order lag and θ̂ leaks), so there is little for any scheme to do.` }),
+      el('p', { text: `The three fly alike: z IAE within ${percent(spread, 2)} of each other (within about 1 %), and the z error ${rows.every((r) => r.z_overshoot === 0) ? 'never overshoots in any of them' : 'overshoots little'}. The law has no integrator to wind up (DSC’s filter is a first-order lag and θ̂ leaks), so there is little for any scheme to do.` }),
       el('p', { text: `Eq. 27 changes mainly the commanded peak (${fmt(none.u1_cmd_peak, 4)} N without it, ${fmt(eq27.u1_cmd_peak, 4)} N with it), not the flight.` }));
   }
 }

@@ -7,8 +7,7 @@ import { el } from './controls.js';
 import { AntiWindupPanel, StabilityPanel, theoryFeed } from './theory.js';
 import { RbfMapView } from './rbfmap.js';
 import { LawPanel } from './law.js';
-
-const pct = (v) => `${String(Number((v * 100).toPrecision(3)))} %`;
+import { percent } from './format.js';
 
 /** page: main.js's ({ cat, pool, controls }); views() → every view of the page. */
 export function theoryViews({ page, root, onCursor, views, busy }) {
@@ -54,7 +53,7 @@ export function theoryViews({ page, root, onCursor, views, busy }) {
           setRuns: (runs) => {
             const r = runs.find((x) => x.theory?.stability);
             p.textContent = !r ? '' : `Share of the run outside the RBF network’s reach, max_j ξj(e) < 0.01 (${r.label}): `
-              + cat.axes.map((a) => `${a.symbol} ${pct(r.theory.stability.loops[a.id].outside_reach)}`).join(', ');
+              + cat.axes.map((a) => `${a.symbol} ${percent(r.theory.stability.loops[a.id].outside_reach)}`).join(', ');
             for (const a of cat.axes) p.dataset[a.id] = r ? String(r.theory.stability.loops[a.id].outside_reach) : '';
             return null;
           },

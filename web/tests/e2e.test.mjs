@@ -202,7 +202,8 @@ test('hovering a chart reads out t and every series there, on every synced chart
   const readout = (id) => page.locator(`[data-chart="${id}"] .readout`);
   await readout('pos-x').waitFor({ state: 'visible' });
   const x = await readout('pos-x').innerText();
-  assert.match(x, /^t = 1[45]\.\d+ s · .+ -?\d/, x);
+  // format.js: four significant digits with the trailing zeros dropped (t = 15 s, not 15.00 s), the minus sign U+2212.
+  assert.match(x, /^t = 1[45](\.\d+)? s · .+ −?\d/, x);
   const t = x.split(' · ')[0];
   // The cursor is synchronised: another figure's chart reads out the same instant.
   const u1 = await readout('u1').innerText();
