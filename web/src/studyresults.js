@@ -21,7 +21,7 @@ import { DOF, STUDY_METRICS, metricOf } from './studypresets.js';
  * @property {Float64Array[][]} runsOf per controller position, per cell: the run indices of its draws
  */
 
-/** The runs of every cell, per controller position (plan.runsOf), for `run`. */
+/** The run indices of every cell, per controller position: [k][cell] = plan.runsOf(cell, k), one per draw. */
 export function cellRuns(plan, info) {
   return info.controllers.map((_, k) => Array.from({ length: info.cells }, (_, c) => plan.runsOf(c, k)));
 }
