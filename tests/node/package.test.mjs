@@ -4,11 +4,10 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
-import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
-import { nativeBin } from './native.mjs';
 import path from 'node:path';
 import fs from 'node:fs';
+import { cli } from './cli.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const require = createRequire(import.meta.url);
@@ -34,9 +33,8 @@ test('scenario B with the proposed controller: metrics, columns and digest as st
   }
 });
 
-test('the same config gives the same IAE digits as the native command line', () => {
-  const bin = nativeBin();
-  const native = JSON.parse(execFileSync(bin, ['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
+test('the same config gives the same IAE digits as the native command line (built if missing)', () => {
+  const native = JSON.parse(cli(['run', '--scenario', 'C', '--controller', 'pd', '--format', 'json', '--columns', 'none']));
   const run = rl.simulate(rl.defaultConfig('C', 'pd'));
   for (const k of Object.keys(native.iae)) assert.equal(String(run.iae[k]), String(native.iae[k]), k);
   assert.equal(run.digest(), native.digest);
@@ -103,7 +101,7 @@ test('catalogue, notes, reference tables and version are exposed', () => {
   assert.deepEqual(cat.scenarios.map((s) => s.id), ['A', 'B', 'C', 'D', 'E', 'F', 'G']);
   assert.deepEqual(cat.scenarios.map((s) => s.beyond_paper), [false, false, false, true, true, true, true]);
   // The package's catalogue is the native one: the same presets and kinds, in the same order.
-  const native = JSON.parse(execFileSync(nativeBin(), ['scenarios', '--json'], { encoding: 'utf8' }));
+  const native = JSON.parse(cli(['scenarios', '--json']));
   assert.deepEqual(cat.controllers.map((c) => c.id), native.controllers.map((c) => c.id));
   assert.deepEqual(cat.kinds.map((k) => k.id), native.kinds.map((k) => k.id));
   assert.ok(cat.controllers.length >= 5 && cat.kinds.length >= 4);
