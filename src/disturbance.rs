@@ -1,13 +1,21 @@
 //! The disturbance Δ added to each subsystem's acceleration: the time-varying
-//! disturbance of Eq. 50 plus any list of extra terms (spec/studies.md §2):
+//! disturbance of Eq. 50 plus any list of extra terms (docs/studies.md §2):
 //! sines, steps, pulses, "1 − cosine" gusts and coloured noise, on any axes.
+//!
+//! [`TERM_KINDS`] is the one table of term kinds: each kind's id, value and
+//! fields (name, unit, whether it may be left out, allowed range, meaning).
+//! The parser, the validation ([`Term::check`]), the catalogue the page
+//! reads, and `docs/disturbances.md` ([`markdown_table`]) all come from it.
 
 use crate::axes::{Axis, PerAxis};
+use crate::error::rules::{fmt, positive, within, R};
+use crate::error::ConfigError;
 use crate::math;
 use crate::random::{self, Stream};
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
-use serde::ser::{SerializeSeq, Serializer};
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::ser::{SerializeMap, SerializeSeq, Serializer};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// `Δ(t) = scale · (bias + amplitude · sin(omega·t) + Σ terms)` on each
 /// subsystem, as an acceleration (m/s² on x, y, z; rad/s² on φ, θ, ψ). Eq. 50
@@ -35,115 +43,257 @@ pub struct Disturbance {
 /// Most extra disturbance terms in one config.
 pub const MAX_TERMS: usize = 64;
 
-/// The kind of an extra disturbance term.
+/// Most fields of one term kind.
+pub const MAX_TERM_FIELDS: usize = 4;
+
+/// The kind of an extra disturbance term; its id, value and fields are its
+/// entry in [`TERM_KINDS`] (same order).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(rename_all = "snake_case")]
 pub enum TermKind {
-    /// `bias + amp·sin(omega·t + phase)` (bias and phase default to 0).
+    /// A sine with an offset.
     #[default]
     Sine,
-    /// `value` for t ≥ t0, else 0.
+    /// A step.
     Step,
-    /// `value` for t0 ≤ t < t0 + width, else 0.
+    /// A rectangular pulse.
     Pulse,
-    /// The "1 − cosine" discrete gust, `(peak/2)(1 − cos(2π(t − t0)/length))`
-    /// for t0 ≤ t ≤ t0 + length, else 0; it peaks at t0 + length/2.
+    /// The "1 − cosine" discrete gust.
     Gust,
-    /// Coloured (Ornstein–Uhlenbeck) noise of standard deviation `sigma` and
-    /// correlation time `corr_time` (s), held over each step and advanced once
-    /// per step by its exact discretisation, from the axis's random stream.
+    /// Coloured (Ornstein–Uhlenbeck) noise, held over each step and advanced
+    /// once per step by its exact discretisation, from the axis's random stream.
     Noise,
 }
 
-impl TermKind {
-    /// The id written in configs.
-    pub const fn id(self) -> &'static str {
-        match self {
-            TermKind::Sine => "sine",
-            TermKind::Step => "step",
-            TermKind::Pulse => "pulse",
-            TermKind::Gust => "gust",
-            TermKind::Noise => "noise",
+/// The allowed values of a term's field: `min ≤ v ≤ max`, or `0 < v ≤ max`
+/// when `min_exclusive` (made only by [`Bounds::within`] and [`Bounds::positive`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct Bounds {
+    min: f64,
+    max: f64,
+    min_exclusive: bool,
+}
+
+impl Bounds {
+    /// `min ≤ v ≤ max`.
+    pub const fn within(min: f64, max: f64) -> Self {
+        Self {
+            min,
+            max,
+            min_exclusive: false,
         }
     }
-
-    /// The kind's fields, each with whether it may be left out (as 0).
-    pub const fn fields(self) -> &'static [(&'static str, bool)] {
-        match self {
-            TermKind::Sine => &[
-                ("bias", true),
-                ("amp", false),
-                ("omega", false),
-                ("phase", true),
-            ],
-            TermKind::Step => &[("t0", false), ("value", false)],
-            TermKind::Pulse => &[("t0", false), ("width", false), ("value", false)],
-            TermKind::Gust => &[("t0", false), ("length", false), ("peak", false)],
-            TermKind::Noise => &[("sigma", false), ("corr_time", false)],
+    /// `0 < v ≤ max`.
+    pub const fn positive(max: f64) -> Self {
+        Self {
+            min: 0.0,
+            max,
+            min_exclusive: true,
+        }
+    }
+    /// The rule on `v`, reported at `path` (the texts of [`crate::error::rules`]).
+    pub fn check(&self, path: &str, v: f64) -> R {
+        if self.min_exclusive {
+            positive(path, v, self.max)
+        } else {
+            within(path, v, self.min, self.max)
+        }
+    }
+    /// The range in words, for the docs: `−1e4 to 1e4`, `> 0, at most 1e4`.
+    pub fn describe(&self) -> String {
+        if self.min_exclusive {
+            format!("greater than 0, at most {}", fmt(self.max))
+        } else {
+            format!("{} to {}", fmt(self.min), fmt(self.max))
         }
     }
 }
 
-/// One extra disturbance term as a config writes it (spec/studies.md §2):
-/// its `kind`, the `axes` it acts on, and that kind's fields (see
-/// [`TermKind::fields`]); t is simulation time, s, and values are
-/// accelerations in Δ's units. A flat record rather than a tagged enum: it
-/// parses in a fraction of the code, and a missing or foreign field is
-/// reported by its own path. [`Term::shape`] reads it as a [`Shape`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One field of a term kind.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
+pub struct TermField {
+    /// Its key in the term (`peak`).
+    pub name: &'static str,
+    /// Its unit on x, y, z.
+    pub unit: &'static str,
+    /// Its unit on φ, θ, ψ (differs from `unit` only for accelerations).
+    pub unit_attitude: &'static str,
+    /// May be left out (then 0).
+    pub optional: bool,
+    /// The values allowed.
+    pub range: Bounds,
+    /// One line on what it is.
+    pub meaning: &'static str,
+}
+
+/// One kind of extra disturbance term, as a config writes it and a front end lists it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+pub struct TermKindInfo {
+    /// The `kind` written in configs.
+    pub id: &'static str,
+    /// Its value at time t (s), in words and symbols.
+    pub value: &'static str,
+    /// Its fields, in the order [`Shape::at`] reads them.
+    pub fields: &'static [TermField],
+}
+
+/// A field in seconds (t0, widths, lengths, correlation times).
+const fn secs(name: &'static str, range: Bounds, meaning: &'static str) -> TermField {
+    TermField {
+        name,
+        unit: "s",
+        unit_attitude: "s",
+        optional: false,
+        range,
+        meaning,
+    }
+}
+
+/// A field in Δ's units: m/s² on x, y, z, rad/s² on φ, θ, ψ.
+const fn accel(
+    name: &'static str,
+    optional: bool,
+    range: Bounds,
+    meaning: &'static str,
+) -> TermField {
+    TermField {
+        name,
+        unit: "m/s²",
+        unit_attitude: "rad/s²",
+        optional,
+        range,
+        meaning,
+    }
+}
+
+/// Times and values of terms: within ±1e4.
+const SPAN: Bounds = Bounds::within(-1e4, 1e4);
+/// Lengths of time: positive, at most 1e4 s.
+const LENGTH: Bounds = Bounds::positive(1e4);
+
+/// Every kind of extra disturbance term, in [`TermKind`] order: the one
+/// place a kind's fields, units and ranges are written.
+pub const TERM_KINDS: [TermKindInfo; 5] = [
+    TermKindInfo {
+        id: "sine",
+        value: "bias + amp·sin(omega·t + phase)",
+        fields: &[
+            accel("bias", true, SPAN, "constant offset (0 when left out)"),
+            accel("amp", false, SPAN, "amplitude of the sine"),
+            TermField {
+                name: "omega",
+                unit: "rad/s",
+                unit_attitude: "rad/s",
+                optional: false,
+                range: Bounds::within(-1e3, 1e3),
+                meaning: "angular frequency",
+            },
+            TermField {
+                name: "phase",
+                unit: "rad",
+                unit_attitude: "rad",
+                optional: true,
+                range: SPAN,
+                meaning: "phase at t = 0 (0 when left out)",
+            },
+        ],
+    },
+    TermKindInfo {
+        id: "step",
+        value: "value for t ≥ t0, else 0",
+        fields: &[
+            secs("t0", SPAN, "time of the step"),
+            accel("value", false, SPAN, "height of the step"),
+        ],
+    },
+    TermKindInfo {
+        id: "pulse",
+        value: "value for t0 ≤ t < t0 + width, else 0",
+        fields: &[
+            secs("t0", SPAN, "start of the pulse"),
+            secs("width", LENGTH, "duration of the pulse"),
+            accel("value", false, SPAN, "height of the pulse"),
+        ],
+    },
+    TermKindInfo {
+        id: "gust",
+        value: "(peak/2)(1 − cos(2π(t − t0)/length)) for t0 ≤ t ≤ t0 + length, else 0 (the \"1 − cosine\" discrete gust; it peaks at t0 + length/2)",
+        fields: &[
+            secs("t0", SPAN, "start of the gust"),
+            secs("length", LENGTH, "duration of the gust"),
+            accel("peak", false, SPAN, "largest value, at t0 + length/2"),
+        ],
+    },
+    TermKindInfo {
+        id: "noise",
+        value: "coloured (Ornstein–Uhlenbeck) noise: n₀ = sigma·w₀, n_{k+1} = n_k·e^{−dt/T} + sigma·sqrt(1 − e^{−2dt/T})·w_{k+1} with T = corr_time, held over each step",
+        fields: &[
+            accel("sigma", false, Bounds::within(0.0, 1e4), "standard deviation"),
+            secs("corr_time", LENGTH, "correlation time T"),
+        ],
+    },
+];
+
+impl TermKind {
+    /// Every kind, in [`TERM_KINDS`] order.
+    pub const ALL: [TermKind; 5] = [
+        TermKind::Sine,
+        TermKind::Step,
+        TermKind::Pulse,
+        TermKind::Gust,
+        TermKind::Noise,
+    ];
+
+    /// The kind's entry in [`TERM_KINDS`].
+    pub const fn info(self) -> &'static TermKindInfo {
+        &TERM_KINDS[self as usize]
+    }
+
+    /// The id written in configs.
+    pub const fn id(self) -> &'static str {
+        self.info().id
+    }
+
+    /// The kind's fields.
+    pub const fn fields(self) -> &'static [TermField] {
+        self.info().fields
+    }
+}
+
+/// The name of a field of any kind, as the table spells it.
+fn known_field(name: &str) -> Option<&'static str> {
+    TERM_KINDS
+        .iter()
+        .flat_map(|k| k.fields)
+        .map(|f| f.name)
+        .find(|n| *n == name)
+}
+
+/// One extra disturbance term as a config writes it (docs/studies.md §2):
+/// its `kind`, the `axes` it acts on, and that kind's fields by name (see
+/// [`TERM_KINDS`]); t is simulation time, s, and values are accelerations in
+/// Δ's units. A flat record rather than a tagged enum: it parses in a
+/// fraction of the code, and a missing or foreign field is reported by its
+/// own path. [`Term::shape`] reads it for evaluation.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
+#[cfg_attr(
+    feature = "typescript",
+    tsify(type = "{ kind: TermKind; axes: AxisSet; [field: string]: number | string | string[] }")
+)]
 pub struct Term {
     /// Which term.
     pub kind: TermKind,
     /// Axes it acts on.
     pub axes: AxisSet,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub amp: Option<f64>,
-    /// rad/s
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub omega: Option<f64>,
-    /// rad
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub phase: Option<f64>,
-    /// s
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub t0: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub value: Option<f64>,
-    /// s
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub width: Option<f64>,
-    /// s
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub length: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub peak: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sigma: Option<f64>,
-    /// s
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub corr_time: Option<f64>,
+    /// The fields given, by name: a field of some kind in [`TERM_KINDS`]
+    /// (the parser refuses any other name; validation, a name of another kind).
+    pub values: BTreeMap<&'static str, f64>,
 }
-
-/// Every optional field of a [`Term`], by name.
-const TERM_FIELDS: [&str; 11] = [
-    "bias",
-    "amp",
-    "omega",
-    "phase",
-    "t0",
-    "value",
-    "width",
-    "length",
-    "peak",
-    "sigma",
-    "corr_time",
-];
 
 /// A term's field that does not fit its kind.
 #[derive(Clone, Debug, PartialEq)]
@@ -154,203 +304,250 @@ pub enum TermFieldError {
     Foreign(&'static str, f64),
 }
 
-/// An extra term read for evaluation (see [`TermKind`] for each formula).
+/// An extra term read for evaluation: its kind and its fields' values in the
+/// kind's order in [`TERM_KINDS`], those left out as 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(missing_docs)]
-pub enum Shape {
-    Sine {
-        bias: f64,
-        amp: f64,
-        omega: f64,
-        phase: f64,
-    },
-    Step {
-        t0: f64,
-        value: f64,
-    },
-    Pulse {
-        t0: f64,
-        width: f64,
-        value: f64,
-    },
-    Gust {
-        t0: f64,
-        length: f64,
-        peak: f64,
-    },
-    Noise {
-        sigma: f64,
-        corr_time: f64,
-    },
+pub struct Shape {
+    kind: TermKind,
+    v: [f64; MAX_TERM_FIELDS],
 }
 
 impl Term {
-    fn of(kind: TermKind, axes: AxisSet, set: &[(&str, f64)]) -> Self {
-        let mut t = Term {
+    /// A term of `kind` with its fields' values in the kind's order.
+    fn of(kind: TermKind, axes: AxisSet, values: &[f64]) -> Self {
+        let values = kind
+            .fields()
+            .iter()
+            .map(|f| f.name)
+            .zip(values.iter().copied());
+        Term {
             kind,
             axes,
-            ..Term::default()
-        };
-        for &(name, v) in set {
-            if let Some(slot) = t.field_mut(name) {
-                *slot = Some(v);
-            }
+            values: values.collect(),
         }
-        t
     }
     /// A sine term.
     pub fn sine(axes: AxisSet, bias: f64, amp: f64, omega: f64, phase: f64) -> Self {
-        let f = [
-            ("bias", bias),
-            ("amp", amp),
-            ("omega", omega),
-            ("phase", phase),
-        ];
-        Self::of(TermKind::Sine, axes, &f)
+        Self::of(TermKind::Sine, axes, &[bias, amp, omega, phase])
     }
     /// A step term.
     pub fn step(axes: AxisSet, t0: f64, value: f64) -> Self {
-        Self::of(TermKind::Step, axes, &[("t0", t0), ("value", value)])
+        Self::of(TermKind::Step, axes, &[t0, value])
     }
     /// A pulse term.
     pub fn pulse(axes: AxisSet, t0: f64, width: f64, value: f64) -> Self {
-        let f = [("t0", t0), ("width", width), ("value", value)];
-        Self::of(TermKind::Pulse, axes, &f)
+        Self::of(TermKind::Pulse, axes, &[t0, width, value])
     }
     /// A 1 − cos gust.
     pub fn gust(axes: AxisSet, t0: f64, length: f64, peak: f64) -> Self {
-        let f = [("t0", t0), ("length", length), ("peak", peak)];
-        Self::of(TermKind::Gust, axes, &f)
+        Self::of(TermKind::Gust, axes, &[t0, length, peak])
     }
     /// Coloured noise.
     pub fn noise(axes: AxisSet, sigma: f64, corr_time: f64) -> Self {
-        Self::of(
-            TermKind::Noise,
-            axes,
-            &[("sigma", sigma), ("corr_time", corr_time)],
-        )
+        Self::of(TermKind::Noise, axes, &[sigma, corr_time])
     }
 
     /// A field by name.
-    pub fn field(&self, name: &str) -> Option<f64> {
-        let t = self;
-        match name {
-            "bias" => t.bias,
-            "amp" => t.amp,
-            "omega" => t.omega,
-            "phase" => t.phase,
-            "t0" => t.t0,
-            "value" => t.value,
-            "width" => t.width,
-            "length" => t.length,
-            "peak" => t.peak,
-            "sigma" => t.sigma,
-            "corr_time" => t.corr_time,
-            _ => None,
-        }
-    }
-
-    fn field_mut(&mut self, name: &str) -> Option<&mut Option<f64>> {
-        let t = self;
-        Some(match name {
-            "bias" => &mut t.bias,
-            "amp" => &mut t.amp,
-            "omega" => &mut t.omega,
-            "phase" => &mut t.phase,
-            "t0" => &mut t.t0,
-            "value" => &mut t.value,
-            "width" => &mut t.width,
-            "length" => &mut t.length,
-            "peak" => &mut t.peak,
-            "sigma" => &mut t.sigma,
-            "corr_time" => &mut t.corr_time,
-            _ => return None,
-        })
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.values.get(name).copied()
     }
 
     /// The term as its kind reads it: every field the kind needs present (the
     /// ones it may leave out as 0) and no field of another kind.
     pub fn shape(&self) -> Result<Shape, TermFieldError> {
         let fields = self.kind.fields();
-        for name in TERM_FIELDS {
-            if let Some(v) = self.field(name) {
-                if !fields.iter().any(|(f, _)| *f == name) {
-                    return Err(TermFieldError::Foreign(name, v));
-                }
-            }
+        if let Some((name, v)) = self
+            .values
+            .iter()
+            .find(|(name, _)| !fields.iter().any(|f| f.name == **name))
+        {
+            return Err(TermFieldError::Foreign(name, *v));
         }
-        let get = |name: &'static str| -> Result<f64, TermFieldError> {
-            let optional = fields.iter().any(|&(f, o)| f == name && o);
-            match self.field(name) {
-                Some(v) => Ok(v),
-                None if optional => Ok(0.0),
-                None => Err(TermFieldError::Missing(name)),
+        let mut v = [0.0; MAX_TERM_FIELDS];
+        for (slot, f) in v.iter_mut().zip(fields) {
+            *slot = match self.get(f.name) {
+                Some(x) => x,
+                None if f.optional => 0.0,
+                None => return Err(TermFieldError::Missing(f.name)),
+            };
+        }
+        Ok(Shape { kind: self.kind, v })
+    }
+
+    /// Validation at `path` (`disturbance.terms.3`): axes named, exactly its
+    /// kind's fields, each finite and in its range.
+    pub fn check(&self, path: &str) -> R {
+        if self.axes.is_empty() {
+            return Err(ConfigError::invalid(
+                format!("{path}.axes"),
+                "[]",
+                "must name at least one axis (x, y, z, phi, theta, psi) or be \"all\"",
+            ));
+        }
+        let kind = self.kind.id();
+        let fields = self.kind.fields();
+        let names = || fields.iter().map(|f| f.name).collect::<Vec<_>>().join(", ");
+        let shape = match self.shape() {
+            Ok(s) => s,
+            Err(TermFieldError::Missing(name)) => {
+                return Err(ConfigError::invalid(
+                    format!("{path}.{name}"),
+                    "missing",
+                    format!("a {kind} term needs {name} (its fields: {})", names()),
+                ))
+            }
+            Err(TermFieldError::Foreign(name, v)) => {
+                return Err(ConfigError::invalid(
+                    format!("{path}.{name}"),
+                    fmt(v),
+                    format!("is not a field of a {kind} term (its fields: {})", names()),
+                ))
             }
         };
-        Ok(match self.kind {
-            TermKind::Sine => Shape::Sine {
-                bias: get("bias")?,
-                amp: get("amp")?,
-                omega: get("omega")?,
-                phase: get("phase")?,
-            },
-            TermKind::Step => Shape::Step {
-                t0: get("t0")?,
-                value: get("value")?,
-            },
-            TermKind::Pulse => Shape::Pulse {
-                t0: get("t0")?,
-                width: get("width")?,
-                value: get("value")?,
-            },
-            TermKind::Gust => Shape::Gust {
-                t0: get("t0")?,
-                length: get("length")?,
-                peak: get("peak")?,
-            },
-            TermKind::Noise => Shape::Noise {
-                sigma: get("sigma")?,
-                corr_time: get("corr_time")?,
-            },
-        })
+        fields
+            .iter()
+            .zip(shape.v)
+            .try_for_each(|(f, v)| f.range.check(&format!("{path}.{}", f.name), v))
+    }
+}
+
+impl Serialize for Term {
+    /// `kind`, `axes`, then the fields in the kind's order (any of another kind after them).
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(2 + self.values.len()))?;
+        m.serialize_entry("kind", &self.kind)?;
+        m.serialize_entry("axes", &self.axes)?;
+        let own = self.kind.fields().iter().map(|f| f.name);
+        for name in own.clone() {
+            if let Some(v) = self.get(name) {
+                m.serialize_entry(name, &v)?;
+            }
+        }
+        for (name, v) in &self.values {
+            if !own.clone().any(|n| n == *name) {
+                m.serialize_entry(name, v)?;
+            }
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Term {
+    /// `kind` and `axes` (both needed), and any field of [`TERM_KINDS`]
+    /// (`null`: left out); any other key is an unknown field.
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Term;
+            fn expecting(&self, f: &mut core::fmt::Formatter) -> core::fmt::Result {
+                f.write_str("a disturbance term: kind, axes and the kind's fields")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Term, A::Error> {
+                let (mut kind, mut axes) = (None, None);
+                let mut values = BTreeMap::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    let twice = match key.as_str() {
+                        "kind" => kind.replace(map.next_value::<TermKind>()?).is_some(),
+                        "axes" => axes.replace(map.next_value::<AxisSet>()?).is_some(),
+                        _ => {
+                            let Some(name) = known_field(&key) else {
+                                let mut known = vec!["kind", "axes"];
+                                for n in TERM_KINDS.iter().flat_map(|k| k.fields).map(|f| f.name) {
+                                    if !known.contains(&n) {
+                                        known.push(n);
+                                    }
+                                }
+                                return Err(de::Error::custom(format!(
+                                    "unknown field `{key}`, expected one of {}",
+                                    known.join(", ")
+                                )));
+                            };
+                            match map.next_value::<Option<f64>>()? {
+                                Some(v) => values.insert(name, v).is_some(),
+                                None => values.remove(name).is_some(),
+                            }
+                        }
+                    };
+                    if twice {
+                        return Err(de::Error::custom(format!("duplicate field `{key}`")));
+                    }
+                }
+                Ok(Term {
+                    kind: kind.ok_or_else(|| de::Error::missing_field("kind"))?,
+                    axes: axes.ok_or_else(|| de::Error::missing_field("axes"))?,
+                    values,
+                })
+            }
+        }
+        d.deserialize_map(V)
     }
 }
 
 impl Shape {
     /// The term's value at t (noise: 0, it is a state; see [`DisturbanceEval`]).
+    /// Each kind reads its fields in its order in [`TERM_KINDS`].
     #[inline]
     fn at(&self, t: f64) -> f64 {
-        match *self {
-            Shape::Sine {
-                bias,
-                amp,
-                omega,
-                phase,
-            } => bias + amp * math::sin(omega * t + phase),
-            Shape::Step { t0, value } => {
+        match self.kind {
+            TermKind::Sine => {
+                let [bias, amp, omega, phase] = self.v;
+                bias + amp * math::sin(omega * t + phase)
+            }
+            TermKind::Step => {
+                let [t0, value, ..] = self.v;
                 if t >= t0 {
                     value
                 } else {
                     0.0
                 }
             }
-            Shape::Pulse { t0, width, value } => {
+            TermKind::Pulse => {
+                let [t0, width, value, _] = self.v;
                 if t >= t0 && t < t0 + width {
                     value
                 } else {
                     0.0
                 }
             }
-            Shape::Gust { t0, length, peak } => {
+            TermKind::Gust => {
+                let [t0, length, peak, _] = self.v;
                 if t >= t0 && t <= t0 + length {
                     0.5 * peak * (1.0 - math::cos(2.0 * core::f64::consts::PI * (t - t0) / length))
                 } else {
                     0.0
                 }
             }
-            Shape::Noise { .. } => 0.0,
+            TermKind::Noise => 0.0,
         }
     }
+}
+
+/// The table of term kinds as Markdown (`docs/disturbances.md` holds it; a
+/// test checks that it is current): one row per field.
+pub fn markdown_table() -> String {
+    let mut out = String::from("| kind | value | field | unit | may be left out | allowed | meaning |\n|---|---|---|---|---|---|---|\n");
+    for k in &TERM_KINDS {
+        for (i, f) in k.fields.iter().enumerate() {
+            let (kind, value) = if i == 0 {
+                (format!("`{}`", k.id), k.value.replace('|', "\\|"))
+            } else {
+                (String::new(), String::new())
+            };
+            let unit = if f.unit == f.unit_attitude {
+                f.unit.to_string()
+            } else {
+                format!("{} ({} on φ, θ, ψ)", f.unit, f.unit_attitude)
+            };
+            out += &format!(
+                "| {kind} | {value} | `{}` | {unit} | {} | {} | {} |\n",
+                f.name,
+                if f.optional { "yes (0)" } else { "no" },
+                f.range.describe(),
+                f.meaning
+            );
+        }
+    }
+    out
 }
 
 /// A set of axes, written `"all"` or as a list of ids (`["x", "z"]`).
@@ -517,7 +714,7 @@ pub struct DisturbanceEval {
 
 impl DisturbanceEval {
     /// Prepares `d` for evaluation, with RK4 stages dt apart and noise drawn
-    /// from the run's `seed` (the axis streams of spec/studies.md §1).
+    /// from the run's `seed` (the axis streams of docs/studies.md §1).
     pub fn new(d: &Disturbance, dt: f64, seed: u64) -> Self {
         let on = d.enabled && d.scale != 0.0;
         let mut eval = Self {
@@ -542,8 +739,10 @@ impl DisturbanceEval {
             // does not read is left out rather than guessed at.
             let Ok(shape) = term.shape() else { continue };
             let axes = term.axes;
-            match shape {
-                Shape::Noise { sigma, corr_time } => {
+            match shape.kind {
+                TermKind::Noise => {
+                    // Its fields in table order: sigma, corr_time.
+                    let [sigma, corr_time, ..] = shape.v;
                     let decay = math::exp(-dt / corr_time);
                     let kick = d.scale * sigma * math::sqrt(1.0 - decay * decay);
                     for axis in axes.iter() {
@@ -670,5 +869,111 @@ impl DisturbanceEval {
             let n = &mut self.noise[i];
             n.n = n.n * n.decay + n.kick * w;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table and the enum agree: kind i of [`TermKind::ALL`] is entry i
+    /// of [`TERM_KINDS`] and its serde name is the entry's id; a kind's fields
+    /// are distinct and fit [`Shape`]; a name shared by kinds means the same
+    /// unit in each (a config's `t0` is in seconds whatever the kind).
+    #[test]
+    fn table_matches_the_kinds() {
+        for (i, k) in TermKind::ALL.into_iter().enumerate() {
+            assert_eq!(k as usize, i);
+            assert_eq!(serde_json::to_value(k).unwrap(), k.id());
+            let names: Vec<_> = k.fields().iter().map(|f| f.name).collect();
+            assert!(names.len() <= MAX_TERM_FIELDS, "{names:?}");
+            for (j, n) in names.iter().enumerate() {
+                assert!(!names[..j].contains(n), "{} lists {n} twice", k.id());
+            }
+        }
+        let all: Vec<&TermField> = TERM_KINDS.iter().flat_map(|k| k.fields).collect();
+        for a in &all {
+            for b in all.iter().filter(|b| b.name == a.name) {
+                assert_eq!(
+                    (a.unit, a.unit_attitude),
+                    (b.unit, b.unit_attitude),
+                    "{}",
+                    a.name
+                );
+            }
+        }
+    }
+
+    /// Each kind's value reads its fields by the table's names: a term built
+    /// from named values (not the constructors' order) gives the formula
+    /// written with those names.
+    #[test]
+    fn shapes_read_fields_by_name() {
+        let named = |kind: TermKind, v: &[(&'static str, f64)]| {
+            let t = Term {
+                kind,
+                axes: AxisSet::all(),
+                values: v.iter().copied().collect(),
+            };
+            t.shape().expect("the kind's fields")
+        };
+        let s = named(
+            TermKind::Sine,
+            &[("phase", 0.3), ("omega", 2.0), ("amp", 5.0), ("bias", 0.7)],
+        );
+        assert_eq!(s.at(1.5), 0.7 + 5.0 * math::sin(2.0 * 1.5 + 0.3));
+        let s = named(TermKind::Step, &[("value", 4.0), ("t0", 2.0)]);
+        assert_eq!((s.at(1.9), s.at(2.0)), (0.0, 4.0));
+        let s = named(
+            TermKind::Pulse,
+            &[("value", 4.0), ("width", 0.5), ("t0", 2.0)],
+        );
+        assert_eq!((s.at(1.9), s.at(2.4), s.at(2.5)), (0.0, 4.0, 0.0));
+        let s = named(
+            TermKind::Gust,
+            &[("peak", 3.0), ("length", 2.0), ("t0", 1.0)],
+        );
+        assert_eq!((s.at(0.9), s.at(2.0), s.at(3.1)), (0.0, 3.0, 0.0));
+        let s = named(TermKind::Noise, &[("corr_time", 0.2), ("sigma", 0.3)]);
+        assert_eq!(s.v[..2], [0.3, 0.2]);
+    }
+
+    /// A term reads and writes as a flat record: kind, axes, the kind's
+    /// fields in table order; a `null` field is left out; an unknown key, a
+    /// key given twice and a missing kind are refused by name.
+    #[test]
+    fn terms_parse_and_print_flat() {
+        let t: Term = serde_json::from_str(
+            r#"{"value": -1, "width": 0.5, "axes": ["z"], "kind": "pulse", "t0": 2}"#,
+        )
+        .unwrap();
+        assert_eq!(t, Term::pulse(AxisSet::of(&[Axis::Z]), 2.0, 0.5, -1.0));
+        assert_eq!(
+            serde_json::to_string(&t).unwrap(),
+            r#"{"kind":"pulse","axes":["z"],"t0":2.0,"width":0.5,"value":-1.0}"#
+        );
+        let t: Term = serde_json::from_str(
+            r#"{"kind": "sine", "axes": "all", "amp": 1, "omega": 2, "bias": null}"#,
+        )
+        .unwrap();
+        assert_eq!(t.get("bias"), None);
+        let err = |s: &str| serde_json::from_str::<Term>(s).unwrap_err().to_string();
+        assert!(
+            err(r#"{"kind": "gust", "axes": "all", "gusty": 1}"#).contains("unknown field `gusty`")
+        );
+        assert!(err(r#"{"kind": "gust", "axes": "all", "t0": 1, "t0": 2}"#)
+            .contains("duplicate field `t0`"));
+        assert!(err(r#"{"axes": "all", "t0": 1}"#).contains("missing field `kind`"));
+    }
+
+    /// `docs/disturbances.md` holds the table as [`markdown_table`] prints it.
+    #[test]
+    fn docs_table_is_current() {
+        let doc = include_str!("../docs/disturbances.md");
+        let table = markdown_table();
+        assert!(
+            doc.contains(&table),
+            "docs/disturbances.md differs from the table of term kinds; put this in it:\n{table}"
+        );
     }
 }

@@ -6,7 +6,7 @@ use crate::axes::{Axis, Input};
 use crate::control::dsc::FilterStart;
 use crate::control::rbf::MAX_CENTRES;
 use crate::control::Tunable;
-use crate::disturbance::{AxisSet, Disturbance, Term};
+use crate::disturbance::{AxisSet, Disturbance, Term, TermKindInfo, TERM_KINDS};
 use crate::error::ConfigError;
 use crate::reference::{Reference, Signal, Waypoint};
 use crate::sim::config::{
@@ -316,7 +316,8 @@ pub struct Caps {
 
 /// Everything a front end needs to present runs without re-spelling the
 /// core: the scenarios and controller presets, each controller's tunable
-/// gains, the axes, the inputs, the trace columns and the config caps. The
+/// gains, the axes, the inputs, the trace columns, the config caps and the
+/// kinds of disturbance term. The
 /// CLI's `scenarios --format json` and the Wasm `catalogue()` print this.
 #[derive(Clone, Debug, Serialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
@@ -340,6 +341,9 @@ pub struct Catalogue {
     /// The parameters a true plant (`plant`, beside the controllers'
     /// `params`) may set.
     pub plant_fields: [&'static str; 5],
+    /// The kinds of extra disturbance term (`disturbance.terms`), each with
+    /// its fields' names, units, ranges and meanings.
+    pub disturbance_terms: &'static [TermKindInfo],
 }
 
 /// The catalogue (see [`Catalogue`]).
@@ -382,6 +386,7 @@ pub fn catalogue() -> Catalogue {
             max_rbf_centres: MAX_CENTRES,
         },
         plant_fields: crate::sim::world::PlantOverride::FIELDS,
+        disturbance_terms: &TERM_KINDS,
     }
 }
 

@@ -2,7 +2,7 @@
 //! Each failure names the field's dotted path, the value and what is allowed.
 
 use super::config::*;
-use crate::disturbance::{Shape, Term, TermFieldError, MAX_TERMS};
+use crate::disturbance::MAX_TERMS;
 use crate::error::rules::{fmt, per_axis, positive, within, R};
 use crate::error::ConfigError;
 use crate::model::Range;
@@ -144,7 +144,7 @@ pub fn validate(c: &SimConfig) -> R {
         ));
     }
     for (i, t) in d.terms.iter().enumerate() {
-        term(&format!("disturbance.terms.{i}"), t)?;
+        t.check(&format!("disturbance.terms.{i}"))?;
     }
 
     if c.random_seed >= SEED_LIMIT {
@@ -189,82 +189,6 @@ pub fn validate(c: &SimConfig) -> R {
 
     c.controller.validate(c.dt)?;
     super::theory::validate(c)
-}
-
-/// An extra disturbance term: axes named, exactly its kind's fields, each
-/// finite and in range.
-fn term(path: &str, t: &Term) -> R {
-    if t.axes.is_empty() {
-        return Err(ConfigError::invalid(
-            format!("{path}.axes"),
-            "[]",
-            "must name at least one axis (x, y, z, phi, theta, psi) or be \"all\"",
-        ));
-    }
-    let f = |field: &str| format!("{path}.{field}");
-    let kind = t.kind.id();
-    let names = || {
-        t.kind
-            .fields()
-            .iter()
-            .map(|(n, _)| *n)
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let shape = match t.shape() {
-        Ok(s) => s,
-        Err(TermFieldError::Missing(name)) => {
-            return Err(ConfigError::invalid(
-                f(name),
-                "missing",
-                format!("a {kind} term needs {name} (its fields: {})", names()),
-            ))
-        }
-        Err(TermFieldError::Foreign(name, v)) => {
-            return Err(ConfigError::invalid(
-                f(name),
-                fmt(v),
-                format!("is not a field of a {kind} term (its fields: {})", names()),
-            ))
-        }
-    };
-    let time = |field: &str, v: f64| within(&f(field), v, -1e4, 1e4);
-    let value = |field: &str, v: f64| within(&f(field), v, -1e4, 1e4);
-    match shape {
-        Shape::Sine {
-            bias,
-            amp,
-            omega,
-            phase,
-        } => {
-            value("bias", bias)?;
-            value("amp", amp)?;
-            within(&f("omega"), omega, -1e3, 1e3)?;
-            within(&f("phase"), phase, -1e4, 1e4)
-        }
-        Shape::Step { t0, value: v } => {
-            time("t0", t0)?;
-            value("value", v)
-        }
-        Shape::Pulse {
-            t0,
-            width,
-            value: v,
-        } => {
-            time("t0", t0)?;
-            positive(&f("width"), width, 1e4)?;
-            value("value", v)
-        }
-        Shape::Gust { t0, length, peak } => {
-            time("t0", t0)?;
-            positive(&f("length"), length, 1e4)?;
-            value("peak", peak)
-        }
-        Shape::Noise { sigma, corr_time } => {
-            within(&f("sigma"), sigma, 0.0, 1e4)?;
-            positive(&f("corr_time"), corr_time, 1e4)
-        }
-    }
 }
 
 /// Waypoints: 1 to MAX_WAYPOINTS of them, the first at t = 0, times strictly

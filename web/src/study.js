@@ -22,14 +22,15 @@ const DEFAULT_METRIC = 'iae.z';
 const DOF = { x: 'x', y: 'y', z: 'z', phi: 'φ', theta: 'θ', psi: 'ψ' };
 const MAX_URL_STUDY = 8000; // characters of the address's study
 
-// The world models' fields a study may sweep or draw, beside the controls' own.
+// The world models' fields a study may sweep or draw, beside the controls' own
+// (a disturbance term's field: its words and unit from the catalogue's term table).
 const WORLD = [
   { path: 'plant.m', label: 'true plant mass m', min: 0.3, max: 1.5, unit: 'kg' },
   { path: 'params.m', label: "controllers' model mass m", min: 0.3, max: 1.5, unit: 'kg' },
   { path: 'disturbance.scale', label: 'Δ scale (Eq. 50)', min: 0, max: 3 },
   { path: 'disturbance.omega', label: 'Δ frequency ω (Eq. 50)', min: 0.1, max: 5, unit: 'rad/s' },
-  { path: 'disturbance.terms.0.peak', label: 'first disturbance term: gust peak (scenario E)', min: 0, max: 10, unit: 'm/s²' },
-  { path: 'disturbance.terms.0.t0', label: 'first disturbance term: start t0 (scenario E)', min: 0, max: 30, unit: 's' },
+  { path: 'disturbance.terms.0.peak', term: ['gust', 'peak'], min: 0, max: 10 },
+  { path: 'disturbance.terms.0.t0', term: ['gust', 't0'], min: 0, max: 30 },
   { path: 'actuator.time_constant', label: 'actuator lag τ', min: 0, max: 0.2, unit: 's' },
   { path: 'random_seed', label: 'random_seed (noise terms, sensor noise)', seedOnly: true },
 ];
@@ -57,6 +58,16 @@ export const STUDY_PRESETS = {
   },
 };
 
+/** WORLD with each term field's label and unit read from `cat.disturbance_terms` (scenario E's first term is a gust on x). */
+function worldOf(cat) {
+  return WORLD.map((w) => {
+    if (!w.term) return w;
+    const f = cat.disturbance_terms.find((k) => k.id === w.term[0])?.fields.find((x) => x.name === w.term[1]);
+    if (!f) throw new Error(`the catalogue has no ${w.term.join(' field ')}`);
+    return { ...w, label: `first disturbance term: ${w.term[0]} ${f.name}, ${f.meaning} (scenario E)`, unit: f.unit };
+  });
+}
+
 /** The metric `key` of a row's metrics (null if absent). */
 export function metricOf(metrics, key) {
   if (!metrics) return NaN;
@@ -73,7 +84,7 @@ export function parameterList(cat) {
     const s = CONTROL_SPECS[id];
     out.push({ path: s.path, label: s.label + (s.unit ? ` (${s.unit})` : ''), min: s.min, max: s.max, log: !!s.log });
   }
-  for (const w of WORLD) if (!w.seedOnly) out.push({ ...w, label: w.label + (w.unit ? ` (${w.unit})` : '') });
+  for (const w of worldOf(cat)) if (!w.seedOnly) out.push({ ...w, label: w.label + (w.unit ? ` (${w.unit})` : '') });
   for (const k of cat.kinds) {
     const name = k.title.replace(/ \(.*\)$/, '');
     for (const p of k.tuning) {
@@ -146,7 +157,8 @@ export function buildStudy(root, page) {
     });
     return { path, lo: lo.input, hi: hi.input, n: n.input, space, fs };
   });
-  const drawOptions = [['', '(none)'], ...WORLD.map((w) => [w.path, w.label]), ...params.filter((p) => !WORLD.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
+  const world = worldOf(cat);
+  const drawOptions = [['', '(none)'], ...world.map((w) => [w.path, w.label]), ...params.filter((p) => !world.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
   const draws = [0, 1, 2].map((k) => {
     const path = select(`study-rnd${k}-path`, drawOptions, '');
     const kind = select(`study-rnd${k}-kind`, [['uniform', 'uniform [a, b]'], ['normal', 'normal (mean a, sd b)'], ['scale', 'scale: × U(1 − a, 1 + a)'], ['seed', 'a fresh seed']], 'uniform');
@@ -154,7 +166,7 @@ export function buildStudy(root, page) {
     const b = num(`study-rnd${k}-b`, 'b');
     const err = errLine(`random-${k}`, path, kind, a.input, b.input);
     path.addEventListener('change', () => {
-      const w = WORLD.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
+      const w = world.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
       if (w?.seedOnly) kind.value = 'seed';
       else if (w && !a.input.value) { a.input.value = String(w.min); b.input.value = String(w.max); }
     });
