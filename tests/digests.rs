@@ -1,18 +1,24 @@
 //! Bit-identical everywhere: every catalogued run (each scenario with each
-//! controller, full 30 s) produces exactly the trace digest stored in
+//! controller, full 30 s) produces exactly the digests stored in
 //! `tests/vectors/digests.json`, natively (`cargo test`) and in Node
-//! (`wasm-pack test --node`). The digest covers every trace sample's bits and
-//! the final state, so one flipped bit anywhere fails the test.
+//! (`wasm-pack test --node`): the digest of every trace column (its samples'
+//! bits), the run digest (the physical columns and the final state) and the
+//! legacy digest (every sample of the columns there were before per-column
+//! digests, with their names, and the final state: the format older links
+//! carry). One flipped bit anywhere fails the test; a new column is one new
+//! entry per row, and moves no stored value.
 //!
 //! A few variants off the catalogue do the same for code paths the catalogue
 //! does not reach: 7 and 15 RBF centres (the 8-pair rows), an uneven grid (one
 //! exponential per centre), a leakage factor that folds the weight scale back
 //! often, references that share a frequency with different phases, and every
-//! world model of spec/studies.md (random streams, terms, sensor noise, a
+//! world model of docs/studies.md (random streams, terms, sensor noise, a
 //! true plant, actuator lag, waypoints) in one run.
 //!
-//! After an intended numerical change, regenerate the file natively with
-//! `ROTORLAB_BLESS=1 cargo test --release --test digests` and say why in the commit.
+//! After an intended numerical change, or to add a new column's digests,
+//! regenerate the file natively with
+//! `ROTORLAB_BLESS=1 cargo test --release --test digests` and say why in the
+//! commit (`git diff` shows which values moved).
 
 mod common;
 use common::*;
@@ -52,7 +58,7 @@ const VARIANTS: [(&str, &str, &str, &str); 6] = [
         "pd",
         r#"{"reference": {"x": {"amp": 0.5, "omega": 0.8, "phase": 1.2}, "y": {"amp": 0.3, "omega": 0.8, "phase": -0.4}, "z": {"offset": 2, "rate": 0.05, "amp": 0.2, "omega": -0.8}}}"#,
     ),
-    // Every world model at once (spec/studies.md §1–5): the random streams,
+    // Every world model at once (docs/studies.md §1–5): the random streams,
     // the terms, sensor noise, the true plant and the lag, bit for bit.
     (
         "world",
@@ -77,7 +83,41 @@ const VARIANTS: [(&str, &str, &str, &str); 6] = [
     ),
 ];
 
-fn variants() -> Vec<(String, String, serde_json::Value)> {
+/// What the file stores of one run.
+struct Digests {
+    run: String,
+    legacy: String,
+    columns: Vec<(String, String)>,
+    iae: serde_json::Value,
+}
+
+impl Digests {
+    fn of(run: &rotorlab::RunResult) -> Self {
+        Self {
+            run: run.digest(),
+            legacy: run.legacy_digest(),
+            columns: run.column_digests(),
+            iae: serde_json::to_value(run.metrics.iae).expect("serialisable"),
+        }
+    }
+    /// The row's stored fields beside `key`.
+    fn row(&self, key: serde_json::Value) -> serde_json::Value {
+        let columns: serde_json::Map<_, _> = self
+            .columns
+            .iter()
+            .map(|(n, d)| (n.clone(), d.clone().into()))
+            .collect();
+        let mut row = serde_json::json!({
+            "digest": self.run, "legacy_digest": self.legacy, "columns": columns, "iae": self.iae,
+        });
+        if let (Some(row), Some(key)) = (row.as_object_mut(), key.as_object()) {
+            row.extend(key.clone());
+        }
+        row
+    }
+}
+
+fn variants() -> Vec<(String, Digests)> {
     VARIANTS
         .iter()
         .map(|(name, s, c, overlay)| {
@@ -91,16 +131,12 @@ fn variants() -> Vec<(String, String, serde_json::Value)> {
                 "{name} diverged: {:?}",
                 run.diverged
             );
-            (
-                name.to_string(),
-                run.digest(),
-                serde_json::to_value(run.metrics.iae).expect("serialisable"),
-            )
+            (name.to_string(), Digests::of(&run))
         })
         .collect()
 }
 
-fn compute() -> Vec<(String, String, String, serde_json::Value)> {
+fn compute() -> Vec<(String, String, Digests)> {
     rotorlab::scenarios::runs()
         .map(|(s, c)| {
             let cfg = rotorlab::scenarios::config(s, c).expect("catalogued");
@@ -109,16 +145,18 @@ fn compute() -> Vec<(String, String, String, serde_json::Value)> {
                 .expect("catalogued")
                 .beyond_paper;
             assert!(beyond || run.diverged.is_none(), "{s}/{c} diverged");
-            (
-                s.to_string(),
-                c.to_string(),
-                run.digest(),
-                serde_json::to_value(run.metrics.iae).expect("serialisable"),
-            )
+            (s.to_string(), c.to_string(), Digests::of(&run))
         })
         .collect()
 }
 
+/// Every catalogued run and every variant has the stored digests: each
+/// column's, the run digest and the legacy digest, and its IAE per axis,
+/// bit for bit. The legacy digests are the values this file held as
+/// `digest` before per-column digests came in (moved unchanged into
+/// `legacy_digest` then): recomputed here, natively and under Node, they
+/// show that no value moved with the new format, and keep older links
+/// checkable.
 #[wasm_bindgen_test(unsupported = test)]
 fn catalogue_digests_match_stored() {
     let runs = compute();
@@ -127,14 +165,14 @@ fn catalogue_digests_match_stored() {
     if std::env::var_os("ROTORLAB_BLESS").is_some() {
         let rows: Vec<_> = runs
             .iter()
-            .map(|(s, c, d, iae)| serde_json::json!({ "scenario": s, "controller": c, "digest": d, "iae": iae }))
+            .map(|(s, c, d)| d.row(serde_json::json!({ "scenario": s, "controller": c })))
             .collect();
         let var_rows: Vec<_> = vars
             .iter()
-            .map(|(n, d, iae)| serde_json::json!({ "variant": n, "digest": d, "iae": iae }))
+            .map(|(n, d)| d.row(serde_json::json!({ "variant": n })))
             .collect();
         let doc = serde_json::json!({
-            "doc": "FNV-1a-64 (word-wise) digest of every trace sample's bits and the final state, per catalogued run (30 s, dt = 1e-3, trace every 10 steps) and per variant of tests/digests.rs (6 s); checked natively and under wasm-pack test --node. Regenerate: ROTORLAB_BLESS=1 cargo test --release --test digests",
+            "doc": "Per catalogued run (30 s, dt = 1e-3, trace every 10 steps) and per variant of tests/digests.rs (6 s), FNV-1a-64 (word-wise) digests: `columns`, each trace column's samples' bits; `digest`, the run digest (time, state, references and inputs, each after its name, then the final state: RunResult::digest); `legacy_digest`, the same hashing over every column there was before per-column digests (RunResult::legacy_digest, what older page links carry). Checked natively and under wasm-pack test --node. Regenerate: ROTORLAB_BLESS=1 cargo test --release --test digests",
             "runs": rows,
             "variants": var_rows
         });
@@ -149,7 +187,7 @@ fn catalogue_digests_match_stored() {
     let stored = json(STORED);
     let rows = stored["runs"].as_array().expect("runs");
     assert_eq!(rows.len(), runs.len(), "catalogue size changed: re-bless");
-    for ((s, c, d, iae), row) in runs.iter().zip(rows) {
+    for ((s, c, d), row) in runs.iter().zip(rows) {
         assert_eq!(
             (s.as_str(), c.as_str()),
             (
@@ -157,30 +195,65 @@ fn catalogue_digests_match_stored() {
                 row["controller"].as_str().unwrap_or("")
             )
         );
-        same_bits(&format!("{s}/{c}"), d, iae, row);
+        same_bits(&format!("{s}/{c}"), d, row);
     }
     let stored_vars = stored["variants"].as_array().expect("variants");
     assert_eq!(stored_vars.len(), vars.len(), "variants changed: re-bless");
-    for ((n, d, iae), row) in vars.iter().zip(stored_vars) {
+    for ((n, d), row) in vars.iter().zip(stored_vars) {
         assert_eq!(n, row["variant"].as_str().unwrap_or(""));
-        same_bits(n, d, iae, row);
+        same_bits(n, d, row);
     }
 }
 
-/// The run's IAE per axis and its digest equal the stored row's, bit for bit.
-fn same_bits(what: &str, digest: &str, iae: &serde_json::Value, row: &serde_json::Value) {
+/// The run's IAE per axis and its digests equal the stored row's, bit for
+/// bit; it has exactly the stored columns.
+fn same_bits(what: &str, d: &Digests, row: &serde_json::Value) {
     for axis in rotorlab::axes::Axis::ALL.map(|a| a.id()) {
         assert_eq!(
-            f(&iae[axis]).to_bits(),
+            f(&d.iae[axis]).to_bits(),
             f(&row["iae"][axis]).to_bits(),
             "{what} iae {axis}"
         );
     }
+    let stored = row["columns"].as_object().expect("columns");
+    for (name, digest) in &d.columns {
+        let Some(want) = stored.get(name) else {
+            panic!("{what}: column {name} has no stored digest; a new column? ROTORLAB_BLESS=1 adds it and moves no stored value")
+        };
+        assert_eq!(digest, want.as_str().unwrap_or(""), "{what} column {name}");
+    }
+    for name in stored.keys() {
+        assert!(
+            d.columns.iter().any(|(n, _)| n == name),
+            "{what}: stored column {name} is no longer recorded"
+        );
+    }
     assert_eq!(
-        digest,
+        d.run,
         row["digest"].as_str().unwrap_or(""),
-        "{what} digest"
+        "{what} run digest"
     );
+    assert_eq!(
+        d.legacy,
+        row["legacy_digest"].as_str().unwrap_or(""),
+        "{what} legacy digest (the format before per-column digests)"
+    );
+}
+
+/// A run with 30 more columns (`theory.record`, an observer that changes no
+/// number) keeps its run digest and every other column's digest: adding a
+/// column moves no digest of the columns there were.
+#[wasm_bindgen_test(unsupported = test)]
+fn more_columns_move_no_digest() {
+    let cfg = rotorlab::scenarios::config("B", "proposed").expect("catalogued");
+    let plain = rotorlab::simulate(&cfg).expect("valid");
+    let mut with = cfg.clone();
+    with.theory.record = true;
+    let more = rotorlab::simulate(&with).expect("valid");
+    let (a, b) = (plain.column_digests(), more.column_digests());
+    assert_eq!(b.len(), a.len() + 30, "theory.record adds 30 columns");
+    assert_eq!(&b[..a.len()], &a[..]);
+    assert_eq!(plain.digest(), more.digest());
 }
 
 const STUDY_STORED: &str = include_str!("vectors/study_digests.json");

@@ -472,8 +472,10 @@ fn closed_loop_b_proposed() {
     );
 }
 
-/// The Eq. 42 report of scenario B (proposed, `theory.record`) and the digest
-/// of that run's trace, theory columns included, equal the stored file
+/// The Eq. 42 report of scenario B (proposed, `theory.record`) and the
+/// digests of that run (each column's, theory columns included, the run
+/// digest and the legacy one, which is the value this file held as `digest`
+/// before per-column digests) equal the stored file
 /// (rotorlab's own output, not an independent one) bit for bit, natively and
 /// under Wasm; `tests/cli.rs` checks the CLI's `run --theory --format json`
 /// against the same file, so the CLI and Wasm give the same numbers.
@@ -485,8 +487,10 @@ fn stability_report_b() {
     let run = rotorlab::simulate(&cfg).unwrap();
     let st = rotorlab::sim::stability(&cfg, &run).unwrap();
     let got = serde_json::json!({
-        "doc": "rotorlab's Eq. 42 report of scenario B, proposed, theory.record (tests/vectors.rs stability_report_b); regenerate with ROTORLAB_BLESS=1 cargo test --release --test vectors",
+        "doc": "rotorlab's Eq. 42 report of scenario B, proposed, theory.record, and the digests of that run: each column's, the run digest and the legacy one (tests/vectors.rs stability_report_b); regenerate with ROTORLAB_BLESS=1 cargo test --release --test vectors",
         "digest": run.digest(),
+        "legacy_digest": run.legacy_digest(),
+        "columns": run.column_digests().into_iter().map(|(n, d)| (n, d.into())).collect::<serde_json::Map<_, _>>(),
         "stability": serde_json::to_value(&st).unwrap(),
     });
     #[cfg(not(target_arch = "wasm32"))]
@@ -499,9 +503,11 @@ fn stability_report_b() {
         return;
     }
     let stored = json(include_str!("vectors/stability_B.json"));
+    assert_eq!(got["columns"], stored["columns"], "digest of each column");
+    assert_eq!(got["digest"], stored["digest"], "run digest");
     assert_eq!(
-        got["digest"], stored["digest"],
-        "digest of the recorded run"
+        got["legacy_digest"], stored["legacy_digest"],
+        "legacy digest of the recorded run"
     );
     assert_eq!(got["stability"], stored["stability"]);
 }

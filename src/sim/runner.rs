@@ -2,7 +2,7 @@
 
 use super::config::SimConfig;
 use super::theory::{Observer, TheoryObservations, WeightSnapshots};
-use super::trace::{optional_row, row, Fnv64, Optional, Recorder, StepRecord, Trace};
+use super::trace::{self, optional_row, row, Fnv64, Optional, Recorder, StepRecord, Trace};
 use super::validate::validate;
 use super::world::{Lag, Sensor};
 use crate::axes::{Axis, Input, PerAxis};
@@ -49,14 +49,30 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    /// A digest of every trace sample's exact bits (with the column names) and
-    /// the final state: equal digests mean bit-identical runs.
+    /// The run digest: the exact bits of the physical columns
+    /// ([`trace::RUN_DIGEST_GROUPS`]: time, state, references, inputs), each
+    /// after its name, and of the final state. Equal digests mean the plant
+    /// went the same way to the bit; a column added to the trace moves none.
+    /// (The other columns have their own digests, [`RunResult::column_digests`].)
     pub fn digest(&self) -> String {
+        self.digest_over(&trace::names_of(&trace::RUN_DIGEST_GROUPS))
+    }
+
+    /// The digest as it was before per-column digests (what older links and
+    /// files carry): the same hashing over every column of the frozen list
+    /// [`trace::LEGACY_DIGEST_GROUPS`] that the trace has, then the final state.
+    pub fn legacy_digest(&self) -> String {
+        self.digest_over(&trace::names_of(&trace::LEGACY_DIGEST_GROUPS))
+    }
+
+    /// Each trace column's digest (its values' bits only), by name, in trace order.
+    pub fn column_digests(&self) -> Vec<(String, String)> {
+        self.trace.column_digests()
+    }
+
+    fn digest_over(&self, names: &[String]) -> String {
         let mut h = Fnv64::default();
-        for (name, col) in self.trace.names().iter().zip(self.trace.columns()) {
-            h.bytes(name.as_bytes());
-            col.iter().for_each(|v| h.f64(*v));
-        }
+        self.trace.feed(&mut h, names);
         self.final_state.to_array().iter().for_each(|v| h.f64(*v));
         h.hex()
     }
@@ -361,5 +377,26 @@ fn run<L: AxisLaw, const WORLD: bool>(
         trace,
         theory,
         weights,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// A column added to the trace (say a new controller's integrator)
+    /// moves neither the run digest nor the legacy digest nor any other
+    /// column's digest, and has a digest of its own.
+    #[test]
+    fn a_new_column_moves_no_digest() {
+        let cfg = crate::scenarios::config("B", "pd").expect("catalogued");
+        let run = super::simulate(&cfg).expect("valid");
+        let mut more = run.clone();
+        let rows: Vec<f64> = (0..run.trace.len()).map(|r| r as f64).collect();
+        more.trace.push_rows(vec!["integral_z".into()], &rows);
+        assert_eq!(more.digest(), run.digest());
+        assert_eq!(more.legacy_digest(), run.legacy_digest());
+        let (a, b) = (run.column_digests(), more.column_digests());
+        assert_eq!(&b[..a.len()], &a[..]);
+        assert_eq!(b.len(), a.len() + 1);
+        assert_eq!(b[a.len()].0, "integral_z");
     }
 }

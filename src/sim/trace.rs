@@ -111,6 +111,22 @@ pub enum Names {
 }
 
 impl Names {
+    /// The column names, in table order.
+    pub fn expand(&self) -> Vec<String> {
+        match self {
+            Names::One(n) => vec![n.to_string()],
+            Names::Axes(p) => Axis::ALL.map(|a| p.replace("{}", a.id())).to_vec(),
+            Names::Inputs(patterns) => Input::ALL
+                .iter()
+                .flat_map(|i| patterns.iter().map(|(p, _)| p.replace("{}", i.id())))
+                .collect(),
+            Names::PlantInputs(p) => Input::ALL[..4]
+                .iter()
+                .map(|i| p.replace("{}", i.id()))
+                .collect(),
+        }
+    }
+
     const fn len(&self) -> usize {
         match self {
             Names::One(_) => 1,
@@ -632,6 +648,34 @@ impl Trace {
         self.len == 0
     }
 
+    /// The digest of one column: its values' exact bits ([`Fnv64::f64`]),
+    /// nothing else, so that it stays when other columns come or go.
+    pub fn column_digest(col: &[f64]) -> String {
+        let mut h = Fnv64::default();
+        col.iter().for_each(|v| h.f64(*v));
+        h.hex()
+    }
+
+    /// Every column's digest ([`Trace::column_digest`]), by name, in trace order.
+    pub fn column_digests(&self) -> Vec<(String, String)> {
+        self.names
+            .iter()
+            .zip(self.columns())
+            .map(|(n, c)| (n.clone(), Self::column_digest(c)))
+            .collect()
+    }
+
+    /// Feeds each of `names` that the trace has, in the order given: its
+    /// name's bytes, then its values' bits.
+    pub fn feed(&self, h: &mut Fnv64, names: &[String]) {
+        for name in names {
+            if let Some(col) = self.column(name) {
+                h.bytes(name.as_bytes());
+                col.iter().for_each(|v| h.f64(*v));
+            }
+        }
+    }
+
     /// Keeps only the columns whose names `keep` accepts.
     pub fn retain(&mut self, mut keep: impl FnMut(&str) -> bool) {
         let mut names = Vec::new();
@@ -674,6 +718,54 @@ impl Serialize for Trace {
         }
         m.end()
     }
+}
+
+/// The columns of the run digest ([`crate::RunResult::digest`]): the
+/// physical run, what the plant did and what it was asked and given, in this
+/// order: time `t`; the state (`x` … `psi`, `x_dot` … `psi_dot`); the
+/// references (`x_ref` … `psi_ref`); the inputs, commanded and applied
+/// (`u1_cmd`, `u1`, … `uy`). Every column the controllers compute beyond their
+/// inputs (λ, Δ̂, ‖θ̂‖, filter states, a new controller's own columns), the
+/// world models' and the theory's are left to the per-column digests, so
+/// that adding such a column moves no run digest.
+pub const RUN_DIGEST_GROUPS: [Names; 5] = [
+    Names::One("t"),
+    Names::Axes("{}"),
+    Names::Axes("{}_dot"),
+    Names::Axes("{}_ref"),
+    Names::Inputs(&[("{}_cmd", ""), ("{}", "")]),
+];
+
+/// The columns the digest covered before per-column digests, in the order
+/// it hashed them (frozen: no column is ever added here). It keeps the
+/// digests that links and files made before then carry computable
+/// ([`crate::RunResult::legacy_digest`]).
+pub const LEGACY_DIGEST_GROUPS: [Names; 20] = [
+    Names::One("t"),
+    Names::Axes("{}"),
+    Names::Axes("{}_dot"),
+    Names::Axes("{}_ref"),
+    Names::One("phi_ref_dot"),
+    Names::One("theta_ref_dot"),
+    Names::Inputs(&[("{}_cmd", ""), ("{}", "")]),
+    Names::Axes("lam_{}"),
+    Names::Axes("dhat_{}"),
+    Names::Axes("delta_{}"),
+    Names::Axes("theta_norm_{}"),
+    Names::Axes("filter_{}"),
+    Names::Axes("meas_{}"),
+    Names::Axes("meas_{}_dot"),
+    Names::PlantInputs("act_{}"),
+    Names::Axes("z2_{}"),
+    Names::Axes("filter_err_{}"),
+    Names::Axes("v_obs_{}"),
+    Names::Axes("v3_{}"),
+    Names::Axes("v_bound_{}"),
+];
+
+/// The names of `groups`' columns, in order.
+pub fn names_of(groups: &[Names]) -> Vec<String> {
+    groups.iter().flat_map(Names::expand).collect()
 }
 
 /// A 64-bit FNV-1a-style digest taken a 64-bit word at a time: small, fast and
@@ -744,6 +836,28 @@ mod tests {
             assert_eq!(col.len(), run.trace.len(), "{name}");
         }
         assert_eq!(run.trace.len(), 3000);
+    }
+
+    /// The frozen list of the legacy digest names columns the table still
+    /// has, in the table's order (a column it lists can be neither dropped
+    /// nor moved without the old digests moving), and the run digest's
+    /// columns are all recorded in every run.
+    #[test]
+    fn digest_lists_are_columns() {
+        let all: Vec<String> = super::columns().into_iter().map(|c| c.name).collect();
+        let mut at = 0;
+        for name in super::names_of(&super::LEGACY_DIGEST_GROUPS) {
+            let i = all[at..].iter().position(|n| *n == name);
+            assert!(i.is_some(), "legacy column {name} is gone or out of order");
+            at += i.unwrap_or(0) + 1;
+        }
+        let always = super::column_names();
+        for name in super::names_of(&super::RUN_DIGEST_GROUPS) {
+            assert!(
+                always.contains(&name),
+                "run digest column {name} is not always recorded"
+            );
+        }
     }
 
     /// NaNs of any sign or payload hash alike; other bits (even −0 against +0) do not.
