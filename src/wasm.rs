@@ -201,9 +201,29 @@ impl Run {
         Ok(out)
     }
 
-    /// Digest of every trace sample's bits and the final state; equal to the CLI's for the same config.
+    /// The run digest (the bits of time, state, references, inputs and the
+    /// final state); equal to the CLI's `digest` for the same config.
     pub fn digest(&self) -> String {
         self.inner.digest()
+    }
+
+    /// The digest in the format before per-column digests (the CLI's
+    /// `legacy_digest`): what links made before then carry.
+    #[wasm_bindgen(js_name = legacyDigest)]
+    pub fn legacy_digest(&self) -> String {
+        self.inner.legacy_digest()
+    }
+
+    /// Each trace column's digest (its samples' bits): `{ name: digest }`,
+    /// the CLI's `column_digests`.
+    #[wasm_bindgen(js_name = columnDigests, unchecked_return_type = "Record<string, string>")]
+    pub fn column_digests(&self) -> Result<js_sys::Object, JsError> {
+        let out = js_sys::Object::new();
+        for (n, d) in self.inner.column_digests() {
+            js_sys::Reflect::set(&out, &JsValue::from_str(&n), &JsValue::from_str(&d))
+                .map_err(|_| JsError::new("internal: cannot build the digests object"))?;
+        }
+        Ok(out)
     }
 
     /// The trace as CSV (shortest round-trip numbers).

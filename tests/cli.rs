@@ -139,6 +139,12 @@ fn run_json_matches_library() {
     }
     assert!(v["diverged"].is_null());
     assert_eq!(v["digest"], lib.digest());
+    assert_eq!(v["legacy_digest"], lib.legacy_digest());
+    let columns = v["column_digests"].as_object().expect("column digests");
+    assert_eq!(columns.len(), lib.column_digests().len());
+    for (name, d) in lib.column_digests() {
+        assert_eq!(columns[&name], d, "column {name}");
+    }
     assert_eq!(v["steps"], 30_000);
     let trace = v["trace"].as_object().expect("trace object");
     for name in [
@@ -197,12 +203,12 @@ fn set_changes_result() {
     assert_eq!(set["trace"].as_object().map(|t| t.len()), Some(0));
 }
 
-/// The summary format names the digest and reports no divergence for a catalogued run.
+/// The summary format names the run and legacy digests and reports no divergence for a catalogued run.
 #[test]
 fn run_summary() {
     let text = ok(&["run", "-s", "A", "-c", "backstepping"]);
     let lib = simulate(&scenarios::config("A", "backstepping").unwrap()).unwrap();
-    assert!(text.contains(&lib.digest()));
+    assert!(text.contains(&lib.digest()) && text.contains(&lib.legacy_digest()));
     assert!(text.contains("IAE") && text.contains("no divergence"));
 }
 
@@ -403,9 +409,9 @@ fn columns_list_matches_trace_and_readme() {
     assert!(ok(&["columns"]).lines().count() == names.len());
 }
 
-/// `run --theory --format json` carries the Eq. 42 report, bit for bit the
-/// one stored in tests/vectors/stability_B.json (which the Wasm tests check
-/// too), and the outside-reach share; without --theory there is no report.
+/// `run --theory --format json` carries the Eq. 42 report and the digests,
+/// bit for bit those stored in tests/vectors/stability_B.json (which the Wasm
+/// tests check too), and the outside-reach share; without --theory there is no report.
 #[test]
 fn run_theory_has_the_stability_section() {
     let v = json(&words(
@@ -415,6 +421,9 @@ fn run_theory_has_the_stability_section() {
         serde_json::from_str(include_str!("vectors/stability_B.json")).expect("stored");
     assert_eq!(v["stability"], stored["stability"]);
     assert_eq!(v["digest"], stored["digest"]);
+    // Of the whole trace, though --columns none keeps none of it.
+    assert_eq!(v["legacy_digest"], stored["legacy_digest"]);
+    assert_eq!(v["column_digests"], stored["columns"]);
     assert_eq!(v["outside_reach"]["phi"], 0.0);
     let plain = json(&words("run -s B -c proposed --format json --columns none"));
     assert!(plain.get("stability").is_none());

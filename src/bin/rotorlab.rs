@@ -250,7 +250,8 @@ mod cli {
         let mut cfg = effective(&a.select)?;
         cfg.theory.record |= a.theory;
         let mut run = simulate(&cfg)?;
-        let digest = run.digest();
+        // Of the whole trace, before --columns keeps some of it.
+        let digests = Digests::of(&run);
         // The Eq. 42 report, for the proposed controller with theory.record on.
         let stability = rotorlab::sim::stability(&cfg, &run).ok();
         if let Some(cols) = &a.columns {
@@ -283,7 +284,16 @@ mod cli {
                 if let Some(m) = v.as_object_mut() {
                     m.insert("scenario".into(), a.select.scenario.clone().into());
                     m.insert("controller".into(), a.select.controller.clone().into());
-                    m.insert("digest".into(), digest.into());
+                    m.insert("digest".into(), digests.run.clone().into());
+                    m.insert("legacy_digest".into(), digests.legacy.clone().into());
+                    let columns = digests
+                        .columns
+                        .iter()
+                        .map(|(n, d)| (n.clone(), d.clone().into()));
+                    m.insert(
+                        "column_digests".into(),
+                        serde_json::Value::Object(columns.collect()),
+                    );
                     if let Some(st) = &stability {
                         m.insert(
                             "stability".into(),
@@ -297,7 +307,7 @@ mod cli {
                 eprintln!("{}", summary_line(&run));
                 run.trace.to_csv()
             }
-            Format::Summary => summary(&a.select, &run, stability.as_ref()),
+            Format::Summary => summary(&a.select, &run, &digests, stability.as_ref()),
         };
         emit(a.out.as_deref(), &text)
     }
@@ -439,18 +449,36 @@ mod cli {
         o
     }
 
+    /// A run's digests, taken before `--columns` trims its trace.
+    struct Digests {
+        /// The run digest (time, state, references, inputs, final state).
+        run: String,
+        /// The digest in the format before per-column digests.
+        legacy: String,
+        /// Each column's digest, in trace order.
+        columns: Vec<(String, String)>,
+    }
+
+    impl Digests {
+        fn of(run: &rotorlab::RunResult) -> Self {
+            Self {
+                run: run.digest(),
+                legacy: run.legacy_digest(),
+                columns: run.column_digests(),
+            }
+        }
+    }
+
     fn summary(
         s: &Select,
         run: &rotorlab::RunResult,
+        digests: &Digests,
         stability: Option<&rotorlab::sim::Stability>,
     ) -> String {
         let m = &run.metrics;
         let mut o = format!(
-            "scenario {} · controller {} · {} steps · digest {}\n\n",
-            s.scenario,
-            s.controller,
-            m.steps,
-            run.digest()
+            "scenario {} · controller {} · {} steps · digest {} (legacy {})\n\n",
+            s.scenario, s.controller, m.steps, digests.run, digests.legacy
         );
         o += &format!(
             "{:<6} {:>14} {:>14} {:>14} {:>14}\n",

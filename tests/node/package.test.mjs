@@ -26,6 +26,8 @@ test('scenario B with the proposed controller: metrics, columns and digest as st
     assert.deepEqual(Object.keys(run.iae).sort(), ['phi', 'psi', 'theta', 'x', 'y', 'z']);
     const row = stored.runs.find((r) => r.scenario === 'B' && r.controller === 'proposed');
     assert.equal(run.digest(), row.digest, 'bit-identical to the native run');
+    assert.equal(run.legacyDigest(), row.legacy_digest, 'the digest links made before per-column digests carry');
+    assert.deepEqual(run.columnDigests(), row.columns, 'every column as stored');
     for (const k of Object.keys(row.iae)) assert.equal(run.iae[k], row.iae[k], `iae ${k}`);
     assert.ok(run.columnNames.includes('dhat_z') && run.columnNames.includes('delta_z'));
   } finally {
@@ -40,6 +42,8 @@ test('the same config gives the same IAE digits as the native command line', (t)
   const run = rl.simulate(rl.defaultConfig('C', 'pd'));
   for (const k of Object.keys(native.iae)) assert.equal(String(run.iae[k]), String(native.iae[k]), k);
   assert.equal(run.digest(), native.digest);
+  assert.equal(run.legacyDigest(), native.legacy_digest);
+  assert.deepEqual(run.columnDigests(), native.column_digests);
   run.free();
 });
 

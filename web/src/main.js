@@ -217,8 +217,8 @@ async function start() {
 /** The notice of a link made with `made` ({ version, digest }), now that its primary run `r` is drawn. */
 function linkCheck(made, r, version) {
   const short = (d) => d.slice(0, 12) + '…';
-  if (r.digest === made.digest) {
-    return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(r.digest)}).`;
+  if (r.digest === made.digest || r.legacyDigest === made.digest) { // legacy: links made before per-column digests
+    return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(made.digest)}).`;
   }
   return `This link was made with rotorlab ${made.version}; this is rotorlab ${version}, and the numbers differ from when it was made (${r.label}: digest ${short(made.digest)} then, ${short(r.digest)} now).`;
 }

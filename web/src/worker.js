@@ -3,7 +3,7 @@
 //        {type:'run', id, ctl, config}
 //        {type:'export', id, config, format:'csv'}
 //        {type:'antiwindup', id}  (scenario G with each anti-saturation scheme)
-//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, columns, theory}
+//   out: {type:'ready'} | {type:'result', id, ctl, ms, rows, metrics, diverged, digest, legacyDigest, columns, theory}
 //        (theory: null, or with theory.record { stability, weights: { t, grid, loops: { axis: Float64Array } } | null })
 //        | {type:'export', id, text} | {type:'error', id, ctl, message, trap}
 //        {type:'study', id, op, spec, from, to, rows}  (the Study panel's pool, study.js):
@@ -43,7 +43,7 @@ self.onmessage = async ({ data: msg }) => {
     self.postMessage(
       {
         type: 'result', id: msg.id, ctl: msg.ctl, ms, rows: run.rows,
-        metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), columns, theory,
+        metrics: run.metrics, diverged: run.diverged ?? null, digest: run.digest(), legacyDigest: run.legacyDigest(), columns, theory,
       },
       buffers,
     );
