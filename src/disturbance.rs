@@ -15,7 +15,6 @@ use crate::random::{self, Stream};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::ser::{SerializeMap, SerializeSeq, Serializer};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 /// `Δ(t) = scale · (bias + amplitude · sin(omega·t) + Σ terms)` on each
 /// subsystem, as an acceleration (m/s² on x, y, z; rad/s² on φ, θ, ψ). Eq. 50
@@ -290,9 +289,11 @@ pub struct Term {
     pub kind: TermKind,
     /// Axes it acts on.
     pub axes: AxisSet,
-    /// The fields given, by name: a field of some kind in [`TERM_KINDS`]
-    /// (the parser refuses any other name; validation, a name of another kind).
-    pub values: BTreeMap<&'static str, f64>,
+    /// The fields given, by name, in name order: each a field of some kind
+    /// in [`TERM_KINDS`] (the parser refuses any other name; validation, a
+    /// name of another kind). A short list rather than a map: a term has at
+    /// most a few, and the Wasm module stays smaller.
+    values: Vec<(&'static str, f64)>,
 }
 
 /// A term's field that does not fit its kind.
@@ -315,16 +316,15 @@ pub struct Shape {
 impl Term {
     /// A term of `kind` with its fields' values in the kind's order.
     fn of(kind: TermKind, axes: AxisSet, values: &[f64]) -> Self {
-        let values = kind
-            .fields()
-            .iter()
-            .map(|f| f.name)
-            .zip(values.iter().copied());
-        Term {
+        let mut t = Term {
             kind,
             axes,
-            values: values.collect(),
+            values: Vec::new(),
+        };
+        for (f, v) in kind.fields().iter().zip(values) {
+            t.set(f.name, Some(*v));
         }
+        t
     }
     /// A sine term.
     pub fn sine(axes: AxisSet, bias: f64, amp: f64, omega: f64, phase: f64) -> Self {
@@ -349,7 +349,27 @@ impl Term {
 
     /// A field by name.
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.values.get(name).copied()
+        self.find(name).ok().map(|i| self.values[i].1)
+    }
+
+    /// Sets (`Some`) or leaves out (`None`) a field; says whether it was given.
+    pub fn set(&mut self, name: &'static str, v: Option<f64>) -> bool {
+        match (self.find(name), v) {
+            (Ok(i), Some(v)) => self.values[i].1 = v,
+            (Ok(i), None) => _ = self.values.remove(i),
+            (Err(i), Some(v)) => self.values.insert(i, (name, v)),
+            (Err(_), None) => return false,
+        }
+        true
+    }
+
+    /// The fields given, in name order.
+    pub fn values(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.values.iter().copied()
+    }
+
+    fn find(&self, name: &str) -> Result<usize, usize> {
+        self.values.binary_search_by(|(n, _)| (*n).cmp(name))
     }
 
     /// The term as its kind reads it: every field the kind needs present (the
@@ -357,11 +377,10 @@ impl Term {
     pub fn shape(&self) -> Result<Shape, TermFieldError> {
         let fields = self.kind.fields();
         if let Some((name, v)) = self
-            .values
-            .iter()
-            .find(|(name, _)| !fields.iter().any(|f| f.name == **name))
+            .values()
+            .find(|(name, _)| !fields.iter().any(|f| f.name == *name))
         {
-            return Err(TermFieldError::Foreign(name, *v));
+            return Err(TermFieldError::Foreign(name, v));
         }
         let mut v = [0.0; MAX_TERM_FIELDS];
         for (slot, f) in v.iter_mut().zip(fields) {
@@ -423,9 +442,9 @@ impl Serialize for Term {
                 m.serialize_entry(name, &v)?;
             }
         }
-        for (name, v) in &self.values {
-            if !own.clone().any(|n| n == *name) {
-                m.serialize_entry(name, v)?;
+        for (name, v) in self.values() {
+            if !own.clone().any(|n| n == name) {
+                m.serialize_entry(name, &v)?;
             }
         }
         m.end()
@@ -444,7 +463,8 @@ impl<'de> Deserialize<'de> for Term {
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Term, A::Error> {
                 let (mut kind, mut axes) = (None, None);
-                let mut values = BTreeMap::new();
+                let mut t = Term::default();
+                let mut seen: Vec<&'static str> = Vec::new();
                 while let Some(key) = map.next_key::<String>()? {
                     let twice = match key.as_str() {
                         "kind" => kind.replace(map.next_value::<TermKind>()?).is_some(),
@@ -462,21 +482,19 @@ impl<'de> Deserialize<'de> for Term {
                                     known.join(", ")
                                 )));
                             };
-                            match map.next_value::<Option<f64>>()? {
-                                Some(v) => values.insert(name, v).is_some(),
-                                None => values.remove(name).is_some(),
-                            }
+                            t.set(name, map.next_value::<Option<f64>>()?);
+                            let twice = seen.contains(&name);
+                            seen.push(name);
+                            twice
                         }
                     };
                     if twice {
                         return Err(de::Error::custom(format!("duplicate field `{key}`")));
                     }
                 }
-                Ok(Term {
-                    kind: kind.ok_or_else(|| de::Error::missing_field("kind"))?,
-                    axes: axes.ok_or_else(|| de::Error::missing_field("axes"))?,
-                    values,
-                })
+                t.kind = kind.ok_or_else(|| de::Error::missing_field("kind"))?;
+                t.axes = axes.ok_or_else(|| de::Error::missing_field("axes"))?;
+                Ok(t)
             }
         }
         d.deserialize_map(V)
@@ -910,11 +928,14 @@ mod tests {
     #[test]
     fn shapes_read_fields_by_name() {
         let named = |kind: TermKind, v: &[(&'static str, f64)]| {
-            let t = Term {
+            let mut t = Term {
                 kind,
                 axes: AxisSet::all(),
-                values: v.iter().copied().collect(),
+                ..Term::default()
             };
+            for (name, x) in v {
+                t.set(name, Some(*x));
+            }
             t.shape().expect("the kind's fields")
         };
         let s = named(
@@ -963,6 +984,10 @@ mod tests {
         );
         assert!(err(r#"{"kind": "gust", "axes": "all", "t0": 1, "t0": 2}"#)
             .contains("duplicate field `t0`"));
+        assert!(
+            err(r#"{"kind": "gust", "axes": "all", "t0": null, "t0": 2}"#)
+                .contains("duplicate field `t0`")
+        );
         assert!(err(r#"{"axes": "all", "t0": 1}"#).contains("missing field `kind`"));
     }
 
