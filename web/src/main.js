@@ -156,8 +156,8 @@ function start(core) {
  */
 function linkCheck(made, r, version) {
   const short = (d) => d.slice(0, 12) + '…';
-  if (r.digest === made.digest) {
-    return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(r.digest)}).`;
+  if (r.digest === made.digest || r.legacyDigest === made.digest) { // legacy: links made before per-column digests
+    return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(made.digest)}).`;
   }
   const [a, b] = [made.digest, r.digest];
   let i = 0;

@@ -3,7 +3,7 @@
 // study` runs), kept in step both ways. A message from the core goes beside the
 // control it names (`sweep.1…` beside the second swept parameter, and so on).
 import { el } from './controls.js';
-import { DEFAULT_METRIC, STUDY_METRICS, STUDY_PRESETS, WORLD } from './studypresets.js';
+import { DEFAULT_METRIC, STUDY_METRICS, STUDY_PRESETS, worldOf } from './studypresets.js';
 
 /**
  * Builds the form. cat: the catalogue; params: parameterList(cat).
@@ -62,7 +62,8 @@ export function buildForm(cat, params) {
     });
     return { path, lo: lo.input, hi: hi.input, n: n.input, space, fs };
   });
-  const drawOptions = [['', '(none)'], ...WORLD.map((w) => [w.path, w.label]), ...params.filter((p) => !WORLD.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
+  const world = worldOf(cat);
+  const drawOptions = [['', '(none)'], ...world.map((w) => [w.path, w.label]), ...params.filter((p) => !world.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
   const draws = [0, 1, 2].map((k) => {
     const path = select(`study-rnd${k}-path`, drawOptions, '');
     const kind = select(`study-rnd${k}-kind`, [['uniform', 'uniform [a, b]'], ['normal', 'normal (mean a, sd b)'], ['scale', 'scale: × U(1 − a, 1 + a)'], ['seed', 'a fresh seed']], 'uniform');
@@ -70,7 +71,7 @@ export function buildForm(cat, params) {
     const b = num(`study-rnd${k}-b`, 'b');
     const err = errLine(`random-${k}`, path, kind, a.input, b.input);
     path.addEventListener('change', () => {
-      const w = WORLD.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
+      const w = world.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
       if (w?.seedOnly) kind.value = 'seed';
       else if (w && !a.input.value) { a.input.value = String(w.min); b.input.value = String(w.max); }
     });

@@ -12,14 +12,16 @@ export const STUDY_METRICS = [
 export const DEFAULT_METRIC = 'iae.z';
 export const DOF = { x: 'x', y: 'y', z: 'z', phi: 'φ', theta: 'θ', psi: 'ψ' };
 
-// The world models' fields a study may sweep or draw, beside the controls' own.
-export const WORLD = [
+// The world models' fields a study may sweep or draw, beside the controls' own
+// (a disturbance term's field: its words and unit from the catalogue's term table,
+// through worldOf).
+const WORLD = [
   { path: 'plant.m', label: 'true plant mass m', min: 0.3, max: 1.5, unit: 'kg' },
   { path: 'params.m', label: "controllers' model mass m", min: 0.3, max: 1.5, unit: 'kg' },
   { path: 'disturbance.scale', label: 'Δ scale (Eq. 50)', min: 0, max: 3 },
   { path: 'disturbance.omega', label: 'Δ frequency ω (Eq. 50)', min: 0.1, max: 5, unit: 'rad/s' },
-  { path: 'disturbance.terms.0.peak', label: 'first disturbance term: gust peak (scenario E)', min: 0, max: 10, unit: 'm/s²' },
-  { path: 'disturbance.terms.0.t0', label: 'first disturbance term: start t0 (scenario E)', min: 0, max: 30, unit: 's' },
+  { path: 'disturbance.terms.0.peak', term: ['gust', 'peak'], min: 0, max: 10 },
+  { path: 'disturbance.terms.0.t0', term: ['gust', 't0'], min: 0, max: 30 },
   { path: 'actuator.time_constant', label: 'actuator lag τ', min: 0, max: 0.2, unit: 's' },
   { path: 'random_seed', label: 'random_seed (noise terms, sensor noise)', seedOnly: true },
 ];
@@ -56,6 +58,16 @@ export function metricOf(metrics, key) {
   return typeof v === 'number' ? v : NaN;
 }
 
+/** WORLD with each term field's label and unit read from `cat.disturbance_terms` (scenario E's first term is a gust on x). */
+export function worldOf(cat) {
+  return WORLD.map((w) => {
+    if (!w.term) return w;
+    const f = cat.disturbance_terms.find((k) => k.id === w.term[0])?.fields.find((x) => x.name === w.term[1]);
+    if (!f) throw new Error(`the catalogue has no ${w.term.join(' field ')}`);
+    return { ...w, label: `first disturbance term: ${w.term[0]} ${f.name}, ${f.meaning} (scenario E)`, unit: f.unit };
+  });
+}
+
 /** The parameters the form offers: [{ path, label, min, max, log }] (the controls, each gain per axis, the world models). */
 export function parameterList(cat) {
   const out = [];
@@ -63,7 +75,7 @@ export function parameterList(cat) {
     const s = CONTROL_SPECS[id];
     out.push({ path: s.path, label: s.label + (s.unit ? ` (${s.unit})` : ''), min: s.min, max: s.max, log: !!s.log });
   }
-  for (const w of WORLD) if (!w.seedOnly) out.push({ ...w, label: w.label + (w.unit ? ` (${w.unit})` : '') });
+  for (const w of worldOf(cat)) if (!w.seedOnly) out.push({ ...w, label: w.label + (w.unit ? ` (${w.unit})` : '') });
   for (const k of cat.kinds) {
     const name = k.title.replace(/ \(.*\)$/, '');
     for (const p of k.tuning) {
