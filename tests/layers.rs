@@ -284,16 +284,40 @@ fn libm_and_javascript_stay_in_their_gateways() {
                 bad.push(format!("{file} mentions {js}"));
             }
         }
-        for (n, line) in code.lines().enumerate() {
-            if line.contains("tsify") && !line.contains("feature = \"typescript\"") {
-                bad.push(format!(
-                    "{file}:{}: tsify outside the typescript feature",
-                    n + 1
-                ));
-            }
-        }
+        bad.extend(
+            tsify_outside_feature(&code)
+                .into_iter()
+                .map(|n| format!("{file}:{n}: tsify outside the typescript feature")),
+        );
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+/// Lines (1-based) where `tsify` appears other than inside a
+/// `#[cfg_attr(feature = "typescript", …)]` attribute, which may span lines.
+fn tsify_outside_feature(code: &str) -> Vec<usize> {
+    code.match_indices("tsify")
+        .filter(|(i, _)| {
+            let inside = code[..*i].rfind("#[").is_some_and(|at| {
+                let attr: String = code[at..*i].split_whitespace().collect();
+                attr.starts_with("#[cfg_attr(feature=\"typescript\"") && !attr.contains(']')
+            });
+            !inside
+        })
+        .map(|(i, _)| code[..i].matches('\n').count() + 1)
+        .collect()
+}
+
+/// The tsify check accepts a feature-gated attribute over several lines and
+/// fails on a derive outside it.
+#[test]
+fn tsify_check_reads_attributes_over_lines() {
+    let gated = "#[cfg_attr(\n    feature = \"typescript\",\n    tsify(type = \"X\")\n)]\nstruct A;";
+    assert!(tsify_outside_feature(gated).is_empty());
+    let bare = "#[derive(Debug)]\n#[derive(tsify::Tsify)]\nstruct B;";
+    assert_eq!(tsify_outside_feature(bare), [2]);
+    let after = "#[cfg_attr(feature = \"typescript\", derive(X))]\nuse tsify::Tsify;";
+    assert_eq!(tsify_outside_feature(after), [2]);
 }
 
 fn crafted(files: &[(&str, &str)]) -> Vec<(String, String)> {
