@@ -1,4 +1,4 @@
-//! Tracking and effort metrics (spec section 6). IAE = Σ_{k=0}^{N−1} |e(t_k)| dt
+//! Tracking and effort metrics (docs/model.md §6). IAE = Σ_{k=0}^{N−1} |e(t_k)| dt
 //! (left Riemann sum), e = actual − desired; for φ and θ the desired value is
 //! the outer-loop command φd, θd of the same step.
 
@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 pub struct Metrics {
-    /// IAE per DoF: Σ_{k<N} |e(t_k)| dt (left Riemann sum, spec §6).
+    /// IAE per DoF: Σ_{k<N} |e(t_k)| dt (left Riemann sum, docs/model.md §6).
     pub iae: PerAxis<f64>,
     /// ISE per DoF: Σ e(t_k)² dt.
     pub ise: PerAxis<f64>,

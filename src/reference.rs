@@ -86,7 +86,7 @@ impl Signal {
 /// Desired x, y, z and yaw. Roll and pitch commands come from the outer loop (Eq. 7).
 ///
 /// `kind` picks the form: `sinusoid` (the paper's, Eq. 49: each of `x`, `y`,
-/// `z`, `psi` is a [`Signal`]) or `waypoints` (spec/studies.md §5: minimum-jerk
+/// `z`, `psi` is a [`Signal`]) or `waypoints` (docs/studies.md §5: minimum-jerk
 /// segments through `points`; the signals are then unused). The other form's
 /// fields stay in the config, so switching back and forth keeps both.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,6 +1,6 @@
 //! `rotorlab reproduce`: the paper's Tables 3 and 4 and the saturation
 //! experiment, beside the paper's numbers and an independent implementation's
-//! (spec section 8), and the points where the paper is wrong or silent.
+//! (docs/model.md §8), and the points where the paper is wrong or silent.
 #![allow(clippy::approx_constant)] // Table 4 prints 3.141; it is not π
 
 use crate::axes::Axis;
@@ -100,7 +100,7 @@ pub struct Cell {
     /// (rotorlab − paper)/paper.
     #[cfg_attr(feature = "typescript", tsify(type = "number | null"))]
     pub paper_rel_diff: Option<f64>,
-    /// The independent implementation's value (spec section 8).
+    /// The independent implementation's value (docs/model.md §8).
     pub independent: f64,
     /// (rotorlab − independent)/independent.
     pub independent_rel_diff: f64,
@@ -288,7 +288,7 @@ pub struct PaperNote {
     pub option: &'static str,
 }
 
-/// The spec's section 7, which the CLI and the page both show.
+/// docs/model.md §7, which the CLI and the page both show.
 pub const PAPER_NOTES: [PaperNote; 11] = [
     PaperNote {
         text: "Eq. 48's ±1.32 on Ux, Uy is twice what Eq. 47 implies (0.661). It never binds in these runs; rotorlab keeps 1.32 as printed.",
@@ -360,7 +360,7 @@ pub struct Reproduction {
     pub anti_windup: Vec<AntiWindupRow>,
     /// The paper's claims, checked.
     pub claims: Vec<Claim>,
-    /// Spec section 7.
+    /// docs/model.md §7.
     pub notes: Vec<PaperNote>,
 }
 

@@ -67,7 +67,7 @@ impl ControllerPreset {
 }
 
 /// The paper's three experiments (A, B, C), then the ones beyond the paper
-/// (D, E, F: spec/studies.md §5; G: theory.md §4).
+/// (D, E, F: docs/studies.md §5; G: theory.md §4).
 pub const SCENARIOS: [Scenario; 7] = [
     Scenario {
         id: "A",

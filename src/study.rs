@@ -1,4 +1,4 @@
-//! Studies: sweeps and Monte Carlo over any config field (spec/studies.md §6).
+//! Studies: sweeps and Monte Carlo over any config field (docs/studies.md §6).
 //!
 //! A [`Study`] is JSON: a scenario, the controllers to compare, fixed
 //! overrides (`set`), up to two swept axes and random draws, each over a
@@ -55,7 +55,7 @@ pub const MAX_DRAWS_PER_CELL: u64 = 65_536;
 /// Largest study seed (and largest `seed` draw): 2⁵³ − 1.
 const MAX_SEED: u64 = SEED_LIMIT - 1;
 
-/// A study, as JSON (spec/studies.md §6).
+/// A study, as JSON (docs/studies.md §6).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(deny_unknown_fields)]

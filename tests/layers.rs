@@ -312,7 +312,8 @@ fn tsify_outside_feature(code: &str) -> Vec<usize> {
 /// fails on a derive outside it.
 #[test]
 fn tsify_check_reads_attributes_over_lines() {
-    let gated = "#[cfg_attr(\n    feature = \"typescript\",\n    tsify(type = \"X\")\n)]\nstruct A;";
+    let gated =
+        "#[cfg_attr(\n    feature = \"typescript\",\n    tsify(type = \"X\")\n)]\nstruct A;";
     assert!(tsify_outside_feature(gated).is_empty());
     let bare = "#[derive(Debug)]\n#[derive(tsify::Tsify)]\nstruct B;";
     assert_eq!(tsify_outside_feature(bare), [2]);

@@ -1,5 +1,5 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! Studies in the core (spec/studies.md §6): the index order and counts, a
+//! Studies in the core (docs/studies.md §6): the index order and counts, a
 //! run's config as a pure function of (spec, index) and equal to the
 //! `--set` route, paired draws, metrics-only rows equal to traced runs, the
 //! summary against hand computations, shards and merge, and every bad spec
@@ -541,9 +541,9 @@ fn world_model_paths_draw() {
     );
 }
 
-/// Every spec in examples/studies/ (the README's commands run them) is a valid
+/// Every spec in examples/studies/ (the docs' commands run them) is a valid
 /// study that the page can run too; the two the benchmarks use have the run
-/// counts the README gives (441 and 40).
+/// counts the docs give (441 and 40).
 #[test]
 fn example_specs_plan() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/studies");

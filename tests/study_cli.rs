@@ -1,5 +1,5 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! `rotorlab study` and `rotorlab study merge` (spec/studies.md §6): rows
+//! `rotorlab study` and `rotorlab study merge` (docs/studies.md §6): rows
 //! bit-identical on 1 and 2 threads; `--shard 0/2` + `--shard 1/2` merged
 //! equal the unsharded output byte for byte (JSON and CSV); a row equals
 //! `rotorlab run` with the same settings; nothing on stderr when it is not a

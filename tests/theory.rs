@@ -1,5 +1,5 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! The theory beside the flight (issue 11): the Eq. 42 report gives the r
+//! The theory beside the flight: the Eq. 42 report gives the r
 //! each condition allows, r*, the binding condition, M, ε, Q and the bound as
 //! theory.md states them; the trace's theory columns are what their
 //! definitions say over the other columns; the outside-reach share measures

@@ -512,7 +512,7 @@ fn stability_report_b() {
     assert_eq!(got["stability"], stored["stability"]);
 }
 
-/// The random streams of spec/studies.md §1 against `vectors/random.json`,
+/// The random streams of docs/studies.md §1 against `vectors/random.json`,
 /// computed by `vectors/random_ref.py` from the published SplitMix64 and
 /// xoshiro256++ algorithms: the raw u64 outputs of `seed_from_u64` exactly,
 /// the stream seeds and uniforms exactly, the Box–Muller normals to 1e-15

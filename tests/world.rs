@@ -1,5 +1,5 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! The world models of spec/studies.md §2–5 against values worked out by hand
+//! The world models of docs/studies.md §2–5 against values worked out by hand
 //! or by their defining formulas: a gust's peak and timing, coloured noise's
 //! variance and correlation, the minimum-jerk legs' end conditions, sensor
 //! noise that the controllers see but the metrics do not, the actuator lag,

@@ -1,5 +1,5 @@
 // <rotorlab-figure>: one figure of the rotorlab playground as an HTML element, for
-// course pages (see the README). Load this one module, from any origin:
+// course pages (see docs/teaching.md). Load this one module, from any origin:
 //   <script type="module" src="https://YOUR.HOST/rotorlab/rotorlab-embed.js"></script>
 //   <rotorlab-figure fig="thrust" preset="C" controllers="proposed" group="lesson"
 //                    controls="u1max,antisat" set="controller.proposed.gains.z.k1:2"></rotorlab-figure>

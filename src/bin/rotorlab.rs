@@ -54,12 +54,12 @@ mod cli {
             #[arg(long)]
             json: bool,
         },
-        /// Run a study (a sweep and/or Monte Carlo, spec/studies.md §6) from a JSON spec,
+        /// Run a study (a sweep and/or Monte Carlo, docs/studies.md §6) from a JSON spec,
         /// metrics only, on a thread pool; `study merge` joins the outputs of its shards.
         Study(StudyCmd),
         /// List the trace columns: name, unit and meaning.
         Columns {
-            /// Print a Markdown table (as in the README).
+            /// Print a Markdown table (as in docs/columns.md).
             #[arg(long, conflicts_with = "json")]
             markdown: bool,
             /// Print JSON.
@@ -562,7 +562,7 @@ mod cli {
             o += "\n";
         }
         o += &format!(
-            "largest difference from the independent implementation (spec §8): {:.3}%\n\n",
+            "largest difference from the independent implementation (docs/model.md §8): {:.3}%\n\n",
             100.0 * worst
         );
         o
@@ -571,7 +571,7 @@ mod cli {
     fn print_reproduction(r: &Reproduction) -> String {
         let mut o = String::from(
             "rotorlab reproduce: Zhou & Tian's experiments, T = 30 s, dt = 1e-3, spec defaults\n\
-             (the paper's value in brackets; spec §8 holds an independent implementation's numbers)\n\n",
+             (the paper's value in brackets; docs/model.md §8 holds an independent implementation's numbers)\n\n",
         );
         o += &print_table(&r.table3);
         o += &print_table(&r.table4);

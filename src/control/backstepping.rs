@@ -35,7 +35,7 @@ impl BacksteppingGains {
     pub const TUNING: &'static [Tunable] = DscGains::TUNING.split_at(2).0;
 }
 
-/// The backstepping baseline of spec §4 (Table 2's k1, k2; no filter, RBF or λ).
+/// The backstepping baseline of docs/model.md §4 (Table 2's k1, k2; no filter, RBF or λ).
 #[derive(Clone, Copy, Debug)]
 pub struct BacksteppingAxis {
     gains: BacksteppingGains,

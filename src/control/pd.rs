@@ -36,7 +36,7 @@ impl PdGains {
     ];
 }
 
-/// The PD baseline of spec §4: `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity
+/// The PD baseline of docs/model.md §4: `v = kp (xd − x1) + kd (ẋd − x2)`, `u = (v − f)/b` on the z loop (gravity
 /// feed-forward, f = −g) and `u = v/b` elsewhere (no model cancellation).
 #[derive(Clone, Copy, Debug)]
 pub struct PdAxis {

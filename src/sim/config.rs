@@ -76,7 +76,7 @@ pub struct SimConfig {
     pub controller: ControllerConfig,
     /// When to stop a run as diverged.
     pub divergence: DivergenceLimits,
-    /// Seed of every random source of the run (0 ≤ seed < 2⁵³; spec/studies.md §1).
+    /// Seed of every random source of the run (0 ≤ seed < 2⁵³; docs/studies.md §1).
     #[serde(default)]
     pub random_seed: u64,
     /// Noise on the state the controllers sample (off by default).

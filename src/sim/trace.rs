@@ -2,7 +2,7 @@
 //!
 //! [`COLUMN_GROUPS`] is the one table of columns: each entry gives the names,
 //! unit and meaning of a group of columns and how its values are read from a
-//! step. The trace's header and rows, the CLI's `columns` list, the README's
+//! step. The trace's header and rows, the CLI's `columns` list, docs/columns.md's
 //! list and the Wasm `columns()` export all come from it; adding a column is
 //! one entry. A group with a `when` is recorded only in runs where its
 //! condition holds (sensor noise, actuator lag), after the other columns, so

@@ -1,4 +1,4 @@
-//! What the world does that the controllers do not know (spec/studies.md §3–4):
+//! What the world does that the controllers do not know (docs/studies.md §3–4):
 //! a true plant that differs from the controllers' `params`, sensor noise on
 //! the state they sample, and a first-order lag between their saturated
 //! commands and the plant. All off by default, so the paper's runs are as printed.

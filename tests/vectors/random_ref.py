@@ -1,4 +1,4 @@
-# Independent reference for rotorlab's random numbers (spec/studies.md section 1),
+# Independent reference for rotorlab's random numbers (docs/studies.md section 1),
 # written from the published algorithms: SplitMix64 (Steele, Lea, Flood 2014;
 # Vigna's splitmix64.c) seeds xoshiro256++ (Blackman & Vigna, xoshiro256plusplus.c).
 import math, json
@@ -27,7 +27,7 @@ def uniform(g): return (g.next() >> 11) * 2.0**-53
 def normal(g):
     u1 = uniform(g); u2 = uniform(g)
     return math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
-out = {"doc": "SplitMix64-seeded xoshiro256++ (spec/studies.md section 1), computed by tests/vectors/random_ref.py from the published reference algorithms, not from rotorlab. u64 values as decimal strings (exact); uniforms exact; normals via Python's math (libm), compared to 1e-15 relative.",
+out = {"doc": "SplitMix64-seeded xoshiro256++ (docs/studies.md section 1), computed by tests/vectors/random_ref.py from the published reference algorithms, not from rotorlab. u64 values as decimal strings (exact); uniforms exact; normals via Python's math (libm), compared to 1e-15 relative.",
        "raw": [], "streams": [], "study_draws": []}
 for seed in [0, 1, 12345, 0xFFFFFFFFFFFFFFFF]:
     g = Xoshiro256pp(seed)

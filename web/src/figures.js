@@ -118,7 +118,7 @@ export function figureRegistry({ axes, inputs, columns }) {
     }]),
     { id: 'path', title: '3-D path against the reference, and the quadrotor at the cursor', view: 'path', columns: [...pos.map((a) => a.id), ...pos.map((a) => `${a.id}_ref`), ...att.map((a) => a.id)] },
     { id: 'metrics', title: 'Metrics', view: 'metrics', columns: [] },
-    // The theory beside the flight (shared/spec/theory.md): only the primary proposed run records it.
+    // The theory beside the flight (docs/theory.md): only the primary proposed run records it.
     {
       id: 'stability', title: 'What the proof guarantees (Eq. 42), beside what the run does', view: 'stability', theory: true, page: true,
       columns: [...axes.map((a) => a.id), ...axes.map((a) => `${a.id}_ref`)],

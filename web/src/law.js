@@ -1,4 +1,4 @@
-// The proposed control law (Eqs. 11, 15–29 of the paper; shared/spec/model.md §3) as
+// The proposed control law (Eqs. 11, 15–29 of the paper; docs/model.md §3) as
 // MathML, for one loop. Each term that has a trace series is a focusable button:
 // hovering or focusing it highlights its curve in every chart that draws it. The
 // switches that exist sit beside their equations (the same config paths as the sidebar,

@@ -2,7 +2,7 @@
 // front end's core (core.js: its store, scheduler, apply and set); the address, the
 // sidebar (sidebar.js), the messages and the figures (figures.js, drawn by the views
 // of views.js) follow it. After each draw the page dispatches `rotorlab:drawn` on
-// window, and `rotorlab:failed` if it cannot start (see the README). In a frame it
+// window, and `rotorlab:failed` if it cannot start (see docs/playground.md). In a frame it
 // also answers its parent's messages (`rotorlab:set`, `rotorlab:get`; see listen()).
 import * as rl from '../pkg/rotorlab.js';
 import { renderMessages, runResults, startCore } from './core.js';

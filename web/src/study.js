@@ -6,7 +6,7 @@
 // rates (studyresults.js, drawing with studyplots.js). Here they are wired together
 // with the page: a click (or Enter) on a cell or point loads that exact run (the
 // plan's config of it) into the main figures; the exports; the address (`study=JSON`,
-// `smetric=`). The page dispatches `rotorlab:study` on window at each step (see the README).
+// `smetric=`). The page dispatches `rotorlab:study` on window at each step (see docs/playground.md).
 import * as rl from '../pkg/rotorlab.js';
 import { el } from './controls.js';
 import { quote, recordEveryFor } from './state.js';

@@ -2,7 +2,7 @@
 // checked, the page's cap, before anything starts), then its pool of workers
 // (studypool.js) runs the indices in chunks. The plots and the status line follow
 // the chunks at most every DRAW_MS; cancel stops the workers at once, and what came
-// back stays shown. Each step is told on window as `rotorlab:study` (see the README).
+// back stays shown. Each step is told on window as `rotorlab:study` (see docs/playground.md).
 import * as rl from '../pkg/rotorlab.js';
 import { fixed } from './format.js';
 import { cellRuns } from './studyresults.js';

@@ -1,4 +1,4 @@
-// The theory beside the flight (shared/spec/theory.md), on the playground page:
+// The theory beside the flight (docs/theory.md), on the playground page:
 //   - theoryFeed: the one extra run that records theory.record and the weight snapshots,
 //     of the primary proposed run only, started when the page is idle and a theory
 //     figure is on screen (so the slider → redraw path stays as it was);

@@ -1,4 +1,4 @@
-// The theory beside the flight on the playground page (issue 11), in Chromium:
+// The theory beside the flight on the playground page, in Chromium:
 // the Eq. 42 panel against the CLI's `stability`, the RBF map and the quadrotor
 // following the shared cursor, Play from the keyboard, the law's terms highlighting
 // their curves, scenario G side by side.
