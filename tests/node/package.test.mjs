@@ -107,8 +107,8 @@ test('catalogue, notes, reference tables and version are exposed', () => {
   // The package's catalogue is the native one: the same presets and kinds, in the same order.
   const native = JSON.parse(cli(['scenarios', '--json']));
   assert.deepEqual(cat.controllers.map((c) => c.id), native.controllers.map((c) => c.id));
-  assert.deepEqual(cat.kinds.map((k) => k.id), native.kinds.map((k) => k.id));
-  assert.ok(cat.controllers.length >= 5 && cat.kinds.length >= 4);
+  assert.deepEqual(rl.catalogue().kinds.map((k) => k.id), native.kinds.map((k) => k.id));
+  assert.ok(cat.controllers.length >= 5 && native.kinds.length >= 4);
   assert.ok(rl.paperNotes().length >= 5);
   assert.equal(rl.referenceTable('B').name, 'Table 4');
   assert.equal(rl.referenceTable('C'), null);

@@ -42,7 +42,7 @@ test('examples/typed.ts compiles under tsc --strict and prints the JS API number
   assert.equal(printed.rows, 1000);
   assert.equal(printed.z_unit, 'm');
   assert.equal(printed.table, 'Table 4');
-  assert.deepEqual(printed.kinds, rl.scenarios().kinds.map((k) => k.id), 'every registered controller kind, in register order');
+  assert.deepEqual(printed.kinds, rl.catalogue().kinds.map((k) => k.id), 'every registered controller kind, in register order');
   run.free();
 });
 
