@@ -14,8 +14,9 @@
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
 
-// This worker's state: the instance being initialised (a Promise, after 'init').
-const worker = { ready: null };
+// This worker's state: the instance being initialised (a Promise, after 'init'), and
+// { key, handle: StudyPlan } of the study it serves (null until the first).
+const worker = { ready: null, plan: null };
 
 self.onmessage = async ({ data: msg }) => {
   if (msg.type === 'init') {
@@ -59,14 +60,13 @@ self.onmessage = async ({ data: msg }) => {
 };
 
 const STUDY = { rows: (p, m) => p.runIndices(m.from, m.to), summary: (p, m) => p.summarise(m.rows), output: (p, m) => p.output(m.rows), csv: (p, m) => p.rowsCsv(m.rows) };
-let plan = null; // { key, handle: StudyPlan } of the study this worker serves
 function planOf(msg) {
-  if (plan?.key !== msg.key) {
+  if (worker.plan?.key !== msg.key) {
     const handle = new rl.StudyPlan(msg.spec);
-    plan?.handle.free();
-    plan = { key: msg.key, handle };
+    worker.plan?.handle.free();
+    worker.plan = { key: msg.key, handle };
   }
-  return plan.handle;
+  return worker.plan.handle;
 }
 function study(msg) {
   try {

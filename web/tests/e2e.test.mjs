@@ -356,7 +356,7 @@ test('each figure\'s summary speaks of what it shows: the thrust its time at the
   const { metrics } = (await page.evaluate(() => window.__test.drawn.at(-1).runs)).find((r) => r.ctl === 'proposed');
   assert.ok(metrics.time_saturated.u1 > 0, 'scenario C saturates U1');
   assert.ok(thrust.includes(`U1 is held at its 107 N limit for ${sig(metrics.time_saturated.u1)} s, its command peaking at ${sig(metrics.peak_cmd.u1, 4)} N`), thrust);
-  assert.match(thrust, /λz, the anti-saturation state of Proposed, goes as far as -?[\d.]+ N\./);
+  assert.match(thrust, /λz, the anti-saturation state of Proposed, goes as far as [-−]?[\d.]+ N\./);
   // RBF and weights: recomputed here from the lines the charts draw.
   const drawn = await page.evaluate(() => {
     const plot = (id) => [...window.__test.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);
