@@ -176,12 +176,21 @@ pub const SCENARIOS: [Scenario; 7] = [
 /// the climb to zd = 9 m keeps U1 saturated for about 2 s.
 pub const G_U1_MAX: f64 = 8.0;
 
-/// The five controllers the paper compares.
-pub const CONTROLLERS: [ControllerPreset; 5] = [
+/// The five controllers the paper compares, and PID, which it does not.
+pub const CONTROLLERS: [ControllerPreset; 6] = [
     ControllerPreset {
         id: "pd",
         label: "PD",
         kind: ControllerKind::Pd,
+        extra: |_| {},
+    },
+    // Beyond the paper: PD's gains plus an integral (`PidGains`). Its ki are
+    // provisional, not yet tuned: they are to come from the tuner under the
+    // same budget and worlds as every other controller's.
+    ControllerPreset {
+        id: "pid",
+        label: "PID",
+        kind: ControllerKind::Pid,
         extra: |_| {},
     },
     ControllerPreset {

@@ -84,7 +84,7 @@ fn scenarios_lists_catalogue() {
         .collect();
     assert_eq!(beyond, [false, false, false, true, true, true, true]);
     assert!(text.contains("beyond the paper"));
-    assert_eq!(ids("controllers").len(), 5);
+    assert_eq!(ids("controllers").len(), scenarios::CONTROLLERS.len());
 }
 
 /// `config` prints the library's config, and reading it back with `--config` changes nothing.

@@ -6,7 +6,7 @@
 //! reported cleanly, `reproduce()` agrees with the independent implementation,
 //! and runs are bit-for-bit deterministic.
 
-use rotorlab::axes::PerAxis;
+use rotorlab::axes::{Axis, PerAxis};
 use rotorlab::model::Range;
 use rotorlab::reference::Signal;
 use rotorlab::reproduce::{reproduce, Cell};
@@ -334,5 +334,32 @@ fn divergence_bounds_stop_at_the_first_step_past_them() {
             "{name}: {}",
             d.reason
         );
+    }
+}
+
+/// PID with ki = 0 on every loop flies exactly as PD (the same IAE on every
+/// DoF and the same final state), and with its preset integral gains it
+/// removes part of the error the constant bias of Eq. 50 leaves PD with on
+/// scenario B: a lower IAE on every position DoF.
+#[test]
+fn pid_is_pd_plus_an_integral() {
+    let pd = simulate(&scenarios::config("B", "pd").unwrap()).unwrap();
+    let mut c = scenarios::config("B", "pid").unwrap();
+    for a in Axis::ALL {
+        c.controller.pid.gains[a].ki = 0.0;
+    }
+    let no_i = simulate(&c).unwrap();
+    assert_eq!(no_i.metrics.iae, pd.metrics.iae);
+    assert_eq!(no_i.final_state, pd.final_state);
+    let pid = simulate(&scenarios::config("B", "pid").unwrap()).unwrap();
+    for a in [Axis::X, Axis::Y, Axis::Z] {
+        assert!(
+            pid.metrics.iae[a] < pd.metrics.iae[a],
+            "{a}: PID {} PD {}",
+            pid.metrics.iae[a],
+            pd.metrics.iae[a]
+        );
+        let col = pid.trace.column(&format!("integral_{a}")).unwrap();
+        assert!(col.iter().any(|v| *v != 0.0), "integral_{a} stays 0");
     }
 }

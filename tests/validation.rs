@@ -769,9 +769,12 @@ fn parse_wrong_type() {
     let (p, m) = parse_err(r#"{"record_every": -1}"#);
     assert_eq!(p, "record_every");
     assert!(m.contains("-1"), "{m}");
-    let (p, m) = parse_err(r#"{"controller": {"kind": "pid"}}"#);
+    let (p, m) = parse_err(r#"{"controller": {"kind": "mpc"}}"#);
     assert_eq!(p, "controller.kind");
-    assert!(m.contains("pid") && m.contains("backstepping"), "{m}");
+    assert!(
+        m.contains("mpc") && m.contains("backstepping") && m.contains("pid"),
+        "{m}"
+    );
 }
 
 /// null where a number belongs (what JSON.stringify makes of NaN) is an error explaining that.
@@ -902,9 +905,9 @@ fn set_wrong_type() {
     let (p, m) = set_err("dt", "fast");
     assert_eq!(p, "dt");
     assert!(m.contains("fast"), "{m}");
-    let (p, m) = set_err("controller.kind", "pid");
+    let (p, m) = set_err("controller.kind", "mpc");
     assert_eq!(p, "controller.kind");
-    assert!(m.contains("pid"), "{m}");
+    assert!(m.contains("mpc"), "{m}");
     let (p, m) = set_err("duration", "null");
     assert_eq!(p, "duration");
     assert!(m.contains("null, NaN and Infinity"), "{m}");

@@ -265,6 +265,7 @@ impl AxisLaw for DscAxis {
             z1,
             z2,
             y: a - xbar2,
+            integral: 0.0,
         }
     }
 

@@ -22,6 +22,7 @@ pub mod cascade;
 pub mod dsc;
 pub mod lqr;
 pub mod pd;
+pub mod pid;
 pub mod rbf;
 pub mod stability;
 
@@ -29,6 +30,7 @@ pub use backstepping::BacksteppingConfig;
 pub use dsc::ProposedConfig;
 pub use lqr::LqrConfig;
 pub use pd::PdConfig;
+pub use pid::PidConfig;
 
 use crate::axes::PerAxis;
 use crate::error::rules::R;
@@ -116,6 +118,8 @@ pub struct AxisOutput {
     pub z2: f64,
     /// Filter error y = a − x̄2 (Eq. 29; proposed only, else 0).
     pub y: f64,
+    /// Integral of the tracking error the law used (PID only, else 0).
+    pub integral: f64,
 }
 
 impl AxisOutput {
@@ -131,6 +135,7 @@ impl AxisOutput {
             z1: 0.0,
             z2: 0.0,
             y: 0.0,
+            integral: 0.0,
         }
     }
 }
@@ -323,6 +328,8 @@ register! {
     Lqr => lqr: LqrConfig,
     /// Backstepping.
     Backstepping => backstepping: BacksteppingConfig,
+    /// PID with conditional integration.
+    Pid => pid: PidConfig,
 }
 
 #[cfg(test)]

@@ -361,6 +361,12 @@ column_table! {
         read: |r| r.out.loops.map(|l| l.filter).to_array(),
     },
     {
+        names: Names::Axes("integral_{}"),
+        unit: Unit::ByAxis("m·s", "rad·s"),
+        meaning: "integral ∫(xd − x) dt of the {} loop's tracking error that the step used (0 but in PID)",
+        read: |r| r.out.loops.map(|l| l.integral).to_array(),
+    },
+    {
         when: When::SensorNoise,
         names: Names::Axes("meas_{}"),
         unit: Unit::ByAxis("m", "rad"),

@@ -133,7 +133,9 @@ test('a diverged run speaks through its result only: nothing on the console', ()
 
 test('catalogue, columns and controllerConfig come from the core', () => {
   const cat = rl.catalogue();
-  assert.deepEqual(cat.controllers.map((c) => [c.id, c.kind]), [['pd', 'pd'], ['lqr', 'lqr'], ['backstepping', 'backstepping'], ['proposed-no-rbf', 'proposed'], ['proposed', 'proposed']]);
+  const native = JSON.parse(cli(['scenarios', '--json']));
+  assert.deepEqual(cat.controllers.map((c) => [c.id, c.kind]), native.controllers.map((c) => [c.id, c.kind]));
+  assert.ok(cat.controllers.some((c) => c.id === 'proposed-no-rbf' && c.kind === 'proposed'));
   assert.deepEqual(cat.axes.map((a) => a.id), ['x', 'y', 'z', 'phi', 'theta', 'psi']);
   assert.equal(cat.caps.max_rbf_centres, 15);
   const run = rl.simulate({ duration: 0.1 });

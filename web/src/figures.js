@@ -19,6 +19,7 @@ export const CTL_COLOURS = {
   backstepping: '#007f5f',
   lqr: '#946200',
   pd: '#d55e00',
+  pid: '#6a3d9a',
 };
 export const CTL_MARKERS = {
   proposed: 'circle',
@@ -26,6 +27,7 @@ export const CTL_MARKERS = {
   backstepping: 'triangle',
   lqr: 'diamond',
   pd: 'cross',
+  pid: 'plus',
 };
 const AXIS_COLOURS = { x: '#c4261d', y: '#007a55', z: '#0050a0', phi: '#b35c00', theta: '#7a3fa0', psi: '#1f7f8f' };
 const REF = '#111111';

@@ -30,14 +30,19 @@ export function markerPath(g, shape, x, y, r) {
     g.lineTo(x + r, y + r);
     g.moveTo(x + r, y - r);
     g.lineTo(x - r, y + r);
+  } else if (shape === 'plus') {
+    g.moveTo(x - r * 1.2, y);
+    g.lineTo(x + r * 1.2, y);
+    g.moveTo(x, y - r * 1.2);
+    g.lineTo(x, y + r * 1.2);
   }
 }
 
-/** Strokes (and, but for the cross, fills white inside) the marker: visible on any line. */
+/** Strokes (and, but for the cross and plus, fills white inside) the marker: visible on any line. */
 export function drawMarker(g, shape, x, y, r, colour, lineWidth) {
   g.beginPath();
   markerPath(g, shape, x, y, r);
-  if (shape !== 'cross') {
+  if (shape !== 'cross' && shape !== 'plus') {
     g.fillStyle = '#fff';
     g.fill();
   }
@@ -53,6 +58,7 @@ const SHAPES = {
   triangle: 'M 15 1.6 L 19 9.2 L 11 9.2 Z',
   diamond: 'M 15 1.2 L 19 6 L 15 10.8 L 11 6 Z',
   cross: 'M 11 2 L 19 10 M 19 2 L 11 10',
+  plus: 'M 10.2 6 H 19.8 M 15 1.2 V 10.8',
 };
 
 /** A legend swatch: the line with its dash pattern and, for a controller, its marker (decorative: the label follows it). */
@@ -71,7 +77,7 @@ export function swatch({ stroke, dash, marker }) {
   if (marker) {
     const p = document.createElementNS(SVG, 'path');
     p.setAttribute('d', SHAPES[marker]);
-    p.setAttribute('fill', marker === 'cross' ? 'none' : '#fff');
+    p.setAttribute('fill', marker === 'cross' || marker === 'plus' ? 'none' : '#fff');
     p.setAttribute('stroke', stroke);
     p.setAttribute('stroke-width', '1.8');
     svg.append(p);

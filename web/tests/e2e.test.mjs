@@ -6,7 +6,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { cliIae, openPage, shotsDir, useBrowser, web } from './harness.mjs';
+import { cli, cliIae, openPage, shotsDir, useBrowser, web } from './harness.mjs';
 
 const artifacts = shotsDir();
 const env = useBrowser();
@@ -56,11 +56,12 @@ test('main view loads cleanly, every figure has data, every control is labelled'
   await close();
 });
 
-test('metrics table for preset B shows the native CLI IAE digits, beside the paper', async () => {
-  const { page, problems, close } = await open('?preset=B&ctl=proposed,pd,lqr,backstepping,proposed-no-rbf');
+test('metrics table for preset B shows the native CLI IAE digits of every controller preset, beside the paper', async () => {
+  const all = JSON.parse(cli(['scenarios', '--json'])).controllers.map((c) => c.id);
+  const { page, problems, close } = await open(`?preset=B&ctl=${all.join(',')}`);
   await page.locator('#metrics-table').scrollIntoViewIfNeeded();
-  await page.waitForSelector('#metrics-table td[data-ctl="proposed-no-rbf"]');
-  for (const ctl of ['proposed', 'pd', 'lqr', 'backstepping', 'proposed-no-rbf']) {
+  for (const ctl of all) await page.waitForSelector(`#metrics-table td[data-ctl="${ctl}"]`);
+  for (const ctl of all) {
     const want = cliIae('B', ctl);
     for (const [dof, digits] of Object.entries(want)) {
       const cell = page.locator(`#metrics-table td[data-ctl="${ctl}"][data-dof="${dof}"]`);

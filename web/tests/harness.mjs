@@ -16,6 +16,7 @@ import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from './inject.mjs';
 import { cli } from '../../tests/node/cli.mjs';
+export { cli };
 
 export const web = join(dirname(fileURLToPath(import.meta.url)), '..');
 export const repo = join(web, '..');
