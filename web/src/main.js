@@ -159,9 +159,17 @@ function linkCheck(made, r, version) {
   if (r.digest === made.digest || r.legacyDigest === made.digest) { // legacy: links made before per-column digests
     return `Reproduced: same numbers as when the link was made (rotorlab ${made.version}; ${r.label}, digest ${short(made.digest)}).`;
   }
-  const [a, b] = [made.digest, r.digest];
-  let i = 0;
-  while (i < a.length && i < b.length && a[i] === b[i]) i++;
+  // The link's digest is of one of two kinds (the run digest, or the legacy one of
+  // links made before per-column digests); it is compared with the run's digest of
+  // the kind it shares the longer prefix with, so "where they differ" means something.
+  const common = (x, y) => {
+    let k = 0;
+    while (k < x.length && k < y.length && x[k] === y[k]) k++;
+    return k;
+  };
+  const a = made.digest;
+  const b = r.legacyDigest && common(a, r.legacyDigest) > common(a, r.digest) ? r.legacyDigest : r.digest;
+  const i = common(a, b);
   const n = Math.max(12, i + 1);
   const upTo = (d) => (d.length > n ? d.slice(0, n) + '…' : d);
   return `This link was made with rotorlab ${made.version}; this is rotorlab ${version}, and the numbers differ from when it was made (${r.label}: digest ${upTo(a)} then, ${upTo(b)} now; they first differ at digit ${i + 1}).`;

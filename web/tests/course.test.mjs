@@ -202,6 +202,22 @@ test('a link carries version and digest: reopened it says "reproduced"; with the
   await late.close();
 });
 
+test('a link made before per-column digests (its digest the legacy one) says "reproduced"; altered, it is compared with the legacy digest', async () => {
+  const stored = JSON.parse(readFileSync(join(repo, 'tests/vectors/digests.json'), 'utf8')).runs.find((r) => r.scenario === 'C' && r.controller === 'proposed');
+  assert.notEqual(stored.legacy_digest, stored.digest);
+  const url = (d) => `${env.server.url}?preset=C&ctl=pd,proposed&v=0.1.0&digest=${d}`;
+  const old = await open(url(stored.legacy_digest));
+  await old.page.waitForFunction(() => document.querySelector('#messages .msg-ok'), null, { timeout: 15000 });
+  assert.match(await old.page.locator('#messages').innerText(), /^Reproduced: same numbers as when the link was made/);
+  await old.close();
+  const last = stored.legacy_digest.slice(0, -1) + (stored.legacy_digest.at(-1) === '0' ? '1' : '0');
+  const late = await open(url(last));
+  await late.page.waitForFunction(() => /differ/.test(document.getElementById('messages').innerText), null, { timeout: 15000 });
+  const notice = await late.page.locator('#messages').innerText();
+  assert.ok(notice.includes(`digest ${last} then, ${stored.legacy_digest} now; they first differ at digit ${last.length})`), notice);
+  await late.close();
+});
+
 test('the single file opens from file://, draws every figure, re-simulates on a slider; the export panel downloads it with the state', async () => {
   const size = statSync(join(web, 'dist', STANDALONE)).size;
   assert.ok(size <= BUDGET, `${STANDALONE}: ${size} bytes`);
