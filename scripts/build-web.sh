@@ -14,8 +14,11 @@ raw=$(wc -c < web/pkg/rotorlab_bg.wasm)
 gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)
 # 150 KiB held the paper's runs alone; the world models, the theory report
 # and the studies (serde_json's text parser, a second step loop per
-# controller for metrics-only runs) brought the module to 319 KB gzip.
-# 320 KiB keeps a ceiling on that while a size pass is planned.
-budget=327680
+# controller for metrics-only runs) brought the module to 319 KB gzip; the
+# study plan's cell and run descriptions to 320 241, and PID, the sixth
+# controller (its own step loops, each controller's law being inlined into
+# them), to 328 154. 336 KiB keeps a ceiling on that while a size pass is
+# planned.
+budget=344064
 echo "rotorlab_bg.wasm: $raw bytes raw, $gz bytes gzip -9 (budget $budget)"
-[ "$gz" -le "$budget" ] || { echo "the Wasm module is over its 320 KiB gzip budget" >&2; exit 1; }
+[ "$gz" -le "$budget" ] || { echo "the Wasm module is over its $((budget / 1024)) KiB gzip budget" >&2; exit 1; }
