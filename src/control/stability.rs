@@ -258,3 +258,56 @@ pub fn report(gains: &PerAxis<DscGains>, eps: Epsilon, obs: &TheoryObservations)
         notes: NOTES.to_vec(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const X: DscGains = DscGains::TABLE2_XY;
+
+    /// The report needs no run: Table 2's x gains are bound by η (r_η = ηγ/2
+    /// = 0.001), with ε auto τ ties with it and never binds, and the time
+    /// constant is 1/(2r*).
+    #[test]
+    fn table2_is_bound_by_eta_without_a_run() {
+        let l = loop_report(&X, Epsilon::Auto, 2.0, 0.1, 1.0, 0.5, 0.0);
+        assert_eq!(l.binding, "eta");
+        assert_eq!(l.r_star, 0.02 * 0.1 / 2.0);
+        assert_eq!(l.time_constant, Some(1.0 / (2.0 * l.r_star)));
+        assert_eq!(l.epsilon, Some(4.0 / (2.0 * (1.0 / 0.02 - 0.5 - l.r_star))));
+        assert!(l.guaranteed);
+        assert_eq!(l.conditions.iter().filter(|c| c.binds).count(), 1);
+    }
+
+    /// A low k1 binds (r_k1 = k1 − ½), and a given ε too small for the
+    /// measured M makes τ bind with r_τ = 1/τ − ½ − M²/(2ε) ≤ 0: no guarantee.
+    #[test]
+    fn k1_and_tau_bind_when_they_should() {
+        let g = DscGains {
+            k1: 0.6,
+            eta: 0.5,
+            gamma: 1.0,
+            ..X
+        };
+        let l = loop_report(&g, Epsilon::Auto, 1.0, 0.0, 0.0, 0.0, 0.0);
+        assert_eq!((l.binding, l.r_star), ("k1", 0.6 - 0.5));
+        let l = loop_report(&X, Epsilon::Set(1.0), 10.0, 0.0, 0.0, 0.0, 0.0);
+        assert_eq!(l.binding, "tau");
+        assert_eq!(l.r_star, 1.0 / 0.02 - 0.5 - 100.0 / 2.0);
+        assert!(!l.guaranteed && l.time_constant.is_none());
+    }
+
+    /// `report` gives one loop report per axis, from that axis's gains.
+    #[test]
+    fn report_is_per_loop() {
+        let gains = PerAxis::split(X, DscGains::TABLE2_ATT);
+        let obs = TheoryObservations {
+            m: PerAxis::all(1.0),
+            ..Default::default()
+        };
+        let st = report(&gains, Epsilon::Auto, &obs);
+        assert_eq!(st.loops.x.r_star, 0.001);
+        assert_eq!(st.loops.phi.r_star, 0.4 * 1.0 / 2.0);
+        assert_eq!(st.notes, NOTES.to_vec());
+    }
+}
