@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (idempotently) and runs every test: native, Wasm under Node, the
-# package from Node, and the page in headless Chromium. .ci/run calls this.
+# package from Node, the npm tarball installed as a user does, and the page in
+# headless Chromium. .ci/run calls this.
 #
 # The native and Wasm tests build without LTO (the `ci` profile, and the same
 # settings for `wasm-pack test`), which changes no number; the Wasm package and
@@ -29,6 +30,10 @@ CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PRO
 step "the package from Node"
 wasm-pack build --target nodejs --out-dir target/pkg-node --mode no-install --release -- --locked --features typescript
 node --test tests/node/
+
+step "the npm package as a user installs it: pack, install offline, require, import, tsc, examples"
+bash scripts/package.sh
+node --test tests/npm/
 
 step "the page: build, size budget, browser tests"
 bash scripts/build-web.sh

@@ -1,0 +1,157 @@
+// The npm package as a user installs it: scripts/package.sh's tarball installed with
+// no network into a fresh project (a copy of examples/node-tests), then, there,
+// `require('rotorlab')` and `import … from 'rotorlab'` each run scenario B and get the
+// CLI's digest, typed code compiles under `tsc --strict` with moduleResolution node16
+// and bundler (and misuse does not compile), the example tests pass with `node --test`, and
+// a page that imports 'rotorlab', bundled by esbuild, gets the same digest in Chromium.
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync, spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { cli, root } from '../node/cli.mjs';
+import { startServer } from '../../web/serve.mjs';
+import { CHROMIUM, CHROMIUM_ARGS } from '../../web/tests/harness.mjs';
+
+const fromWeb = createRequire(path.join(root, 'web/package.json'));
+
+const version = fs.readFileSync(path.join(root, 'Cargo.toml'), 'utf8').match(/^version = "([^"]+)"/m)[1];
+const tgz = path.join(root, 'target/npm', `rotorlab-${version}.tgz`);
+const tsc = path.join(root, 'web/node_modules/typescript/bin/tsc');
+let project;
+
+/** The native CLI's run digest of scenario B with the proposed controller (run once). */
+let digest = null;
+const cliDigest = () => (digest ??= JSON.parse(cli(['run', '--scenario', 'B', '--controller', 'proposed', '--format', 'json', '--columns', 'none'])).digest);
+
+/** Runs `node args…` in the project; its standard output. */
+const node = (...args) => execFileSync(process.execPath, args, { cwd: project, encoding: 'utf8' });
+
+before(() => {
+  assert.ok(fs.existsSync(tgz), `${tgz} is missing: run bash scripts/package.sh first`);
+  project = fs.mkdtempSync(path.join(os.tmpdir(), 'rotorlab-user-'));
+  fs.cpSync(path.join(root, 'examples/node-tests'), project, { recursive: true });
+  execFileSync('npm', ['install', tgz, '--offline', '--no-audit', '--no-fund'], { cwd: project, stdio: ['ignore', 'ignore', 'inherit'] });
+});
+after(() => project && fs.rmSync(project, { recursive: true, force: true }));
+
+test('the installed package has no dependencies and only its own files', () => {
+  const lock = JSON.parse(fs.readFileSync(path.join(project, 'package-lock.json'), 'utf8'));
+  assert.deepEqual(Object.keys(lock.packages).filter((p) => p).sort(), ['node_modules/rotorlab']);
+  assert.ok(fs.statSync(tgz).size <= 1000000, `the tarball is ${fs.statSync(tgz).size} bytes (at most 1 MB)`);
+});
+
+test("require('rotorlab') runs scenario B with the CLI's digest", () => {
+  const out = node('-e', "const rl = require('rotorlab'); const r = rl.simulate(rl.defaultConfig('B', 'proposed')); console.log(require.resolve('rotorlab'), r.digest()); r.free();");
+  const [file, digest] = out.trim().split(' ');
+  assert.equal(path.basename(file), 'rotorlab.cjs');
+  assert.equal(digest, cliDigest());
+});
+
+test("import from 'rotorlab' runs scenario B with the CLI's digest, on the same instance as require", () => {
+  const out = node('--input-type=module', '-e', [
+    "import { simulate, defaultConfig } from 'rotorlab';",
+    "import { createRequire } from 'node:module';",
+    "const r = simulate(defaultConfig('B', 'proposed'));",
+    "console.log(r.digest(), createRequire(import.meta.url)('rotorlab').simulate === simulate);",
+    'r.free();',
+  ].join('\n'));
+  assert.equal(out.trim(), `${cliDigest()} true`);
+});
+
+test("'rotorlab/web' needs its init(); Node gets it as an ES module", () => {
+  const out = node('--input-type=module', '-e', [
+    "import init, * as rl from 'rotorlab/web';",
+    "import { readFile } from 'node:fs/promises';",
+    "import { createRequire } from 'node:module';",
+    "let before = ''; try { rl.version(); } catch (e) { before = 'uninitialised'; }",
+    "const wasm = await readFile(createRequire(import.meta.url).resolve('rotorlab/rotorlab_bg.wasm'));",
+    'await init({ module_or_path: wasm });',
+    "const r = rl.simulate(rl.defaultConfig('B', 'proposed'));",
+    'console.log(before, r.digest());',
+  ].join('\n'));
+  assert.equal(out.trim(), `uninitialised ${cliDigest()}`);
+});
+
+/** tsc --strict in the project (the package's .d.ts files checked too; only TypeScript's own libs skipped); { status, out }. */
+function tsc_(args) {
+  const r = spawnSync(process.execPath, [tsc, '--strict', '--noUncheckedIndexedAccess', '--skipDefaultLibCheck', '--target', 'es2022', '--lib', 'esnext,dom', ...args], { cwd: project, encoding: 'utf8' });
+  return { status: r.status, out: r.stdout + r.stderr };
+}
+
+const TYPED = [
+  "const cfg: rl.SimConfig = rl.defaultConfig('B', 'proposed');",
+  'const run: rl.Run = rl.simulate(cfg);',
+  'const m: rl.Metrics = run.metrics;',
+  'const d: rl.DivergenceInfo | null = run.diverged;',
+  "const u1: Float64Array = run.column('u1');",
+  'console.log(run.digest(), m.iae.z > 0, d, u1.length);',
+  'run.free();',
+  // The types are real, not any: misuse is a compile error (else the directive is unused, an error too).
+  'export function misuse() {',
+  '  // @ts-expect-error a duration is a number',
+  "  rl.simulate({ duration: 'long' });",
+  "  // @ts-expect-error 'mpc' is no controller kind",
+  "  cfg.controller.kind = 'mpc';",
+  '}',
+].join('\n');
+
+test('typed code compiles under tsc --strict with moduleResolution node16 (ESM and CommonJS), misuse does not, and it runs', () => {
+  fs.writeFileSync(path.join(project, 'typed.mts'), `import * as rl from 'rotorlab';\n${TYPED}\n`);
+  fs.writeFileSync(path.join(project, 'typed.cts'), `import rl = require('rotorlab');\n${TYPED}\n`);
+  const r = tsc_(['--module', 'node16', '--moduleResolution', 'node16', 'typed.mts', 'typed.cts']);
+  assert.equal(r.status, 0, r.out);
+  const want = `${cliDigest()} true null 3000`;
+  assert.equal(node('typed.mjs').trim(), want);
+  assert.equal(node('typed.cjs').trim(), want);
+});
+
+test("typed code compiles under tsc --strict with moduleResolution bundler, for 'rotorlab' and 'rotorlab/web', misuse does not", () => {
+  fs.writeFileSync(path.join(project, 'bundled.ts'), `import * as rl from 'rotorlab';\n${TYPED}\n`);
+  fs.writeFileSync(path.join(project, 'page.ts'), "import init, * as rl from 'rotorlab/web';\nawait init();\nconst s: rl.Stability | null = null;\nconsole.log(rl.version(), s);\nexport {};\n");
+  const r = tsc_(['--module', 'esnext', '--moduleResolution', 'bundler', '--noEmit', 'bundled.ts', 'page.ts']);
+  assert.equal(r.status, 0, r.out);
+});
+
+test('examples/node-tests pass with node --test against the installed package', () => {
+  // Without this runner's NODE_TEST_CONTEXT, the child reports as a top-level run does.
+  const env = { ...process.env };
+  delete env.NODE_TEST_CONTEXT;
+  const r = spawnSync(process.execPath, ['--test'], { cwd: project, encoding: 'utf8', env });
+  assert.equal(r.status, 0, r.stdout + r.stderr);
+  assert.match(r.stdout, /^# fail 0$/m);
+  assert.match(r.stdout, /^# pass [1-9]/m);
+});
+
+test("a page importing 'rotorlab', bundled by esbuild, runs scenario B in Chromium with the CLI's digest", async () => {
+  const dist = path.join(project, 'dist');
+  fs.writeFileSync(path.join(project, 'page.js'), [
+    "import * as rl from 'rotorlab';",
+    "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
+    'document.body.dataset.digest = run.digest();',
+    'run.free();',
+  ].join('\n'));
+  const esbuild = fromWeb('esbuild');
+  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: dist, logLevel: 'silent' });
+  // esbuild does not follow new URL(…, import.meta.url): the module goes beside the bundle.
+  fs.copyFileSync(path.join(project, 'node_modules/rotorlab/rotorlab_bg.wasm'), path.join(dist, 'rotorlab_bg.wasm'));
+  fs.writeFileSync(path.join(dist, 'index.html'), '<!doctype html><link rel="icon" href="data:,"><body><script type="module" src="page.js"></script></body>');
+  assert.ok(!fs.readFileSync(path.join(dist, 'page.js'), 'utf8').includes("from 'rotorlab'"), 'the package is inside the bundle');
+  const server = await startServer({ root: dist, port: 0 });
+  const browser = await fromWeb('playwright-core').chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+  try {
+    const page = await browser.newPage();
+    const problems = [];
+    page.on('pageerror', (e) => problems.push(e.message));
+    page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+    await page.goto(server.url);
+    await page.waitForFunction(() => document.body.dataset.digest, null, { timeout: 20000 });
+    assert.equal(await page.evaluate(() => document.body.dataset.digest), cliDigest());
+    assert.deepEqual(problems, []);
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+});
