@@ -4,17 +4,21 @@
 // run twice as slow as others) hit every package alike. Not a test:
 //   node --no-liftoff bench/node-ab.mjs CONTROLLER PKG_DIR PKG_DIR…
 // e.g. a package of an older commit against target/pkg-node (scripts/test.sh
-// builds it). Prints the median of 40 alternated runs per package.
+// builds it). A path ending in .mjs/.js/.cjs is loaded as that module with
+// import(), e.g. target/npm/rotorlab/rotorlab.mjs (the npm package's Node
+// `import` entry, scripts/package.sh) against target/pkg-node. Prints the
+// median of 40 alternated runs per package.
 import { createRequire } from 'node:module';
 import { resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
 
 const require = createRequire(import.meta.url);
 const [ctl = 'proposed', ...dirs] = process.argv.slice(2);
 if (!dirs.length) {
-  console.error('usage: node --no-liftoff bench/node-ab.mjs CONTROLLER PKG_DIR PKG_DIR…');
+  console.error('usage: node --no-liftoff bench/node-ab.mjs CONTROLLER PKG_DIR|MODULE PKG_DIR|MODULE…');
   process.exit(2);
 }
-const pkgs = dirs.map((d) => require(resolve(d, 'rotorlab.js')));
+const pkgs = await Promise.all(dirs.map((d) => (/\.[cm]?js$/.test(d) ? import(pathToFileURL(resolve(d)).href) : require(resolve(d, 'rotorlab.js')))));
 const cfgs = pkgs.map((rl) => rl.defaultConfig('B', ctl));
 const times = pkgs.map(() => []);
 const once = (j) => {
