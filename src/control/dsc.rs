@@ -6,7 +6,7 @@ use super::antisat::{
     compensating_step, lambda_step, lambda_trigger, AntiSaturationScheme, LambdaJump,
 };
 use super::rbf::{RbfBasis, RbfWeights, MAX_CENTRES};
-use super::{AxisInput, AxisLaw, AxisOutput, Controller, Tunable};
+use super::{AxisInput, AxisLaw, AxisOutput, Controller, Surfaces, Tunable};
 use crate::axes::PerAxis;
 use crate::error::rules::{fmt, per_axis, positive, within, R};
 use crate::error::ConfigError;
@@ -134,6 +134,8 @@ pub struct DscAxis {
     lam: f64,
     /// Compensating signal χ (0 unless `opts.compensating`).
     chi: f64,
+    /// z1, z2 and y of the last step, for the theory observer.
+    surfaces: Surfaces,
 }
 
 impl DscAxis {
@@ -147,6 +149,7 @@ impl DscAxis {
             basis,
             lam: 0.0,
             chi: 0.0,
+            surfaces: Surfaces::default(),
         }
     }
 
@@ -256,16 +259,17 @@ impl AxisLaw for DscAxis {
             let e = [i.x1 - i.xd, i.x2 - i.xd_dot];
             self.compensate(e, i.b, u - u_cmd, dt);
         }
+        self.surfaces = Surfaces {
+            z1,
+            z2,
+            y: a - xbar2,
+        };
         AxisOutput {
             u_cmd,
             u,
             lam,
             dhat,
             filter: a_next,
-            z1,
-            z2,
-            y: a - xbar2,
-            integral: 0.0,
         }
     }
 
@@ -279,6 +283,10 @@ impl AxisLaw for DscAxis {
 
     fn estimates_disturbance(&self) -> bool {
         self.opts.rbf
+    }
+
+    fn surfaces(&self) -> Surfaces {
+        self.surfaces
     }
 }
 

@@ -111,15 +111,19 @@ pub struct AxisOutput {
     pub dhat: f64,
     /// Filter state a after this step's update (proposed only; else 0).
     pub filter: f64,
-    /// First surface z1 = x1 − xd (Eq. 15; proposed only, else 0).
+}
+
+/// The DSC law's surfaces at its last step, which the theory observer reads
+/// (all 0 for the other laws).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Surfaces {
+    /// First surface z1 = x1 − xd (Eq. 15).
     pub z1: f64,
-    /// Second surface z2 = x2 − a, with a the filter state this step started
-    /// with (Eq. 25; proposed only, else 0).
+    /// Second surface z2 = x2 − a, with a the filter state the step started
+    /// with (Eq. 25).
     pub z2: f64,
-    /// Filter error y = a − x̄2 (Eq. 29; proposed only, else 0).
+    /// Filter error y = a − x̄2 (Eq. 29).
     pub y: f64,
-    /// Integral of the tracking error the law used (PID only, else 0).
-    pub integral: f64,
 }
 
 impl AxisOutput {
@@ -132,10 +136,6 @@ impl AxisOutput {
             lam: 0.0,
             dhat: 0.0,
             filter: 0.0,
-            z1: 0.0,
-            z2: 0.0,
-            y: 0.0,
-            integral: 0.0,
         }
     }
 }
@@ -155,6 +155,15 @@ pub trait AxisLaw {
     /// against the true Δ in the metrics).
     fn estimates_disturbance(&self) -> bool {
         false
+    }
+    /// The surfaces of the last step (the DSC law's; zeros for the others).
+    fn surfaces(&self) -> Surfaces {
+        Surfaces::default()
+    }
+    /// The integral of the tracking error the next step will use (PID's; 0
+    /// for the others).
+    fn integral(&self) -> f64 {
+        0.0
     }
 }
 

@@ -101,8 +101,7 @@ impl AxisLaw for PidAxis {
         let e = i.xd - i.x1;
         let v = g.kp * e + g.kd * (i.xd_dot - i.x2) + g.ki * self.integral;
         let v = if self.cancel_drift { v - i.f } else { v };
-        let mut out = AxisOutput::unfiltered(v / i.b, limit);
-        out.integral = self.integral;
+        let out = AxisOutput::unfiltered(v / i.b, limit);
         let push = g.ki * e / i.b;
         let winding =
             (out.u_cmd > limit.max && push > 0.0) || (out.u_cmd < limit.min && push < 0.0);
@@ -110,6 +109,10 @@ impl AxisLaw for PidAxis {
             self.integral += dt * e;
         }
         out
+    }
+
+    fn integral(&self) -> f64 {
+        self.integral
     }
 }
 
@@ -181,24 +184,23 @@ mod tests {
         let mut law = PidAxis::new(g, false);
         let wide = Range::new(-100.0, 100.0);
         let out = law.step(&input(0.0, 1.0), &wide, 0.1);
-        assert_eq!((out.integral, out.u_cmd), (0.0, 1.0));
+        assert_eq!((out.u_cmd, law.integral()), (1.0, 0.1));
         let out = law.step(&input(0.0, 1.0), &wide, 0.1);
-        assert_eq!(out.integral, 0.1);
-        assert_eq!(out.u_cmd, 1.0 + 2.0 * 0.1);
+        assert_eq!((out.u_cmd, law.integral()), (1.0 + 2.0 * 0.1, 0.1 + 0.1));
         // Saturated high with e > 0: held.
         let tight = Range::new(-0.5, 0.5);
-        let before = law.step(&input(0.0, 1.0), &tight, 0.1).integral;
-        let held = law.step(&input(0.0, 1.0), &tight, 0.1).integral;
-        assert_eq!(held, before);
-        let again = law.step(&input(0.0, 1.0), &tight, 0.1).integral;
-        assert_eq!(again, before);
+        let held = law.integral();
+        for _ in 0..2 {
+            let out = law.step(&input(0.0, 1.0), &tight, 0.1);
+            assert!(out.u_cmd > tight.max);
+            assert_eq!(law.integral(), held);
+        }
         // Saturated high again (above −5), but e = −1 pulls the input back
         // down: it integrates.
         let low = Range::new(-10.0, -5.0);
         let out = law.step(&input(2.0, 1.0), &low, 0.1);
         assert!(out.u_cmd > low.max);
-        let next = law.step(&input(2.0, 1.0), &low, 0.1).integral;
-        assert_eq!(next, out.integral - 0.1);
+        assert_eq!(law.integral(), held - 0.1);
     }
 
     /// With ki = 0 the law gives PD's output for the same gains.

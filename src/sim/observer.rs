@@ -259,10 +259,10 @@ impl Observer {
         for ax in Axis::ALL {
             // z1, z2 and y = a − x̄2 (Eq. 29) are the law's own; e2 = x2 − ẋd is
             // the network's second input, and M bounds |k1 e2 − ẍd| (Eqs. 33–34).
-            let (l, d) = (&out.loops[ax], desired[ax]);
-            z1s[ax] = l.z1;
-            z2[ax] = l.z2;
-            y[ax] = l.y;
+            let (l, d, sf) = (&out.loops[ax], desired[ax], laws[ax].surfaces());
+            z1s[ax] = sf.z1;
+            z2[ax] = sf.z2;
+            y[ax] = sf.y;
             let e2 = s.rate(ax) - d.dr;
             self.m[ax] = math::max(self.m[ax], (self.k1[ax] * e2 - d.ddr).abs());
             if k >= self.half {
@@ -270,7 +270,7 @@ impl Observer {
                 self.sigma_m[ax] = math::max(self.sigma_m[ax], err);
             }
             // A NaN error counts as outside.
-            let inside = self.rbf.max_activation([l.z1, e2]) >= REACH_THRESHOLD;
+            let inside = self.rbf.max_activation([sf.z1, e2]) >= REACH_THRESHOLD;
             self.outside[ax] += u64::from(!inside);
         }
         self.steps += 1;

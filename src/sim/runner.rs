@@ -265,10 +265,10 @@ fn run<L: AxisLaw, const WORLD: bool>(
                 until_record - 1
             };
         }
-        let weight_norms = if record_now {
-            cascade.weight_norms()
+        let (weight_norms, integrals) = if record_now {
+            (cascade.weight_norms(), cascade.laws().map(|l| l.integral()))
         } else {
-            PerAxis::default()
+            Default::default()
         };
         // The controllers see the sampled state, plus sensor noise when it is on.
         // (Borrowed, not copied: a copy of the state here is a memory.copy
@@ -328,6 +328,7 @@ fn run<L: AxisLaw, const WORLD: bool>(
                 out: &out,
                 delta: delta[0],
                 weight_norms,
+                integrals,
                 measured: seen,
                 actuated,
             };

@@ -31,6 +31,8 @@ pub(crate) struct StepRecord<'a> {
     pub delta: PerAxis<f64>,
     /// ‖θ̂‖ per loop at t_k (before this step's update).
     pub weight_norms: PerAxis<f64>,
+    /// The integral of the tracking error per loop that this step used (PID).
+    pub integrals: PerAxis<f64>,
     /// The state the controllers saw (the sampled state plus sensor noise).
     pub measured: &'a State,
     /// U1–U4 the plant got during the step (after the actuator lag).
@@ -364,7 +366,7 @@ column_table! {
         names: Names::Axes("integral_{}"),
         unit: Unit::ByAxis("m·s", "rad·s"),
         meaning: "integral ∫(xd − x) dt of the {} loop's tracking error that the step used (0 but in PID)",
-        read: |r| r.out.loops.map(|l| l.integral).to_array(),
+        read: |r| r.integrals.to_array(),
     },
     {
         when: When::SensorNoise,
@@ -828,6 +830,7 @@ mod tests {
             out: &Default::default(),
             delta: Default::default(),
             weight_norms: Default::default(),
+            integrals: Default::default(),
             measured: &Default::default(),
             actuated: Default::default(),
         };
