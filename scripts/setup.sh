@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Idempotent set-up of everything rotorlab's build and tests need.
 # Each step checks first and skips what is already present.
-#   scripts/setup.sh            Rust + Wasm toolchain + web deps + Chromium
+#   scripts/setup.sh            Rust + Wasm toolchain + web deps + Chromium + GNU parallel
 #   ROTORLAB_SKIP_BROWSER=1     skip Chromium (native/Wasm work only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,5 +42,12 @@ if [ -z "${ROTORLAB_SKIP_BROWSER:-}" ] && [ ! -x /usr/bin/chromium ]; then
   say "installing Debian's chromium for the browser tests"
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+fi
+# GNU parallel: scripts/test.sh runs a study as shards with it, as a user
+# would on the local cores (docs/studies.md §6.5).
+if ! command -v parallel >/dev/null 2>&1; then
+  say "installing Debian's GNU parallel for the shard test"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends parallel >/dev/null
 fi
 say "ready"

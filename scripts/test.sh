@@ -22,6 +22,21 @@ step "native tests (vectors, digests, invariants, validation, properties, CLI, d
 cargo test --locked --profile ci
 export ROTORLAB_BIN="$PWD/target/ci/rotorlab"
 
+step "a study as 4 shards under GNU parallel, merged: the unsharded output, byte for byte"
+# The recipe of docs/studies.md §6.5 as written there, with this build's
+# `rotorlab` on PATH; 150 runs (3 controllers × 50 draws), a few seconds.
+shards=$(mktemp -d)
+cp examples/studies/heavier-plant-pd-vs-proposed.json "$shards/spec.json"
+(
+  cd "$shards"
+  export PATH="$(dirname "$ROTORLAB_BIN"):$PATH"
+  parallel rotorlab study spec.json --shard {}/4 --threads 1 --out part-{}.json ::: 0 1 2 3
+  rotorlab study merge part-*.json --out study.json
+  rotorlab study spec.json --out whole.json
+  cmp whole.json study.json
+)
+rm -rf "$shards"
+
 step "Wasm tests under Node: the same vector and digest files"
 CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_INCREMENTAL=true \
   wasm-pack test --node --release --mode no-install -- --locked --test vectors --test digests
