@@ -136,7 +136,7 @@ pub struct TermKindInfo {
     pub id: &'static str,
     /// Its value at time t (s), in words and symbols.
     pub value: &'static str,
-    /// Its fields, in the order [`Shape::at`] reads them.
+    /// Its fields, in the order `Shape::at` reads them.
     pub fields: &'static [TermField],
 }
 

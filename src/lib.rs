@@ -1,23 +1,39 @@
 //! # rotorlab
 //!
-//! The quadrotor controller of Zhou & Tian, "UAV adaptive trajectory tracking
-//! control under unknown time-varying disturbance and input saturation":
-//! dynamic surface control in a cascade position/attitude loop, an RBF network
-//! that learns the unknown disturbance online and an anti-saturation auxiliary
-//! system, with PD, LQR and backstepping baselines, compared by IAE.
+//! Zhou & Tian's adaptive quadrotor controller against PD, PID, LQR and
+//! backstepping, simulated and compared by IAE. Scenario B is the paper's
+//! tracking task under the time-varying disturbance of its Eq. 50:
+//!
+//! ```
+//! use rotorlab::{scenarios, simulate};
+//!
+//! // A catalogued run: the scenario, then the controller preset.
+//! let proposed = simulate(&scenarios::config("B", "proposed")?)?;
+//! let pd = simulate(&scenarios::config("B", "pd")?)?;
+//!
+//! let (z, z_pd) = (proposed.metrics.iae.z, pd.metrics.iae.z);
+//! println!("scenario B, IAE of z: proposed {z:.2}, PD {z_pd:.2}");
+//! assert!(proposed.diverged.is_none());
+//! assert!(z < 2.5 && z < z_pd);
+//! # Ok::<(), rotorlab::ConfigError>(())
+//! ```
+//!
+//! The controller is dynamic surface control in a cascade position/attitude
+//! loop, an RBF network that learns the unknown disturbance online and an
+//! anti-saturation auxiliary system (Zhou & Tian, "UAV adaptive trajectory
+//! tracking control under unknown time-varying disturbance and input
+//! saturation"). Every run is a [`SimConfig`]: [`scenarios`] holds the
+//! catalogue (scenarios and controller presets), [`simulate`] validates a
+//! config and runs it, and [`RunResult`] carries the [`metrics`], the trace and
+//! the run's digest. [`study`] runs sweeps and Monte Carlo studies of them.
 //!
 //! One core drives the command line (`src/bin/rotorlab.rs`), the Wasm package
-//! (`src/wasm.rs`, the only module that knows about JavaScript) and the page.
+//! (`src/wasm.rs`, the only module that knows about JavaScript, compiled only
+//! for `wasm32`) and the browser playground; every run is the same to the bit
+//! natively and in Wasm ([`math`] holds the transcendental functions).
 //!
-//! ```
-//! let cfg = rotorlab::scenarios::config("B", "proposed").unwrap();
-//! let run = rotorlab::simulate(&cfg).unwrap();
-//! assert!(run.diverged.is_none());
-//! assert!(run.metrics.iae.z < 2.5);
-//! ```
-//!
-//! Equation numbers in the docs are the paper's; `tests/vectors/` holds values
-//! computed independently from the spec, checked natively and under Wasm.
+//! Equation numbers in the docs are the paper's; the model, with its section
+//! numbers, is `docs/model.md`.
 #![warn(missing_docs)]
 
 pub mod axes;

@@ -208,7 +208,7 @@ impl AxisLaw for DscAxis {
     /// ```
     /// a, θ̂ and λ advance by forward Euler after the output is computed; ȧ in
     /// (25) is the slope of that Euler step. With the compensating-signal
-    /// scheme instead of Eq. 27, u = u0 and [`DscAxis::compensate`] runs last.
+    /// scheme instead of Eq. 27, u = u0 and `DscAxis::compensate` runs last.
     ///
     /// Natively always inlined into the step loop (its six calls a step cost
     /// 5.3 % of a proposed run's instructions, 3–4 % of its time: callgrind and

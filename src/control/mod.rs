@@ -160,7 +160,7 @@ pub trait AxisLaw {
 
 /// A controller's settings: what it is called, the laws they give on the six
 /// loops, and the rules they must satisfy. Each controller's file implements
-/// it; the [`register!`] line in this module does the rest.
+/// it; the `register!` line in this module does the rest.
 pub trait Controller {
     /// The id in configs (`controller.kind`) and the key of its settings
     /// (`controller.ID`); the register checks, at compile time, that it is

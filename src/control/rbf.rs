@@ -17,7 +17,7 @@
 //!   with `g(e) = exp(−(e − c)²k)` per input, k = 1/(2w²).
 //! - **Three exponentials on an even grid (Eq. 22).** With spacing h, the
 //!   middle centre c_mid and d = e − c_mid, `g[mid ± i] = g[mid]·R^{±i}·q[i]`
-//!   with `R = exp(2hkd)` and `q[i] = exp(−h²k i²)` precomputed. The two g[mid]
+//!   with `R = exp(2hkd)` and `q[i] = exp(−h²k i²)` precomputed. The two `g[mid]`
 //!   multiply into one joint `G = exp(−(d1² + d2²)k)`, so ξ = G·(g1 ⊗ g2) with
 //!   g1, g2 taken relative to their middle: one R per input and G, not 2n
 //!   exponentials. Far from the grid, where these factors would leave f64's

@@ -239,7 +239,7 @@ impl Plant {
 
     /// One RK4 step of Eq. 5 from `s` (whose angles' sin/cos are `trig`) with
     /// `u` held and Δ at the stage times t, t + dt/2, t + dt given by `d`. The
-    /// stages' sin/cos come from `trig` by [`Plant::trig_near`].
+    /// stages' sin/cos come from `trig` by `Plant::trig_near`.
     #[inline(always)]
     pub fn rk4_step(
         &self,

@@ -41,7 +41,7 @@ pub const REACH_THRESHOLD: f64 = 0.01;
 
 /// The RBF weights of every loop at a lower rate than the trace: snapshot s
 /// holds θ̂ at `t[s]` (before that step's update, as `theta_norm_*`), in
-/// neuron order. Layout: `weights.<axis>[s·neurons + j]` = θ̂_j(t[s]), one
+/// neuron order. Layout: `weights.<axis>[s·neurons + j]` = θ̂_j(t\[s\]), one
 /// flat snapshot-major list per loop (`Float64Array`s in Wasm). With the
 /// centres and the width, Δ̂(e) = Σj θ̂_j exp(−‖e − dj‖²/(2w²)) at any e.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -107,8 +107,8 @@ impl WeightSnapshots {
         self.weights[axis].get(s * self.neurons..(s + 1) * self.neurons)
     }
 
-    /// Δ̂(e) = θ̂(t[s])ᵀ ξ(e) over a grid of the (e1, e2) plane, row-major with
-    /// e1 the fast index: `out[i2·e1.n + i1]` = Δ̂(e1[i1], e2[i2]). Computed
+    /// Δ̂(e) = θ̂(t\[s\])ᵀ ξ(e) over a grid of the (e1, e2) plane, row-major with
+    /// e1 the fast index: `out[i2·e1.n + i1]` = Δ̂(e1\[i1\], e2\[i2\]). Computed
     /// with the reference form of the network ([`PlainRbf::estimate`]).
     pub fn map(
         &self,
