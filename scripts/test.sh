@@ -18,7 +18,21 @@ step "format and lints"
 cargo fmt --check
 cargo clippy --locked --all-targets -- -D warnings
 
-step "native tests (vectors, digests, invariants, validation, properties, CLI, docs)"
+step "the crate: its docs build warning-free (docs.rs's settings), cargo package ships only the crate"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps
+# The library and CLI, the named benches, the study examples, the README with
+# the pages it links and both licences; nothing of the tests, page or scripts.
+listed=$(cargo package --list --locked --offline)
+for f in src/lib.rs src/bin/rotorlab.rs benches/study.rs examples/studies/gain-map-z.json \
+  docs/model.md README.md LICENSE-MIT LICENSE-APACHE; do
+  grep -qx "$f" <<<"$listed" || { echo "cargo package leaves out $f" >&2; exit 1; }
+done
+if grep -E '^(tests|web|scripts|bench|\.cargo|\.ci)/' <<<"$listed"; then
+  echo "cargo package ships the files above, which are not part of the crate" >&2
+  exit 1
+fi
+
+step "native tests (vectors, digests, invariants, validation, properties, CLI, docs; the crate docs' example)"
 cargo test --locked --profile ci
 export ROTORLAB_BIN="$PWD/target/ci/rotorlab"
 
