@@ -19,9 +19,38 @@ step "format and lints"
 cargo fmt --check
 cargo clippy --locked --all-targets -- -D warnings
 
-step "native tests (vectors, digests, invariants, validation, properties, CLI, docs)"
+step "the crate: its docs build warning-free (docs.rs's settings), cargo package ships only the crate"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps
+# The library and CLI, the named benches, the study examples, the README with
+# the pages it links and both licences; nothing of the tests, page or scripts.
+listed=$(cargo package --list --locked --offline)
+for f in src/lib.rs src/bin/rotorlab.rs benches/study.rs examples/studies/gain-map-z.json \
+  docs/model.md README.md LICENSE-MIT LICENSE-APACHE; do
+  grep -qx "$f" <<<"$listed" || { echo "cargo package leaves out $f" >&2; exit 1; }
+done
+if grep -E '^(tests|web|scripts|bench|\.cargo|\.ci)/' <<<"$listed"; then
+  echo "cargo package ships the files above, which are not part of the crate" >&2
+  exit 1
+fi
+
+step "native tests (vectors, digests, invariants, validation, properties, CLI, docs; the crate docs' example)"
 cargo test --locked --profile ci
 export ROTORLAB_BIN="$PWD/target/ci/rotorlab"
+
+step "a study as 4 shards under GNU parallel, merged: the unsharded output, byte for byte"
+# The recipe of docs/studies.md §6.5 as written there, with this build's
+# `rotorlab` on PATH; 150 runs (3 controllers × 50 draws), a few seconds.
+shards=$(mktemp -d)
+cp examples/studies/heavier-plant-pd-vs-proposed.json "$shards/spec.json"
+(
+  cd "$shards"
+  export PATH="$(dirname "$ROTORLAB_BIN"):$PATH"
+  parallel rotorlab study spec.json --shard {}/4 --threads 1 --out part-{}.json ::: 0 1 2 3
+  rotorlab study merge part-*.json --out study.json
+  rotorlab study spec.json --out whole.json
+  cmp whole.json study.json
+)
+rm -rf "$shards"
 
 step "Wasm tests under Node: the same vector and digest files"
 CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_INCREMENTAL=true \
