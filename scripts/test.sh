@@ -23,7 +23,7 @@ step "the crate: its docs build warning-free (docs.rs's settings), cargo package
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps
 # The library and CLI, the named benches, the study examples, the README with
 # the pages it links and both licences; nothing of the tests, page or scripts.
-listed=$(cargo package --list --locked --offline)
+listed=$(cargo package --list --locked --offline --allow-dirty)   # the files, not a check of git state
 for f in src/lib.rs src/bin/rotorlab.rs benches/study.rs examples/studies/gain-map-z.json \
   docs/model.md README.md LICENSE-MIT LICENSE-APACHE; do
   grep -qx "$f" <<<"$listed" || { echo "cargo package leaves out $f" >&2; exit 1; }
