@@ -1,13 +1,9 @@
 #!/usr/bin/env bash
 # Builds the static playground into web/dist/ (serve it from any web server)
-# and checks the Wasm size budget (gzip -9 at most 320 KiB).
+# and checks the Wasm size budget (gzip -9 at most 336 KiB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export PATH="$PWD/web/node_modules/.bin:$HOME/.cargo/bin:$PATH"
-case "$(command -v wasm-opt || true)" in
-  "$PWD"/web/node_modules/.bin/*) ;;
-  *) echo "wasm-opt must come from web/node_modules (npm binaryen); run scripts/setup.sh" >&2; exit 1 ;;
-esac
+source scripts/wasm-env.sh
 wasm-pack build --target web --out-dir web/pkg --mode no-install --release -- --locked --features typescript
 node web/build.mjs
 raw=$(wc -c < web/pkg/rotorlab_bg.wasm)

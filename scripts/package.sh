@@ -11,11 +11,7 @@
 #   bash scripts/package.sh      # prints the tarball's path and size
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export PATH="$PWD/web/node_modules/.bin:$HOME/.cargo/bin:$PATH"
-case "$(command -v wasm-opt || true)" in
-  "$PWD"/web/node_modules/.bin/*) ;;
-  *) echo "wasm-opt must come from web/node_modules (npm binaryen); run scripts/setup.sh" >&2; exit 1 ;;
-esac
+source scripts/wasm-env.sh
 target_dir=$(cargo metadata --no-deps --format-version 1 --offline | node -e 'let s="";process.stdin.on("data",(d)=>s+=d).on("end",()=>console.log(JSON.parse(s).target_directory))')
 cargo build --locked --release --lib --target wasm32-unknown-unknown --features typescript
 wasm="$target_dir/wasm32-unknown-unknown/release/rotorlab.wasm"
