@@ -24,7 +24,7 @@ RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps
 # The library and CLI, the named benches, the study examples, the README with
 # the pages it links and both licences; nothing of the tests, page or scripts.
 listed=$(cargo package --list --locked --offline --allow-dirty)   # the files, not a check of git state
-for f in src/lib.rs src/bin/rotorlab.rs benches/study.rs examples/studies/gain-map-z.json \
+for f in src/lib.rs src/bin/rotorlab/main.rs benches/study.rs examples/studies/gain-map-z.json \
   docs/model.md README.md LICENSE-MIT LICENSE-APACHE; do
   grep -qx "$f" <<<"$listed" || { echo "cargo package leaves out $f" >&2; exit 1; }
 done

@@ -27,7 +27,7 @@
 //! config and runs it, and [`RunResult`] carries the [`metrics`], the trace and
 //! the run's digest. [`study`] runs sweeps and Monte Carlo studies of them.
 //!
-//! One core drives the command line (`src/bin/rotorlab.rs`), the Wasm package
+//! One core drives the command line (`src/bin/rotorlab/main.rs`), the Wasm package
 //! (`src/wasm.rs`, the only module that knows about JavaScript, compiled only
 //! for `wasm32`) and the browser playground; every run is the same to the bit
 //! natively and in Wasm ([`math`] holds the transcendental functions).
@@ -49,6 +49,7 @@ pub mod reproduce;
 pub mod scenarios;
 pub mod sim;
 pub mod study;
+pub mod tune;
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

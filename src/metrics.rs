@@ -93,3 +93,65 @@ impl Accumulator {
         }
     }
 }
+
+/// The metric groups a key can name, per DoF (`iae.z`) or per input (`peak_cmd.u1`).
+const AXIS_GROUPS: [&str; 4] = ["iae", "ise", "itae", "rms"];
+const INPUT_GROUPS: [&str; 3] = ["peak_cmd", "peak_applied", "time_saturated"];
+
+impl Metrics {
+    /// Every metric key ([`Metrics::get`]), as a study's rows name their
+    /// columns: `iae.x` … `rms.psi`, then `peak_cmd.u1` … `time_saturated.uy`.
+    pub fn keys() -> Vec<String> {
+        let axes = AXIS_GROUPS
+            .iter()
+            .flat_map(|g| Axis::ALL.map(|a| format!("{g}.{}", a.id())));
+        let inputs = INPUT_GROUPS
+            .iter()
+            .flat_map(|g| Input::ALL.map(|i| format!("{g}.{}", i.id())));
+        axes.chain(inputs).collect()
+    }
+
+    /// The metric a key names (`iae.z`, `time_saturated.u1`; [`Metrics::keys`]
+    /// lists them), or `None` for a key that names none.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        let (group, item) = key.split_once('.')?;
+        let axis = || Axis::ALL.into_iter().find(|a| a.id() == item);
+        let input = || Input::ALL.into_iter().find(|i| i.id() == item);
+        Some(match group {
+            "iae" => self.iae[axis()?],
+            "ise" => self.ise[axis()?],
+            "itae" => self.itae[axis()?],
+            "rms" => self.rms[axis()?],
+            "peak_cmd" => self.peak_cmd[input()?],
+            "peak_applied" => self.peak_applied[input()?],
+            "time_saturated" => self.time_saturated[input()?],
+            _ => return None,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every listed key names a metric, and each reads its own field.
+    #[test]
+    fn every_key_reads_its_field() {
+        let mut m = Metrics::default();
+        m.iae.z = 1.5;
+        m.time_saturated.u1 = 0.25;
+        m.rms.psi = 3.0;
+        let keys = Metrics::keys();
+        assert_eq!(keys.len(), 4 * 6 + 3 * 6);
+        assert!(
+            keys.iter().all(|k| m.get(k).is_some()),
+            "a listed key reads nothing"
+        );
+        assert_eq!(m.get("iae.z"), Some(1.5));
+        assert_eq!(m.get("time_saturated.u1"), Some(0.25));
+        assert_eq!(m.get("rms.psi"), Some(3.0));
+        for bad in ["iae", "iae.u1", "peak_cmd.z", "steps", "iae.z.x", ""] {
+            assert_eq!(m.get(bad), None, "{bad}");
+        }
+    }
+}

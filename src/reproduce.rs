@@ -288,6 +288,13 @@ pub struct PaperNote {
     pub option: &'static str,
 }
 
+/// The paper's Table 4 IAE of a catalogue preset on a DoF (scenario B), or
+/// `None` where the paper prints none (controllers beyond its comparison).
+pub fn paper_table4(controller: &str, axis: crate::axes::Axis) -> Option<f64> {
+    let col = TABLE_CONTROLLERS.iter().position(|c| *c == controller)?;
+    PAPER_TABLE4[axis.index()][col]
+}
+
 /// docs/model.md §7, which the CLI and the page both show.
 pub const PAPER_NOTES: [PaperNote; 11] = [
     PaperNote {

@@ -503,7 +503,7 @@ pub struct StudyOutput {
 }
 
 /// A JSON pointer for a dotted path (as `SimConfig::with_set` walks it).
-fn pointer(path: &str) -> String {
+pub(crate) fn pointer(path: &str) -> String {
     path.split('.')
         .map(|k| format!("/{}", k.replace('~', "~0").replace('/', "~1")))
         .collect()
@@ -1247,17 +1247,28 @@ impl Plan {
 
     /// Runs `index` (metrics only) and gives its row.
     pub fn run(&self, index: u64) -> Result<Row, ConfigError> {
-        let at_ = self.locate(index).ok_or_else(|| self.out_of_range(index))?;
         let cfg = self.config(index)?;
         let r = simulate_metrics(&cfg).map_err(|e| at(format!("run {index}"), e))?;
+        self.row(index, r.metrics, r.diverged)
+    }
+
+    /// The row of run `index` from its metrics and divergence (run elsewhere:
+    /// the tuner's batches, a page's workers).
+    pub fn row(
+        &self,
+        index: u64,
+        metrics: Metrics,
+        diverged: Option<Divergence>,
+    ) -> Result<Row, ConfigError> {
+        let at_ = self.locate(index).ok_or_else(|| self.out_of_range(index))?;
         Ok(Row {
             index,
             cell: self.cell_values(at_.cell),
             draw: at_.draw,
             controller: self.presets[at_.controller].id.to_string(),
             drawn: self.drawn(at_),
-            metrics: r.metrics,
-            diverged: r.diverged,
+            metrics,
+            diverged,
         })
     }
 

@@ -312,3 +312,63 @@ fn study_rows_digest_matches_stored() {
         "rows digest"
     );
 }
+
+const TUNE_STORED: &str = include_str!("vectors/tune_digests.json");
+
+/// A small tune (PD's z gains, 2-s runs of B, 2 training worlds, 14
+/// evaluations: two generations of 6 and a last one cut to 2) samples the
+/// same candidates and scores them the same natively and in Node: an
+/// FNV-1a-64 digest of the history's JSON text and each evaluation's
+/// objective equal the stored ones (`ROTORLAB_BLESS=1 cargo test --release
+/// --test digests` writes them). So CMA-ES's arithmetic, its random stream and
+/// the runs are the same on both targets.
+#[wasm_bindgen_test(unsupported = test)]
+fn tune_history_digest_matches_stored() {
+    use rotorlab::tune;
+    let stored = json(TUNE_STORED);
+    let spec = tune::TuneSpec::from_value(stored["spec"].clone()).expect("spec parses");
+    let out = tune::run(
+        spec,
+        tune::PAGE_MAX_RUNS,
+        |jobs| jobs.iter().map(tune::run_one).collect(),
+        |_| {},
+    )
+    .expect("tune runs");
+    let text = serde_json::to_string(&out.history).expect("history serialises");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let digest = format!("{h:016x}");
+    let objectives: Vec<serde_json::Value> =
+        out.history.iter().map(|e| e.objective.into()).collect();
+    #[cfg(not(target_arch = "wasm32"))]
+    if std::env::var_os("ROTORLAB_BLESS").is_some() {
+        let doc = serde_json::json!({
+            "doc": stored["doc"],
+            "spec": stored["spec"],
+            "digest": digest,
+            "objectives": objectives,
+        });
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/vectors/tune_digests.json"
+        );
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(&doc).expect("json") + "\n",
+        )
+        .expect("write tune_digests.json");
+        return;
+    }
+    let want = stored["objectives"].as_array().expect("objectives");
+    assert_eq!(objectives.len(), want.len());
+    for (i, (got, want)) in objectives.iter().zip(want).enumerate() {
+        assert_eq!(f(got).to_bits(), f(want).to_bits(), "evaluation {i}");
+    }
+    assert_eq!(
+        digest,
+        stored["digest"].as_str().unwrap_or(""),
+        "history digest"
+    );
+}

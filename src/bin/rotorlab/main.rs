@@ -14,6 +14,7 @@ fn main() -> std::process::ExitCode {
 
 #[cfg(not(target_arch = "wasm32"))]
 mod cli {
+    mod tuning;
     use clap::{Args, Parser, Subcommand, ValueEnum};
     use rayon::prelude::*;
     use rotorlab::reproduce::{reproduce, Cell, IaeTable, Reproduction};
@@ -57,6 +58,13 @@ mod cli {
         /// Run a study (a sweep and/or Monte Carlo, docs/studies.md §6) from a JSON spec,
         /// metrics only, on a thread pool; `study merge` joins the outputs of its shards.
         Study(StudyCmd),
+        /// Tune a controller's parameters with CMA-ES on training worlds from a JSON spec
+        /// (docs/fair.md §1) and test the best values on held-out worlds.
+        Tune(tuning::TuneArgs),
+        /// Tune every controller with the same budget, objective, range rule and training
+        /// worlds, judge them on held-out worlds and D and E, and say whether the paper's
+        /// ranking holds (docs/fair.md §3).
+        Fair(tuning::FairArgs),
         /// List the trace columns: name, unit and meaning.
         Columns {
             /// Print a Markdown table (as in docs/columns.md).
@@ -195,6 +203,8 @@ mod cli {
                 ..
             }) => cmd_study_merge(m),
             Cmd::Study(StudyCmd { run, .. }) => cmd_study(run),
+            Cmd::Tune(a) => tuning::cmd_tune(a),
+            Cmd::Fair(a) => tuning::cmd_fair(a),
         };
         match r {
             Ok(()) => ExitCode::SUCCESS,
