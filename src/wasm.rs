@@ -24,6 +24,10 @@ export type DeepPartial<T> = T extends (infer U)[] ? U[] : T extends object ? { 
 export type StudyValue = number | string | boolean;
 /** The run's stop, when it diverged. */
 export interface DivergenceInfo { t: number; step: number; reason: string }
+/** A batch of a tune: a generation's candidates on every training world, or the tests. */
+export type TuneBatch =
+  | { kind: 'train'; generation: number; first_eval: number; candidates: number[][]; jobs: SimConfig[] }
+  | { kind: 'test'; jobs: SimConfig[] };
 "#;
 
 #[wasm_bindgen(start)]
@@ -645,4 +649,196 @@ pub fn study_limits() -> Result<JsValue, JsError> {
 #[wasm_bindgen]
 pub fn version() -> String {
     crate::VERSION.to_string()
+}
+
+/// A JS value as `T`, errors naming the field by its dotted path under `root`.
+fn read_as<T: serde::de::DeserializeOwned>(
+    v: JsValue,
+    what: &str,
+    root: &str,
+) -> Result<T, JsError> {
+    let v = read_json(v, what)?;
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string().replace('[', ".").replace(']', "");
+        let path = path.trim_start_matches('.');
+        let at = match (root, path) {
+            ("", "") => "(root)".to_string(),
+            ("", p) => p.to_string(),
+            (r, "") => r.to_string(),
+            (r, p) => format!("{r}.{p}"),
+        };
+        JsError::new(&format!("{at}: {}", e.inner()))
+    })
+}
+
+/// A tune in progress (`new Tuner(spec)`, docs/fair.md §2): `ask()` gives a
+/// batch of configs to run (`null` when the tune is finished), `tell(outcomes)`
+/// takes their outcomes in the batch's order, and `output()` the result: the
+/// same, to the bit, as `rotorlab tune SPEC.json`, however the batch's runs
+/// are spread over workers.
+#[wasm_bindgen]
+pub struct Tuner {
+    tuner: crate::tune::Tuner,
+}
+
+#[wasm_bindgen]
+impl Tuner {
+    /// Checks a tune spec (every path, range, metric key and world; the page's
+    /// cap of 20 000 runs). Throws an `Error` with the CLI's text.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "TuneSpec")] spec: JsValue,
+    ) -> Result<Tuner, JsError> {
+        if spec.is_undefined() || spec.is_null() {
+            return Err(JsError::new(
+                "(root): expected a tune object {scenario, controller, params, objective, budget, …}",
+            ));
+        }
+        let spec =
+            crate::tune::TuneSpec::from_value(read_json(spec, "a tune object")?).map_err(js_err)?;
+        Ok(Tuner {
+            tuner: crate::tune::Tuner::new(spec, crate::tune::PAGE_MAX_RUNS).map_err(js_err)?,
+        })
+    }
+
+    /// The next batch: `{ kind: 'train', generation, first_eval, candidates,
+    /// jobs }` or `{ kind: 'test', jobs }`, `jobs` being full configs; `null`
+    /// when finished. Asking again before `tell` gives the same batch.
+    #[wasm_bindgen(unchecked_return_type = "TuneBatch | null")]
+    pub fn ask(&mut self) -> Result<JsValue, JsError> {
+        match self.tuner.ask().map_err(js_err)? {
+            Some(b) => to_js(&b),
+            None => Ok(JsValue::NULL),
+        }
+    }
+
+    /// The outcomes (`{ metrics, diverged }`, as `runOutcome` gives them) of
+    /// the last batch, in its order.
+    pub fn tell(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Outcome[]")] outcomes: JsValue,
+    ) -> Result<(), JsError> {
+        let outcomes: Vec<crate::tune::Outcome> =
+            read_as(outcomes, "an array of outcomes", "outcomes")?;
+        self.tuner.tell(outcomes).map_err(js_err)
+    }
+
+    /// The spec as run (defaults filled in).
+    #[wasm_bindgen(unchecked_return_type = "TuneSpec")]
+    pub fn spec(&self) -> Result<JsValue, JsError> {
+        to_js(self.tuner.spec())
+    }
+
+    /// The parameter paths, in the order of every `values` array.
+    pub fn params(&self) -> Vec<String> {
+        self.tuner.param_paths()
+    }
+
+    /// `{ runs_done, runs_total, evals_done, budget }`.
+    #[wasm_bindgen(unchecked_return_type = "Progress")]
+    pub fn progress(&self) -> Result<JsValue, JsError> {
+        to_js(&self.tuner.progress())
+    }
+
+    /// The best evaluation so far (`null` before any).
+    #[wasm_bindgen(unchecked_return_type = "Best | null")]
+    pub fn best(&self) -> Result<JsValue, JsError> {
+        match self.tuner.best() {
+            Some(b) => to_js(&b),
+            None => Ok(JsValue::NULL),
+        }
+    }
+
+    /// Every evaluation so far.
+    #[wasm_bindgen(unchecked_return_type = "Evaluation[]")]
+    pub fn history(&self) -> Result<JsValue, JsError> {
+        to_js(self.tuner.history())
+    }
+
+    /// The result (once `ask` gives `null`): what `rotorlab tune` prints as JSON.
+    #[wasm_bindgen(unchecked_return_type = "TuneOutput")]
+    pub fn output(&self) -> Result<JsValue, JsError> {
+        to_js(&self.tuner.output().map_err(js_err)?)
+    }
+}
+
+/// Runs one config for a tune (metrics only): `{ metrics, diverged }`.
+#[wasm_bindgen(js_name = runOutcome, unchecked_return_type = "Outcome")]
+pub fn run_outcome(
+    #[wasm_bindgen(unchecked_param_type = "SimConfig")] config: JsValue,
+) -> Result<JsValue, JsError> {
+    let cfg = read_config(&SimConfig::default(), config)?;
+    to_js(&crate::tune::run_one(&cfg).map_err(js_err)?)
+}
+
+/// The text report of `rotorlab tune --format text`.
+#[wasm_bindgen(js_name = tuneText)]
+pub fn tune_text(
+    #[wasm_bindgen(unchecked_param_type = "TuneOutput")] output: JsValue,
+) -> Result<String, JsError> {
+    let out: crate::tune::TuneOutput = read_as(output, "a tune output", "")?;
+    Ok(crate::tune::text(&out))
+}
+
+fn fair_options(options: JsValue) -> Result<crate::tune::fair::FairOptions, JsError> {
+    if options.is_undefined() || options.is_null() {
+        return Ok(Default::default());
+    }
+    let o: crate::tune::fair::FairOptions =
+        read_as(options, "fair options {budget, seed, set}", "")?;
+    if o.budget < 1 || o.budget > crate::tune::MAX_BUDGET {
+        return Err(js_err(ConfigError::invalid(
+            "budget",
+            o.budget,
+            format!(
+                "must be a whole number of evaluations from 1 to {}",
+                crate::tune::MAX_BUDGET
+            ),
+        )));
+    }
+    Ok(o)
+}
+
+/// The fair comparison's tune specs, one per controller in catalogue order
+/// (`rotorlab fair`'s protocol, docs/fair.md §3).
+#[wasm_bindgen(js_name = fairSpecs, unchecked_return_type = "TuneSpec[]")]
+pub fn fair_specs(
+    #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsError> {
+    to_js(&crate::tune::fair::specs(&fair_options(options)?).map_err(js_err)?)
+}
+
+/// The studies of every controller with the paper's gains on the held-out
+/// worlds (B, D, E), for the fair table.
+#[wasm_bindgen(js_name = fairPaperGainStudies, unchecked_return_type = "Study[]")]
+pub fn fair_paper_gain_studies(
+    #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsError> {
+    to_js(&crate::tune::fair::paper_gain_studies(&fair_options(
+        options,
+    )?))
+}
+
+/// The fair table from the six tunes' outputs (catalogue order) and the
+/// paper-gain studies' outputs: what `rotorlab fair --format json` prints.
+#[wasm_bindgen(js_name = fairReport, unchecked_return_type = "FairReport")]
+pub fn fair_report(
+    #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "TuneOutput[]")] tunes: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "StudyOutput[]")] studies: JsValue,
+) -> Result<JsValue, JsError> {
+    let opts = fair_options(options)?;
+    let tunes: Vec<crate::tune::TuneOutput> = read_as(tunes, "an array of tune outputs", "tunes")?;
+    let studies: Vec<crate::study::StudyOutput> =
+        read_as(studies, "an array of study outputs", "studies")?;
+    to_js(&crate::tune::fair::report(&opts, &tunes, &studies).map_err(js_err)?)
+}
+
+/// The fair table as Markdown, as `rotorlab fair --format markdown`.
+#[wasm_bindgen(js_name = fairMarkdown)]
+pub fn fair_markdown(
+    #[wasm_bindgen(unchecked_param_type = "FairReport")] report: JsValue,
+) -> Result<String, JsError> {
+    let r: crate::tune::fair::FairReport = read_as(report, "a fair report", "")?;
+    Ok(crate::tune::fair::markdown(&r))
 }

@@ -173,6 +173,7 @@ pub fn params(controller: &str, opts: &FairOptions) -> Result<Vec<Param>, Config
                 also: paths[1..].to_vec(),
                 range,
                 log,
+                start: None,
             });
         }
     }

@@ -106,6 +106,11 @@ pub struct Param {
     /// Searched on a log scale (lo > 0).
     #[serde(default)]
     pub log: bool,
+    /// Where the search starts, inside the range (default: the config's value
+    /// on `path`, clamped into the range; the range's middle when it has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", tsify(optional))]
+    pub start: Option<f64>,
 }
 
 /// The training worlds: a study's random draws.
@@ -358,6 +363,7 @@ pub enum BatchKind {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Batch {
     /// What the batch is.
+    #[serde(flatten)]
     pub kind: BatchKind,
     /// The configs, each validated; their outcomes go to [`Tuner::tell`] in this order.
     pub jobs: Vec<SimConfig>,
@@ -609,7 +615,14 @@ impl Tuner {
         let start: Vec<f64> = tuner
             .params
             .iter()
-            .map(|p| p.unit(base.pointer(&pointer(&p.paths[0])).and_then(Value::as_f64)))
+            .zip(&tuner.spec.params)
+            .map(|(p, given)| {
+                p.unit(
+                    given
+                        .start
+                        .or_else(|| base.pointer(&pointer(&p.paths[0])).and_then(Value::as_f64)),
+                )
+            })
             .collect();
         tuner.es = Cmaes::new(start, sigma, lambda as usize, tuner.spec.seed);
         // The tests' size, for the cap and the progress.
