@@ -1,6 +1,7 @@
 // The front end's core, one for the playground page (main.js) and for the
 // <rotorlab-figure> elements of a course page (elements.js). startCore() takes the
-// Wasm module and the workers from the one loader (boot.js) and gives the Core: the
+// Wasm module and the workers from the caller's loader (loader.js; the page's is
+// boot.js, started ahead of the module graph) and gives the Core: the
 // catalogue and its figures, the preset defaults, the validation, the reading of an
 // address or of attributes, the worker pool (with, for the element, one cache of
 // runs keyed by config), the charts' shared state (charts.js ChartContext) and the
@@ -10,7 +11,6 @@
 // details every embedder gets (the iframe's messages, the element's events).
 // Nothing here lives at module level: all of it belongs to the Core or a Group.
 import init, * as rl from '../pkg/rotorlab.js';
-import { boot } from './boot.js';
 import { SimPool } from './sim.js';
 import { Scheduler } from './scheduler.js';
 import { createStore } from './store.js';
@@ -52,8 +52,8 @@ import { makeView } from './views.js';
  * @property {string[]} ids the controllers' ids
  * @property {string} version
  * @property {SimPool} pool
- * @property {Promise<WebAssembly.Module>} module the compiled Wasm (boot.js), for another pool
- * @property {() => Worker} makeWorker a worker running worker.js (boot.js)
+ * @property {Promise<WebAssembly.Module>} module the compiled Wasm (loader.js), for another pool
+ * @property {() => Worker} makeWorker a worker running worker.js (loader.js)
  * @property {ChartContext} charts
  * @property {(preset: string) => object} presetDefaults a copy of the preset's config
  * @property {(config: object) => object} validate the core's effective config; throws with a message naming the field
@@ -163,7 +163,7 @@ export class Group {
 
 /** @implements {Core} */
 class CoreImpl {
-  constructor(pool, { pageFigures, cacheRuns }) {
+  constructor(pool, loader, { pageFigures, cacheRuns }) {
     this.rl = rl;
     this.pool = pool;
     this.cat = rl.catalogue();
@@ -172,8 +172,8 @@ class CoreImpl {
     this.figures = figureRegistry(this.cat).filter((f) => pageFigures || !f.page);
     this.version = rl.version();
     this.charts = new ChartContext();
-    this.module = boot.module; // for another pool (study.js)
-    this.makeWorker = boot.makeWorker;
+    this.module = loader.module; // for another pool (study.js)
+    this.makeWorker = loader.makeWorker;
     this.presetCache = new Map();
     this.runs = new Map(); // JSON of a run's config → Promise of its result (cacheRuns > 0)
     this.cacheRuns = cacheRuns;
@@ -220,19 +220,21 @@ class CoreImpl {
 }
 
 /**
- * Starts the core: the pool at once, on boot.js's workers (already starting), then the
- * Wasm. pageFigures: the page's theory figures too; cacheRuns: results kept by config
- * (0: none; the page's scheduler keeps one per controller); onPoolError(e) if a worker
+ * Starts the core: the pool at once, on the loader's workers (already starting), then
+ * the Wasm. loader: what loader.js startLoader() gives (the page's: boot.js);
+ * pageFigures: the page's theory figures too; cacheRuns: results kept by config (0:
+ * none; the page's scheduler keeps one per controller); onPoolError(e) if a worker
  * cannot start (a worker that fails later reports through its job).
+ * @param {{ loader: ReturnType<typeof import('./loader.js').startLoader>, pageFigures?: boolean, cacheRuns?: number, onPoolError?: (e: Error) => void }} options
  * @returns {{ pool: SimPool, ready: Promise<Core> }}
  */
-export function startCore({ pageFigures = false, cacheRuns = 0, onPoolError = () => {} } = {}) {
-  const pool = new SimPool({ workers: boot.workers, makeWorker: boot.makeWorker });
+export function startCore({ loader, pageFigures = false, cacheRuns = 0, onPoolError = () => {} }) {
+  const pool = new SimPool({ workers: loader.workers, makeWorker: loader.makeWorker });
   const ready = (async () => {
-    const module = await boot.module;
+    const module = await loader.module;
     await init({ module_or_path: module });
     pool.init(module).catch(onPoolError);
-    return new CoreImpl(pool, { pageFigures, cacheRuns });
+    return new CoreImpl(pool, loader, { pageFigures, cacheRuns });
   })();
   return { pool, ready };
 }

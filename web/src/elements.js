@@ -4,30 +4,45 @@
 // share runs even across groups. Figures with the same `group` share one of the
 // core's Groups (store, scheduler, apply and set): a control moved in one
 // re-simulates once and redraws them all. Everything a page writes in an attribute is
-// read as the address is (state.js parseQuery, applySet).
+// read as the address is (state.js parseQuery, applySet). Its loader (loader.js), Wasm
+// and styles are found beside these modules, or under the `base` that
+// rotorlab-embed.js's configure() was given.
 import { Controls, el } from './controls.js';
 import { renderMessages, startCore } from './core.js';
+import { startLoader } from './loader.js';
 import { quote } from './state.js';
 import { checkControls, makeControl } from './controlspecs.js';
 import { controllerPicker } from './picker.js';
 
-const here = import.meta.url;
-const STYLES = ['../vendor/uPlot.min.css', '../style.css'].map((f) => new URL(f, here).href);
 const MAX_RUNS = 40; // cached results (about 1.5 MB each at the default trace)
 
-/** Starts the one app of the page. */
-export async function start() {
+/** The style sheets of a figure's shadow root: beside these modules (the literal
+ * forms a bundler follows), or under `base`. */
+const stylesOf = (base) => (base
+  ? [new URL('vendor/uPlot.min.css', base), new URL('style.css', base)]
+  : [new URL('../vendor/uPlot.min.css', import.meta.url), new URL('../style.css', import.meta.url)]).map((u) => u.href);
+
+/**
+ * Starts the one app of the page.
+ * @param {{ base?: string|null }} [options] base: the absolute URL of the folder holding pkg/, src/, vendor/ and style.css (null: beside these modules)
+ */
+export async function start({ base = null } = {}) {
   // A worker that fails reports through its job.
-  return new App(await startCore({ cacheRuns: MAX_RUNS }).ready);
+  const core = await startCore({ loader: startLoader(base), cacheRuns: MAX_RUNS }).ready;
+  return new App(core, stylesOf(base));
 }
 
 const ATTRS = ['preset', 'controllers', 'set', 'fig'];
 const attrsOf = (host) => Object.fromEntries(ATTRS.map((a) => [a, host.getAttribute(a)]));
 
 class App {
-  /** @param {import('./core.js').Core} core */
-  constructor(core) {
+  /**
+   * @param {import('./core.js').Core} core
+   * @param {string[]} styles the style sheets of each figure's shadow root
+   */
+  constructor(core, styles) {
     this.core = core;
+    this.styles = styles;
     this.cat = core.cat;
     this.figures = core.figures;
     this.groups = new Map(); // name → the core's Group, with .first (its first figure's attributes) and .views
@@ -111,7 +126,7 @@ class View {
     }
 
     const root = host.shadowRoot;
-    const styles = STYLES.map((href) => el('link', { rel: 'stylesheet', href }));
+    const styles = app.styles.map((href) => el('link', { rel: 'stylesheet', href }));
     this.box = el('div', { class: 'messages', role: 'status', 'aria-live': 'polite' });
     this.notes = messages;
     this.controls = new Controls({ config: () => group.store.get().config, apply: (write) => group.apply(write), axes: cat.axes, caps: cat.caps });

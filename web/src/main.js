@@ -5,6 +5,7 @@
 // window, and `rotorlab:failed` if it cannot start (see docs/playground.md). In a frame it
 // also answers its parent's messages (`rotorlab:set`, `rotorlab:get`; see listen()).
 import * as rl from '../pkg/rotorlab.js';
+import { boot } from './boot.js';
 import { renderMessages, runResults, startCore } from './core.js';
 import { diff, encodeQuery } from './state.js';
 import { Controls, el } from './controls.js';
@@ -215,4 +216,4 @@ function fatal(e) {
   box.replaceChildren(el('p', { class: 'msg msg-run', text: `The playground could not start: ${e.message}` }));
   window.dispatchEvent(new CustomEvent('rotorlab:failed', { detail: { message: e.message } }));
 }
-startCore({ pageFigures: true, onPoolError: fatal }).ready.then(start).catch(fatal);
+startCore({ loader: boot, pageFigures: true, onPoolError: fatal }).ready.then(start).catch(fatal);
