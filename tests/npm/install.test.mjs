@@ -2,8 +2,9 @@
 // no network into a fresh project (a copy of examples/node-tests), then, there,
 // `require('rotorlab')` and `import … from 'rotorlab'` each run scenario B and get the
 // CLI's digest, typed code compiles under `tsc --strict` with moduleResolution node16
-// and bundler (and misuse does not compile), the example tests pass with `node --test`, and
-// a page that imports 'rotorlab', bundled by esbuild, gets the same digest in Chromium.
+// and bundler (and misuse does not compile), the example tests pass with `node --test` and
+// with vitest, and a page that imports 'rotorlab' and 'rotorlab/embed', bundled by esbuild,
+// gets the same digest in Chromium and draws a <rotorlab-figure> that fires `rotorlab-run`.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -46,7 +47,7 @@ test('the installed package has no dependencies and only its own files', () => {
 test("require('rotorlab') runs scenario B with the CLI's digest", () => {
   const out = node('-e', "const rl = require('rotorlab'); const r = rl.simulate(rl.defaultConfig('B', 'proposed')); console.log(require.resolve('rotorlab'), r.digest()); r.free();");
   const [file, digest] = out.trim().split(' ');
-  assert.equal(path.basename(file), 'rotorlab.cjs');
+  assert.equal(path.relative(path.join(project, 'node_modules/rotorlab'), file), path.join('pkg', 'rotorlab.cjs'));
   assert.equal(digest, cliDigest());
 });
 
@@ -108,10 +109,34 @@ test('typed code compiles under tsc --strict with moduleResolution node16 (ESM a
   assert.equal(node('typed.cjs').trim(), want);
 });
 
-test("typed code compiles under tsc --strict with moduleResolution bundler, for 'rotorlab' and 'rotorlab/web', misuse does not", () => {
+const EMBED = [
+  "import { configure, type RotorlabFigure, type RunEventDetail } from 'rotorlab/embed';",
+  "configure({ base: '/rotorlab/' });",
+  "const fig: RotorlabFigure | null = document.querySelector('rotorlab-figure');",
+  "document.addEventListener('rotorlab-run', (e) => { const d: RunEventDetail = e.detail; console.log(d.metrics.iae.z, d.runs.length, d.group, d.config.dt); });",
+  "fig?.set('dt', 0.001).then((d) => console.log(d.digest, d.diverged?.t));",
+  'console.log(fig?.config?.duration);',
+  'export function misuse() {',
+  '  // @ts-expect-error base is a URL or a string',
+  '  configure({ base: 1 });',
+  "  // @ts-expect-error 'bse' is no option",
+  "  configure({ bse: '/' });",
+  "  // @ts-expect-error a run's metrics have no 'iea'",
+  "  fig?.addEventListener('rotorlab-run', (e) => e.detail.metrics.iea);",
+  '}',
+].join('\n');
+
+test("typed code compiles under tsc --strict with moduleResolution bundler, for 'rotorlab', 'rotorlab/web' and 'rotorlab/embed', misuse does not", () => {
   fs.writeFileSync(path.join(project, 'bundled.ts'), `import * as rl from 'rotorlab';\n${TYPED}\n`);
   fs.writeFileSync(path.join(project, 'page.ts'), "import init, * as rl from 'rotorlab/web';\nawait init();\nconst s: rl.Stability | null = null;\nconsole.log(rl.version(), s);\nexport {};\n");
-  const r = tsc_(['--module', 'esnext', '--moduleResolution', 'bundler', '--noEmit', 'bundled.ts', 'page.ts']);
+  fs.writeFileSync(path.join(project, 'embed.ts'), `${EMBED}\n`);
+  const r = tsc_(['--module', 'esnext', '--moduleResolution', 'bundler', '--noEmit', 'bundled.ts', 'page.ts', 'embed.ts']);
+  assert.equal(r.status, 0, r.out);
+});
+
+test("'rotorlab/embed' type-checks under moduleResolution node16 too", () => {
+  fs.writeFileSync(path.join(project, 'embed.mts'), `${EMBED}\n`);
+  const r = tsc_(['--module', 'node16', '--moduleResolution', 'node16', '--noEmit', 'embed.mts']);
   assert.equal(r.status, 0, r.out);
 });
 
@@ -125,20 +150,39 @@ test('examples/node-tests pass with node --test against the installed package', 
   assert.match(r.stdout, /^# pass [1-9]/m);
 });
 
-test("a page importing 'rotorlab', bundled by esbuild, runs scenario B in Chromium with the CLI's digest", async () => {
+// The page as docs/package.md tells an esbuild user to make it: the bundle in a folder of
+// its own (app/), the package's pkg/, src/, vendor/ and style.css copied beside it, and
+// configure({ base }) pointing the element there (esbuild follows no new URL(…)). Without
+// configure() the element would look for its worker and Wasm beside the bundle's parent.
+test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs scenario B in Chromium with the CLI's digest and draws a figure that fires rotorlab-run", async () => {
   const dist = path.join(project, 'dist');
+  const app = path.join(dist, 'app');
   fs.writeFileSync(path.join(project, 'page.js'), [
     "import * as rl from 'rotorlab';",
+    "import { configure } from 'rotorlab/embed';",
+    "configure({ base: new URL('./', import.meta.url) });",
     "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
     'document.body.dataset.digest = run.digest();',
     'run.free();',
+    // The figure's run, and the same config simulated here: one result.
+    "document.addEventListener('rotorlab-run', (e) => {",
+    '  const again = rl.simulate(e.detail.config);',
+    '  window.runs.push({ ...e.detail, config: null, here: { digest: again.digest(), iae: again.iae } });',
+    '  again.free();',
+    '});',
   ].join('\n'));
   const esbuild = fromWeb('esbuild');
-  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: dist, logLevel: 'silent' });
-  // esbuild does not follow new URL(…, import.meta.url): the module goes beside the bundle.
-  fs.copyFileSync(path.join(project, 'node_modules/rotorlab/rotorlab_bg.wasm'), path.join(dist, 'rotorlab_bg.wasm'));
-  fs.writeFileSync(path.join(dist, 'index.html'), '<!doctype html><link rel="icon" href="data:,"><body><script type="module" src="page.js"></script></body>');
-  assert.ok(!fs.readFileSync(path.join(dist, 'page.js'), 'utf8').includes("from 'rotorlab'"), 'the package is inside the bundle');
+  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: app, logLevel: 'silent' });
+  const pkg = path.join(project, 'node_modules/rotorlab');
+  for (const f of ['pkg', 'src', 'vendor', 'style.css']) fs.cpSync(path.join(pkg, f), path.join(app, f), { recursive: true });
+  fs.writeFileSync(path.join(dist, 'index.html'), [
+    '<!doctype html><link rel="icon" href="data:,"><script>window.runs = [];</script>',
+    '<body><rotorlab-figure id="f" fig="position" preset="B" controllers="proposed"></rotorlab-figure>',
+    '<script type="module" src="app/page.js"></script></body>',
+  ].join('\n'));
+  const bundle = fs.readFileSync(path.join(app, 'page.js'), 'utf8');
+  assert.ok(!/from ['"]rotorlab/.test(bundle), 'the package is inside the bundle');
+  assert.ok(bundle.includes('customElements.define("rotorlab-figure"'), 'the element is inside the bundle');
   const server = await startServer({ root: dist, port: 0 });
   const browser = await fromWeb('playwright-core').chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
   try {
@@ -146,9 +190,18 @@ test("a page importing 'rotorlab', bundled by esbuild, runs scenario B in Chromi
     const problems = [];
     page.on('pageerror', (e) => problems.push(e.message));
     page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+    page.on('response', (r) => { if (r.status() >= 400) problems.push(`${r.status()} ${r.url()}`); });
     await page.goto(server.url);
-    await page.waitForFunction(() => document.body.dataset.digest, null, { timeout: 20000 });
+    await page.waitForFunction(() => document.body.dataset.digest && window.runs.length > 0, null, { timeout: 30000 });
     assert.equal(await page.evaluate(() => document.body.dataset.digest), cliDigest());
+    const [ev] = await page.evaluate(() => window.runs);
+    assert.equal(ev.group, null);
+    assert.deepEqual(ev.runs.map((r) => r.ctl), ['proposed']);
+    assert.equal(ev.digest, ev.here.digest, "the figure's run is its config's run");
+    assert.deepEqual(ev.metrics.iae, ev.here.iae);
+    const points = await page.evaluate(() => document.getElementById('f').shadowRoot.querySelector('[data-chart="pos-x"]')?.dataset.points);
+    assert.equal(points, '3000', 'the position figure drew the run');
+    assert.ok(await page.evaluate(() => document.getElementById('f').shadowRoot.querySelectorAll('link[rel=stylesheet]').length === 2));
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();
