@@ -1,6 +1,6 @@
 // What a course's CI pins against the package: a bound a lesson states, and the
 // exact run (its digest), so that a new release that moved a number is noticed.
-import { test } from 'node:test';
+import { test } from './runner.mjs'; // node:test's, or vitest's under vitest
 import assert from 'node:assert/strict';
 import * as rl from 'rotorlab';
 

@@ -2,7 +2,7 @@
 // on scenario G, with the student's two gains of the z loop, U1 is saturated for
 // at most 1.5 s and the z IAE stays below 24. The student's gains come from
 // STUDENT_GAINS ("k1,k2"), else from the solution below, so the file runs as is.
-import { test } from 'node:test';
+import { test } from './runner.mjs'; // node:test's, or vitest's under vitest
 import assert from 'node:assert/strict';
 import * as rl from 'rotorlab';
 

@@ -140,14 +140,57 @@ test("'rotorlab/embed' type-checks under moduleResolution node16 too", () => {
   assert.equal(r.status, 0, r.out);
 });
 
-test('examples/node-tests pass with node --test against the installed package', () => {
-  // Without this runner's NODE_TEST_CONTEXT, the child reports as a top-level run does.
-  const env = { ...process.env };
-  delete env.NODE_TEST_CONTEXT;
-  const r = spawnSync(process.execPath, ['--test'], { cwd: project, encoding: 'utf8', env });
-  assert.equal(r.status, 0, r.stdout + r.stderr);
+/** The example tests' names, from their sources (every call of test()). */
+const exampleTests = () => fs.readdirSync(path.join(root, 'examples/node-tests')).filter((f) => f.endsWith('.test.mjs')).sort()
+  .flatMap((f) => [...fs.readFileSync(path.join(root, 'examples/node-tests', f), 'utf8').matchAll(/^test\((['"])(.+?)\1,/gm)].map((m) => m[2].replace(/\\'/g, "'")));
+
+/** Runs the examples in the project with `node --test` (without this runner's context, so the child reports as a top-level run does); { status, out }. */
+function nodeTest(env = {}) {
+  const e = { ...process.env, ...env };
+  delete e.NODE_TEST_CONTEXT;
+  const r = spawnSync(process.execPath, ['--test'], { cwd: project, encoding: 'utf8', env: e });
+  return { status: r.status, out: r.stdout + r.stderr, stdout: r.stdout };
+}
+
+/** Runs the examples in the project with vitest (web/package-lock.json's); { status, report (its JSON reporter's), out }. */
+function vitest(env = {}) {
+  const bin = path.join(path.dirname(fromWeb.resolve('vitest/package.json')), 'vitest.mjs');
+  const report = path.join(project, 'vitest-report.json');
+  fs.rmSync(report, { force: true });
+  const r = spawnSync(process.execPath, [bin, 'run', '--root', project, '--reporter=json', `--outputFile=${report}`], { cwd: project, encoding: 'utf8', env: { ...process.env, ...env } });
+  return { status: r.status, out: r.stdout + r.stderr, report: fs.existsSync(report) ? JSON.parse(fs.readFileSync(report, 'utf8')) : null };
+}
+const vitestPassed = (report) => report.testResults.flatMap((f) => f.assertionResults.filter((a) => a.status === 'passed').map((a) => a.title)).sort();
+
+test('examples/node-tests pass with node --test against the installed package: every test of theirs', () => {
+  const r = nodeTest();
+  assert.equal(r.status, 0, r.out);
   assert.match(r.stdout, /^# fail 0$/m);
-  assert.match(r.stdout, /^# pass [1-9]/m);
+  const names = exampleTests();
+  assert.ok(names.length >= 5, `found ${names.length} tests in examples/node-tests`);
+  assert.match(r.stdout, new RegExp(`^# pass ${names.length}$`, 'm'));
+  for (const n of names) assert.ok(r.stdout.includes(`- ${n}\n`), `node --test ran "${n}"`);
+});
+
+test('the same examples pass with vitest against the installed package: every test of theirs', () => {
+  const r = vitest();
+  assert.equal(r.status, 0, r.out);
+  assert.equal(r.report.numFailedTests, 0, r.out);
+  assert.deepEqual(vitestPassed(r.report), exampleTests().sort());
+});
+
+test("under both runners the grader fails a student's gains that miss the task (the preset's, saturated for 1.94 s) and says why", () => {
+  const env = { STUDENT_GAINS: '1.2,4' };
+  const n = nodeTest(env);
+  assert.notEqual(n.status, 0);
+  assert.match(n.stdout, /^# fail 1$/m);
+  assert.match(n.stdout, /U1 saturated for 1\.9\d* s \(at most 1\.5 s\)/);
+  const v = vitest(env);
+  assert.notEqual(v.status, 0);
+  assert.equal(v.report.numFailedTests, 1);
+  const failed = v.report.testResults.flatMap((f) => f.assertionResults.filter((a) => a.status === 'failed'));
+  assert.equal(failed[0].title, "the student's gains meet the task");
+  assert.match(failed[0].failureMessages.join('\n'), /U1 saturated for 1\.9\d* s \(at most 1\.5 s\)/);
 });
 
 // The page as docs/package.md tells an esbuild user to make it: the bundle in a folder of
