@@ -35,6 +35,7 @@ const out = join(outRoot, 'rotorlab');
 const meta = JSON.parse(execFileSync('cargo', ['metadata', '--no-deps', '--format-version', '1', '--offline'], { cwd: root, encoding: 'utf8' }));
 const crate = meta.packages.find((p) => p.name === 'rotorlab');
 const optFlags = crate.metadata?.['wasm-pack']?.profile?.release?.['wasm-opt'];
+if (!/^https:\/\/[^\s]+[^/\s]$/.test(crate.repository ?? '')) throw new Error(`package.mjs: Cargo.toml's repository is ${JSON.stringify(crate.repository ?? null)}: the package.json needs an https URL (no trailing /)`);
 if (!Array.isArray(optFlags)) throw new Error('package.mjs: Cargo.toml has no [package.metadata.wasm-pack.profile.release] wasm-opt flags');
 
 rmSync(out, { recursive: true, force: true });
@@ -124,7 +125,8 @@ const pkg = {
   version: crate.version,
   description: crate.description,
   license: crate.license,
-  ...(crate.repository ? { repository: { type: 'git', url: crate.repository } } : {}),
+  repository: { type: 'git', url: `git+${crate.repository}.git` },
+  homepage: crate.repository,
   keywords: crate.keywords,
   type: 'module',
   main: './pkg/rotorlab.cjs',
@@ -149,7 +151,6 @@ const pkg = {
   sideEffects: ['./index.js', './rotorlab-embed.js', './src/worker.js'],
   engines: { node: '>=20' },
 };
-if (!crate.repository) console.warn('package: Cargo.toml has no `repository`, so package.json has none');
 writeFileSync(join(out, 'package.json'), JSON.stringify(pkg, null, 2) + '\n');
 
 const packed = JSON.parse(execFileSync('npm', ['pack', '--json', '--pack-destination', outRoot, out], { cwd: outRoot, encoding: 'utf8' }))[0];

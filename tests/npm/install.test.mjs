@@ -44,6 +44,24 @@ test('the installed package has no dependencies and only its own files', () => {
   assert.ok(fs.statSync(tgz).size <= 1000000, `the tarball is ${fs.statSync(tgz).size} bytes (at most 1 MB)`);
 });
 
+test("the installed package.json: its entries, what a bundler must keep, and Cargo.toml's version, licence and repository", () => {
+  const pj = JSON.parse(fs.readFileSync(path.join(project, 'node_modules/rotorlab/package.json'), 'utf8'));
+  const toml = fs.readFileSync(path.join(root, 'Cargo.toml'), 'utf8');
+  const field = (k) => toml.match(new RegExp(`^${k} = "([^"]+)"`, 'm'))[1];
+  assert.deepEqual(Object.keys(pj.exports), ['.', './web', './embed', './rotorlab_bg.wasm', './package.json']);
+  assert.deepEqual(pj.sideEffects, ['./index.js', './rotorlab-embed.js', './src/worker.js']);
+  assert.deepEqual(pj.dependencies ?? {}, {});
+  assert.equal(pj.version, field('version'));
+  assert.equal(pj.license, field('license'));
+  assert.deepEqual(pj.repository, { type: 'git', url: `git+${field('repository')}.git` });
+  assert.equal(pj.homepage, field('repository'));
+  // Every file the exports name (their values, at any depth) is in the package.
+  const targets = (v) => (typeof v === 'string' ? [v] : Object.values(v).flatMap(targets));
+  const files = [...new Set(targets(pj.exports))];
+  assert.ok(files.length >= 10, files.join(' '));
+  for (const f of files) assert.ok(fs.existsSync(path.join(project, 'node_modules/rotorlab', f)), `exports name ${f}, which is not in the package`);
+});
+
 test("require('rotorlab') runs scenario B with the CLI's digest", () => {
   const out = node('-e', "const rl = require('rotorlab'); const r = rl.simulate(rl.defaultConfig('B', 'proposed')); console.log(require.resolve('rotorlab'), r.digest()); r.free();");
   const [file, digest] = out.trim().split(' ');
