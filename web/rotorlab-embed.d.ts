@@ -51,7 +51,7 @@ export interface ConfigureOptions {
   base?: string | URL | null;
 }
 
-/** Says where the worker, the Wasm and the styles are; before the first figure starts. Throws on an unknown option or a bad URL. */
+/** Says where the worker, the Wasm and the styles are, before the first figure starts. Throws, naming it, on an unknown option or a base that is no URL, and once the figures have started. */
 export declare function configure(options?: ConfigureOptions): void;
 
 declare global {

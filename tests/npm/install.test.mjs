@@ -221,6 +221,8 @@ test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs
   fs.writeFileSync(path.join(project, 'page.js'), [
     "import * as rl from 'rotorlab';",
     "import { configure } from 'rotorlab/embed';",
+    'const refused = (o) => { try { configure(o); return null; } catch (e) { return e.message; } };',
+    "window.refusals = [refused({ bse: '/' }), refused({ base: 42 }), refused({ base: 'http://[' })];",
     "configure({ base: new URL('./', import.meta.url) });",
     "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
     'document.body.dataset.digest = run.digest();',
@@ -230,6 +232,7 @@ test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs
     '  const again = rl.simulate(e.detail.config);',
     '  window.runs.push({ ...e.detail, config: null, here: { digest: again.digest(), iae: again.iae } });',
     '  again.free();',
+    "  window.late = refused({ base: '/elsewhere/' });",
     '});',
   ].join('\n'));
   const esbuild = fromWeb('esbuild');
@@ -263,6 +266,13 @@ test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs
     const points = await page.evaluate(() => document.getElementById('f').shadowRoot.querySelector('[data-chart="pos-x"]')?.dataset.points);
     assert.equal(points, '3000', 'the position figure drew the run');
     assert.ok(await page.evaluate(() => document.getElementById('f').shadowRoot.querySelectorAll('link[rel=stylesheet]').length === 2));
+    // configure() names what it refuses, and is refused once the figures have started.
+    assert.deepEqual(await page.evaluate(() => window.refusals), [
+      'rotorlab configure: "bse" is not an option (the one option is base)',
+      'rotorlab configure: base = "42": must be the URL of a folder (absolute, or relative to the page), or null',
+      'rotorlab configure: base = "http://[": must be the URL of a folder (absolute, or relative to the page), or null',
+    ]);
+    assert.equal(await page.evaluate(() => window.late), 'rotorlab configure: the figures have started; call configure() before the first one starts');
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();
