@@ -2,8 +2,9 @@
 // no network into a fresh project (a copy of examples/node-tests), then, there,
 // `require('rotorlab')` and `import … from 'rotorlab'` each run scenario B and get the
 // CLI's digest, typed code compiles under `tsc --strict` with moduleResolution node16
-// and bundler (and misuse does not compile), the example tests pass with `node --test`, and
-// a page that imports 'rotorlab', bundled by esbuild, gets the same digest in Chromium.
+// and bundler (and misuse does not compile), the example tests pass with `node --test` and
+// with vitest, and a page that imports 'rotorlab' and 'rotorlab/embed', bundled by esbuild,
+// gets the same digest in Chromium and draws a <rotorlab-figure> that fires `rotorlab-run`.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -43,10 +44,28 @@ test('the installed package has no dependencies and only its own files', () => {
   assert.ok(fs.statSync(tgz).size <= 1000000, `the tarball is ${fs.statSync(tgz).size} bytes (at most 1 MB)`);
 });
 
+test("the installed package.json: its entries, what a bundler must keep, and Cargo.toml's version, licence and repository", () => {
+  const pj = JSON.parse(fs.readFileSync(path.join(project, 'node_modules/rotorlab/package.json'), 'utf8'));
+  const toml = fs.readFileSync(path.join(root, 'Cargo.toml'), 'utf8');
+  const field = (k) => toml.match(new RegExp(`^${k} = "([^"]+)"`, 'm'))[1];
+  assert.deepEqual(Object.keys(pj.exports), ['.', './web', './embed', './rotorlab_bg.wasm', './package.json']);
+  assert.deepEqual(pj.sideEffects, ['./index.js', './rotorlab-embed.js', './src/worker.js']);
+  assert.deepEqual(pj.dependencies ?? {}, {});
+  assert.equal(pj.version, field('version'));
+  assert.equal(pj.license, field('license'));
+  assert.deepEqual(pj.repository, { type: 'git', url: `git+${field('repository')}.git` });
+  assert.equal(pj.homepage, field('repository'));
+  // Every file the exports name (their values, at any depth) is in the package.
+  const targets = (v) => (typeof v === 'string' ? [v] : Object.values(v).flatMap(targets));
+  const files = [...new Set(targets(pj.exports))];
+  assert.ok(files.length >= 10, files.join(' '));
+  for (const f of files) assert.ok(fs.existsSync(path.join(project, 'node_modules/rotorlab', f)), `exports name ${f}, which is not in the package`);
+});
+
 test("require('rotorlab') runs scenario B with the CLI's digest", () => {
   const out = node('-e', "const rl = require('rotorlab'); const r = rl.simulate(rl.defaultConfig('B', 'proposed')); console.log(require.resolve('rotorlab'), r.digest()); r.free();");
   const [file, digest] = out.trim().split(' ');
-  assert.equal(path.basename(file), 'rotorlab.cjs');
+  assert.equal(path.relative(path.join(project, 'node_modules/rotorlab'), file), path.join('pkg', 'rotorlab.cjs'));
   assert.equal(digest, cliDigest());
 });
 
@@ -108,37 +127,126 @@ test('typed code compiles under tsc --strict with moduleResolution node16 (ESM a
   assert.equal(node('typed.cjs').trim(), want);
 });
 
-test("typed code compiles under tsc --strict with moduleResolution bundler, for 'rotorlab' and 'rotorlab/web', misuse does not", () => {
+const EMBED = [
+  "import { configure, type RotorlabFigure, type RunEventDetail } from 'rotorlab/embed';",
+  "configure({ base: '/rotorlab/' });",
+  "const fig: RotorlabFigure | null = document.querySelector('rotorlab-figure');",
+  "document.addEventListener('rotorlab-run', (e) => { const d: RunEventDetail = e.detail; console.log(d.metrics.iae.z, d.runs.length, d.group, d.config.dt); });",
+  "fig?.set('dt', 0.001).then((d) => console.log(d.digest, d.diverged?.t));",
+  'console.log(fig?.config?.duration);',
+  'export function misuse() {',
+  '  // @ts-expect-error base is a URL or a string',
+  '  configure({ base: 1 });',
+  "  // @ts-expect-error 'bse' is no option",
+  "  configure({ bse: '/' });",
+  "  // @ts-expect-error a run's metrics have no 'iea'",
+  "  fig?.addEventListener('rotorlab-run', (e) => e.detail.metrics.iea);",
+  '}',
+].join('\n');
+
+test("typed code compiles under tsc --strict with moduleResolution bundler, for 'rotorlab', 'rotorlab/web' and 'rotorlab/embed', misuse does not", () => {
   fs.writeFileSync(path.join(project, 'bundled.ts'), `import * as rl from 'rotorlab';\n${TYPED}\n`);
   fs.writeFileSync(path.join(project, 'page.ts'), "import init, * as rl from 'rotorlab/web';\nawait init();\nconst s: rl.Stability | null = null;\nconsole.log(rl.version(), s);\nexport {};\n");
-  const r = tsc_(['--module', 'esnext', '--moduleResolution', 'bundler', '--noEmit', 'bundled.ts', 'page.ts']);
+  fs.writeFileSync(path.join(project, 'embed.ts'), `${EMBED}\n`);
+  const r = tsc_(['--module', 'esnext', '--moduleResolution', 'bundler', '--noEmit', 'bundled.ts', 'page.ts', 'embed.ts']);
   assert.equal(r.status, 0, r.out);
 });
 
-test('examples/node-tests pass with node --test against the installed package', () => {
-  // Without this runner's NODE_TEST_CONTEXT, the child reports as a top-level run does.
-  const env = { ...process.env };
-  delete env.NODE_TEST_CONTEXT;
-  const r = spawnSync(process.execPath, ['--test'], { cwd: project, encoding: 'utf8', env });
-  assert.equal(r.status, 0, r.stdout + r.stderr);
-  assert.match(r.stdout, /^# fail 0$/m);
-  assert.match(r.stdout, /^# pass [1-9]/m);
+test("'rotorlab/embed' type-checks under moduleResolution node16 too", () => {
+  fs.writeFileSync(path.join(project, 'embed.mts'), `${EMBED}\n`);
+  const r = tsc_(['--module', 'node16', '--moduleResolution', 'node16', '--noEmit', 'embed.mts']);
+  assert.equal(r.status, 0, r.out);
 });
 
-test("a page importing 'rotorlab', bundled by esbuild, runs scenario B in Chromium with the CLI's digest", async () => {
+/** The example tests' names, from their sources (every call of test()). */
+const exampleTests = () => fs.readdirSync(path.join(root, 'examples/node-tests')).filter((f) => f.endsWith('.test.mjs')).sort()
+  .flatMap((f) => [...fs.readFileSync(path.join(root, 'examples/node-tests', f), 'utf8').matchAll(/^test\((['"])(.+?)\1,/gm)].map((m) => m[2].replace(/\\'/g, "'")));
+
+/** Runs the examples in the project with `node --test` (without this runner's context, so the child reports as a top-level run does); { status, out }. */
+function nodeTest(env = {}) {
+  const e = { ...process.env, ...env };
+  delete e.NODE_TEST_CONTEXT;
+  const r = spawnSync(process.execPath, ['--test'], { cwd: project, encoding: 'utf8', env: e });
+  return { status: r.status, out: r.stdout + r.stderr, stdout: r.stdout };
+}
+
+/** Runs the examples in the project with vitest (web/package-lock.json's); { status, report (its JSON reporter's), out }. */
+function vitest(env = {}) {
+  const bin = path.join(path.dirname(fromWeb.resolve('vitest/package.json')), 'vitest.mjs');
+  const report = path.join(project, 'vitest-report.json');
+  fs.rmSync(report, { force: true });
+  const r = spawnSync(process.execPath, [bin, 'run', '--root', project, '--reporter=json', `--outputFile=${report}`], { cwd: project, encoding: 'utf8', env: { ...process.env, ...env } });
+  return { status: r.status, out: r.stdout + r.stderr, report: fs.existsSync(report) ? JSON.parse(fs.readFileSync(report, 'utf8')) : null };
+}
+const vitestPassed = (report) => report.testResults.flatMap((f) => f.assertionResults.filter((a) => a.status === 'passed').map((a) => a.title)).sort();
+
+test('examples/node-tests pass with node --test against the installed package: every test of theirs', () => {
+  const r = nodeTest();
+  assert.equal(r.status, 0, r.out);
+  assert.match(r.stdout, /^# fail 0$/m);
+  const names = exampleTests();
+  assert.ok(names.length >= 5, `found ${names.length} tests in examples/node-tests`);
+  assert.match(r.stdout, new RegExp(`^# pass ${names.length}$`, 'm'));
+  for (const n of names) assert.ok(r.stdout.includes(`- ${n}\n`), `node --test ran "${n}"`);
+});
+
+test('the same examples pass with vitest against the installed package: every test of theirs', () => {
+  const r = vitest();
+  assert.equal(r.status, 0, r.out);
+  assert.equal(r.report.numFailedTests, 0, r.out);
+  assert.deepEqual(vitestPassed(r.report), exampleTests().sort());
+});
+
+test("under both runners the grader fails a student's gains that miss the task (the preset's, saturated for 1.94 s) and says why", () => {
+  const env = { STUDENT_GAINS: '1.2,4' };
+  const n = nodeTest(env);
+  assert.notEqual(n.status, 0);
+  assert.match(n.stdout, /^# fail 1$/m);
+  assert.match(n.stdout, /U1 saturated for 1\.9\d* s \(at most 1\.5 s\)/);
+  const v = vitest(env);
+  assert.notEqual(v.status, 0);
+  assert.equal(v.report.numFailedTests, 1);
+  const failed = v.report.testResults.flatMap((f) => f.assertionResults.filter((a) => a.status === 'failed'));
+  assert.equal(failed[0].title, "the student's gains meet the task");
+  assert.match(failed[0].failureMessages.join('\n'), /U1 saturated for 1\.9\d* s \(at most 1\.5 s\)/);
+});
+
+// The page as docs/package.md tells an esbuild user to make it: the bundle in a folder of
+// its own (app/), the package's pkg/, src/, vendor/ and style.css copied beside it, and
+// configure({ base }) pointing the element there (esbuild follows no new URL(…)). Without
+// configure() the element would look for its worker and Wasm beside the bundle's parent.
+test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs scenario B in Chromium with the CLI's digest and draws a figure that fires rotorlab-run", async () => {
   const dist = path.join(project, 'dist');
+  const app = path.join(dist, 'app');
   fs.writeFileSync(path.join(project, 'page.js'), [
     "import * as rl from 'rotorlab';",
+    "import { configure } from 'rotorlab/embed';",
+    'const refused = (o) => { try { configure(o); return null; } catch (e) { return e.message; } };',
+    "window.refusals = [refused({ bse: '/' }), refused({ base: 42 }), refused({ base: 'http://[' })];",
+    "configure({ base: new URL('./', import.meta.url) });",
     "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
     'document.body.dataset.digest = run.digest();',
     'run.free();',
+    // The figure's run, and the same config simulated here: one result.
+    "document.addEventListener('rotorlab-run', (e) => {",
+    '  const again = rl.simulate(e.detail.config);',
+    '  window.runs.push({ ...e.detail, config: null, here: { digest: again.digest(), iae: again.iae } });',
+    '  again.free();',
+    "  window.late = refused({ base: '/elsewhere/' });",
+    '});',
   ].join('\n'));
   const esbuild = fromWeb('esbuild');
-  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: dist, logLevel: 'silent' });
-  // esbuild does not follow new URL(…, import.meta.url): the module goes beside the bundle.
-  fs.copyFileSync(path.join(project, 'node_modules/rotorlab/rotorlab_bg.wasm'), path.join(dist, 'rotorlab_bg.wasm'));
-  fs.writeFileSync(path.join(dist, 'index.html'), '<!doctype html><link rel="icon" href="data:,"><body><script type="module" src="page.js"></script></body>');
-  assert.ok(!fs.readFileSync(path.join(dist, 'page.js'), 'utf8').includes("from 'rotorlab'"), 'the package is inside the bundle');
+  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: app, logLevel: 'silent' });
+  const pkg = path.join(project, 'node_modules/rotorlab');
+  for (const f of ['pkg', 'src', 'vendor', 'style.css']) fs.cpSync(path.join(pkg, f), path.join(app, f), { recursive: true });
+  fs.writeFileSync(path.join(dist, 'index.html'), [
+    '<!doctype html><link rel="icon" href="data:,"><script>window.runs = [];</script>',
+    '<body><rotorlab-figure id="f" fig="position" preset="B" controllers="proposed"></rotorlab-figure>',
+    '<script type="module" src="app/page.js"></script></body>',
+  ].join('\n'));
+  const bundle = fs.readFileSync(path.join(app, 'page.js'), 'utf8');
+  assert.ok(!/from ['"]rotorlab/.test(bundle), 'the package is inside the bundle');
+  assert.ok(bundle.includes('customElements.define("rotorlab-figure"'), 'the element is inside the bundle');
   const server = await startServer({ root: dist, port: 0 });
   const browser = await fromWeb('playwright-core').chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
   try {
@@ -146,9 +254,25 @@ test("a page importing 'rotorlab', bundled by esbuild, runs scenario B in Chromi
     const problems = [];
     page.on('pageerror', (e) => problems.push(e.message));
     page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+    page.on('response', (r) => { if (r.status() >= 400) problems.push(`${r.status()} ${r.url()}`); });
     await page.goto(server.url);
-    await page.waitForFunction(() => document.body.dataset.digest, null, { timeout: 20000 });
+    await page.waitForFunction(() => document.body.dataset.digest && window.runs.length > 0, null, { timeout: 30000 });
     assert.equal(await page.evaluate(() => document.body.dataset.digest), cliDigest());
+    const [ev] = await page.evaluate(() => window.runs);
+    assert.equal(ev.group, null);
+    assert.deepEqual(ev.runs.map((r) => r.ctl), ['proposed']);
+    assert.equal(ev.digest, ev.here.digest, "the figure's run is its config's run");
+    assert.deepEqual(ev.metrics.iae, ev.here.iae);
+    const points = await page.evaluate(() => document.getElementById('f').shadowRoot.querySelector('[data-chart="pos-x"]')?.dataset.points);
+    assert.equal(points, '3000', 'the position figure drew the run');
+    assert.ok(await page.evaluate(() => document.getElementById('f').shadowRoot.querySelectorAll('link[rel=stylesheet]').length === 2));
+    // configure() names what it refuses, and is refused once the figures have started.
+    assert.deepEqual(await page.evaluate(() => window.refusals), [
+      'rotorlab configure: "bse" is not an option (the one option is base)',
+      'rotorlab configure: base = "42": must be the URL of a folder (absolute, or relative to the page), or null',
+      'rotorlab configure: base = "http://[": must be the URL of a folder (absolute, or relative to the page), or null',
+    ]);
+    assert.equal(await page.evaluate(() => window.late), 'rotorlab configure: the figures have started; call configure() before the first one starts');
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();
