@@ -1545,7 +1545,7 @@ fn paired_iae(r: &Row, a: Axis) -> f64 {
 }
 
 /// Mean, sample sd, min, percentiles (linear, numpy's default) and max of `xs` (not empty).
-fn stats(xs: &[f64]) -> Stats {
+pub(crate) fn stats(xs: &[f64]) -> Stats {
     let n = xs.len();
     let mean = xs.iter().sum::<f64>() / n as f64;
     let sd = if n > 1 {

@@ -1,6 +1,6 @@
 //! The fair comparison (docs/fair.md §3): the same protocol for every
 //! controller, and a table whose columns are what they say they are. Runs a
-//! small version (3-s worlds, 6 evaluations per controller).
+//! small version (1.5-s worlds, 6 evaluations per controller).
 
 use rotorlab::axes::Axis;
 use rotorlab::scenarios::{self, CONTROLLERS};
@@ -10,7 +10,7 @@ use serde_json::json;
 
 fn small() -> FairOptions {
     let mut set = serde_json::Map::new();
-    set.insert("duration".into(), json!(3));
+    set.insert("duration".into(), json!(1.5));
     FairOptions {
         budget: 6,
         seed: 0,
@@ -20,7 +20,8 @@ fn small() -> FairOptions {
 
 /// Every controller gets the same budget, worlds, tests and objective, and
 /// its parameters follow the one range rule: each slider gain per loop group
-/// (x = y, z, φ = θ, ψ), [preset/10, preset·10] on a log scale.
+/// (x = y, z, φ = θ, ψ), [start/10, start·10] on a log scale, starting at
+/// the preset (PID: at PD's gains).
 #[test]
 fn one_protocol_for_every_controller() {
     let specs = fair::specs(&small()).expect("specs");
@@ -35,14 +36,27 @@ fn one_protocol_for_every_controller() {
         let cfg = scenarios::config("B", c.id).expect("catalogue").to_value();
         let sliders = c.kind.tuning().len() - usize::from(c.id == "proposed-no-rbf");
         assert_eq!(s.params.len(), 4 * sliders, "{}", c.id);
+        let pd = scenarios::config("B", "pd").expect("catalogue").to_value();
         for p in &s.params {
             let ptr = format!("/{}", p.path.replace('.', "/"));
             let preset = cfg
                 .pointer(&ptr)
                 .and_then(|v| v.as_f64())
                 .expect("a number");
+            // PID starts from PD's gains with ki = 0.5 (position) or 5 (attitude);
+            // every other controller from its preset.
+            let start = match (c.id, p.path.rsplit('.').next()) {
+                ("pid", Some("ki")) if p.path.contains(".x.") || p.path.contains(".z.") => 0.5,
+                ("pid", Some("ki")) => 5.0,
+                ("pid", _) => pd
+                    .pointer(&ptr.replace("/pid/", "/pd/"))
+                    .and_then(|v| v.as_f64())
+                    .expect("PD's gain"),
+                _ => preset,
+            };
+            assert_eq!(p.start, Some(start), "{}", p.path);
             assert!(p.log, "{}", p.path);
-            assert_eq!(p.range, [preset / 10.0, preset * 10.0], "{}", p.path);
+            assert_eq!(p.range, [start / 10.0, start * 10.0], "{}", p.path);
             assert!(
                 !(c.id == "proposed-no-rbf" && p.path.ends_with(".gamma")),
                 "Γ acts on nothing without the RBF"
@@ -134,7 +148,7 @@ fn the_table_is_what_its_columns_say() {
         report
             .lesson
             .iter()
-            .any(|l| l.contains("The paper's ranking")),
+            .any(|l| l.contains("the paper's ranking")),
         "{:?}",
         report.lesson
     );

@@ -37,6 +37,12 @@ impl PidGains {
     pub const POSITION: Self = Self::with_pd(PdGains::POSITION, 0.5);
     /// Defaults for φ, θ, ψ: PD's (kp, kd) with ki = 5.
     pub const ATTITUDE: Self = Self::with_pd(PdGains::ATTITUDE, 5.0);
+    /// Where the fair comparison's tuner starts PID on x, y, z (docs/fair.md
+    /// §3): PD's Table-2-derived (kp, kd) with ki = 0.5, whatever the preset,
+    /// so that PID's preset, which that tuner gave, earns it no second budget.
+    pub const FAIR_START_POSITION: Self = Self::with_pd(PdGains::POSITION, 0.5);
+    /// The same on φ, θ, ψ: PD's (kp, kd) with ki = 5.
+    pub const FAIR_START_ATTITUDE: Self = Self::with_pd(PdGains::ATTITUDE, 5.0);
 
     /// PD gains with an integral gain.
     pub const fn with_pd(pd: PdGains, ki: f64) -> Self {

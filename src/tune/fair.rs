@@ -18,9 +18,10 @@
 //! - **Parameters.** Every gain the controller offers as a slider
 //!   (`ControllerKind::tuning`), one value per loop group: x and y share one,
 //!   z its own, φ and θ share one, ψ its own (the vehicle is symmetric in x–y
-//!   and in roll–pitch). Range [preset/10, preset·10] on a log scale; a gain
-//!   whose preset is 0 takes its slider's range. Γ is left out where the
-//!   RBF is off (it acts on nothing).
+//!   and in roll–pitch). The search starts at the preset (PID: at PD's gains
+//!   with ki = 0.5 and 5, since PID's preset is this tuner's result), range
+//!   [start/10, start·10] on a log scale; a gain whose start is 0 takes its
+//!   slider's range. Γ is left out where the RBF is off (it acts on nothing).
 //! - **Objective.** Σ over the six DoF of IAE / IAE of the proposed
 //!   controller with Table 2's gains on B (so each DoF weighs the same), plus
 //!   [`SATURATION_WEIGHT`] per second of U1 at its limit, averaged over the
@@ -28,6 +29,7 @@
 
 use super::{Param, TestSpec, TuneOutput, TuneSpec, Worlds};
 use crate::axes::{Axis, PerAxis};
+use crate::control::pid::PidGains;
 use crate::error::ConfigError;
 use crate::reproduce::paper_table4;
 use crate::scenarios::{self, CONTROLLERS};
@@ -37,7 +39,7 @@ use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 
 /// Evaluations per controller by default.
-pub const DEFAULT_BUDGET: u64 = 240;
+pub const DEFAULT_BUDGET: u64 = 200;
 /// Training worlds per evaluation.
 pub const TRAIN_WORLDS: u64 = 8;
 /// Held-out worlds per test scenario.
@@ -146,7 +148,12 @@ pub fn params(controller: &str, opts: &FairOptions) -> Result<Vec<Param>, Config
         runs: 1,
         seed: 0,
     };
-    let cfg = study.plan(1)?.config(0)?;
+    let mut cfg = study.plan(1)?.config(0)?;
+    if controller == "pid" {
+        // PID starts from PD's gains, not from its preset (which this tuner gave).
+        cfg.controller.pid.gains =
+            PerAxis::split(PidGains::FAIR_START_POSITION, PidGains::FAIR_START_ATTITUDE);
+    }
     let rbf_off = !cfg.controller.proposed.rbf;
     let v = cfg.to_value();
     let gains = preset.kind.gains_path();
@@ -173,7 +180,7 @@ pub fn params(controller: &str, opts: &FairOptions) -> Result<Vec<Param>, Config
                 also: paths[1..].to_vec(),
                 range,
                 log,
-                start: None,
+                start: Some(p),
             });
         }
     }
@@ -249,7 +256,7 @@ fn spread(o: &StudyOutput, controller: &str, key: &str) -> Spread {
         .iter()
         .filter(|r| r.controller == controller)
         .collect();
-    let mut v: Vec<f64> = rows
+    let v: Vec<f64> = rows
         .iter()
         .filter(|r| r.diverged.is_none())
         .filter_map(|r| r.metrics.get(key))
@@ -263,16 +270,10 @@ fn spread(o: &StudyOutput, controller: &str, key: &str) -> Spread {
             runs: rows.len() as u64,
         };
     }
-    v.sort_by(f64::total_cmp);
-    let h = (v.len() - 1) as f64 * 0.95;
-    let i = h.floor() as usize;
-    let p95 = match v.get(i + 1) {
-        Some(next) => v[i] + (h - i as f64) * (next - v[i]),
-        None => v[i],
-    };
+    let st = crate::study::stats(&v);
     Spread {
-        mean: Some(v.iter().sum::<f64>() / v.len() as f64),
-        p95: Some(p95),
+        mean: Some(st.mean),
+        p95: Some(st.p95),
         diverged,
         runs: rows.len() as u64,
     }
@@ -438,7 +439,7 @@ pub fn report(
             objective_train: t.best.objective,
         });
     }
-    let lesson = lesson(&entries);
+    let lesson = lesson(&entries, &weights);
     Ok(FairReport {
         version: crate::VERSION.into(),
         options: opts.clone(),
@@ -475,8 +476,44 @@ fn names(v: &[(&FairEntry, Option<f64>)]) -> String {
         .join(" < ")
 }
 
+fn labels(v: &[(&FairEntry, Option<f64>)]) -> String {
+    v.iter()
+        .map(|(e, _)| e.label.as_str())
+        .collect::<Vec<_>>()
+        .join(" < ")
+}
+
+/// Whether the proposed controller is first in `ranked` (tuned objectives), and by how much.
+fn verdict(among: &str, ranked: &[(&FairEntry, Option<f64>)]) -> String {
+    let rank = ranked.iter().position(|(e, _)| e.controller == "proposed");
+    let of = |i: usize| {
+        ranked
+            .get(i)
+            .and_then(|(e, x)| x.map(|x| (e.label.as_str(), x)))
+    };
+    match (rank, rank.and_then(of), of(0)) {
+        (Some(0), Some((_, p)), _) => match of(1) {
+            Some((next, x)) => format!(
+                "{among}, the paper's ranking holds: tuned, the proposed controller is first, its objective {:.0} % below the next, {next}.",
+                100.0 * (1.0 - p / x)
+            ),
+            None => format!("{among}, the paper's ranking holds: tuned, the proposed controller is first and every other diverges."),
+        },
+        (Some(r), Some((_, p)), Some((first, b))) => format!(
+            "{among}, the paper's ranking does not survive: tuned, the proposed controller ranks {} of {}; {first} is first, its objective {:.0} % below the proposed controller's.",
+            r + 1,
+            ranked.len(),
+            100.0 * (1.0 - b / p)
+        ),
+        (_, _, first) => format!(
+            "{among}, the paper's ranking does not survive: tuned, the proposed controller diverges on a held-out world{}.",
+            first.map_or(String::new(), |(f, _)| format!("; {f} is first"))
+        ),
+    }
+}
+
 /// What the table shows, in sentences computed from it.
-fn lesson(entries: &[FairEntry]) -> Vec<String> {
+fn lesson(entries: &[FairEntry], weights: &BTreeMap<String, f64>) -> Vec<String> {
     let mut out = Vec::new();
     let in_paper: Vec<FairEntry> = entries
         .iter()
@@ -516,29 +553,33 @@ fn lesson(entries: &[FairEntry]) -> Vec<String> {
         names(&before)
     ));
     out.push(format!("Tuned with the same budget: {}.", names(&after)));
-    let proposed = entries.iter().find(|e| e.controller == "proposed");
-    if let (Some(p), Some((first, Some(best)))) = (proposed, after.first()) {
-        let rank = after
+    // The paper's own order: its Table 4 under the same IAE weights (it has no saturation time).
+    let table4 = ranked(&in_paper, |e| {
+        Axis::ALL
             .iter()
-            .position(|(e, _)| e.controller == "proposed")
-            .map_or(0, |r| r + 1);
-        match p.objective_tuned {
-            Some(po) if first.controller == "proposed" => {
-                let second = after.get(1).and_then(|(e, x)| x.map(|x| (e, x)));
-                let by = second.map_or(String::new(), |(e, x)| {
-                    format!(", {:.0} % below the next, {}", 100.0 * (1.0 - po / x), e.label)
-                });
-                out.push(format!("The paper's ranking holds at the top: tuned, the proposed controller is still first{by}."));
-            }
-            Some(po) => out.push(format!(
-                "The paper's ranking does not survive: tuned, the proposed controller ranks {rank} of {}; {} is first, its objective {:.0} % below the proposed controller's.",
-                entries.len(), first.label, 100.0 * (1.0 - best / po)
-            )),
-            None => out.push(format!(
-                "The paper's ranking does not survive: tuned, the proposed controller diverges on a held-out world; {} is first.",
-                first.label
-            )),
-        }
+            .map(|a| Some(e.paper[*a]? * weights.get(&format!("iae.{}", a.id()))?))
+            .sum::<Option<f64>>()
+    });
+    let tuned5 = ranked(&in_paper, |e| e.objective_tuned);
+    out.push(format!(
+        "The paper's Table 4, weighted the same way, orders its five controllers {}; tuned and judged on held-out worlds they come {}.",
+        labels(&table4),
+        labels(&tuned5)
+    ));
+    out.push(verdict("Among the paper's five controllers", &tuned5));
+    let beyond: Vec<&str> = entries
+        .iter()
+        .filter(|e| e.paper.x.is_none())
+        .map(|e| e.label.as_str())
+        .collect();
+    if !beyond.is_empty()
+        && after.first().map(|(e, _)| e.controller.as_str())
+            != tuned5.first().map(|(e, _)| e.controller.as_str())
+    {
+        out.push(verdict(
+            &format!("With {}, which the paper leaves out", beyond.join(", ")),
+            &after,
+        ));
     }
     for e in entries {
         if let (Some(a), Some(b)) = (e.objective_paper_gains, e.objective_tuned) {

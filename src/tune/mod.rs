@@ -1121,13 +1121,12 @@ pub fn text(out: &TuneOutput) -> String {
             o.rows.len() - rows.len()
         );
         for k in &keys {
-            let mut v: Vec<f64> = rows.iter().filter_map(|r| r.metrics.get(k)).collect();
+            let v: Vec<f64> = rows.iter().filter_map(|r| r.metrics.get(k)).collect();
             if v.is_empty() {
                 continue;
             }
-            v.sort_by(f64::total_cmp);
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let p95 = v[((v.len() - 1) as f64 * 0.95).round() as usize];
+            let st = crate::study::stats(&v);
+            let (mean, p95) = (st.mean, st.p95);
             let _ = write!(
                 t,
                 "\n  {k}: mean {}, p95 {}",
