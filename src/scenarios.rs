@@ -52,6 +52,8 @@ pub struct ControllerPreset {
     pub label: &'static str,
     /// The controller it runs.
     pub kind: ControllerKind,
+    /// Where its gains come from, in one line.
+    pub gains_from: &'static str,
     /// What it sets besides the kind (the "no RBF" switch).
     #[serde(skip)]
     extra: fn(&mut SimConfig),
@@ -182,33 +184,37 @@ pub const CONTROLLERS: [ControllerPreset; 6] = [
         id: "pd",
         label: "PD",
         kind: ControllerKind::Pd,
+        gains_from: "(kp, kd) = (2, 3) on x, y, z and (25, 10) on φ, θ, ψ, inferred from the offsets between the paper's Tables 4 and 3 (the paper prints none)",
         extra: |_| {},
     },
-    // Beyond the paper: PD's gains plus an integral (`PidGains`). Its ki are
-    // provisional, not yet tuned: they are to come from the tuner under the
-    // same budget and worlds as every other controller's.
+    // Beyond the paper: PD's law plus an integral (`PidGains`); the only preset
+    // whose gains come from rotorlab's own tuner (the fair protocol).
     ControllerPreset {
         id: "pid",
         label: "PID",
         kind: ControllerKind::Pid,
+        gains_from: "tuned by `rotorlab fair` (budget 200, seed 0; docs/fair.md), starting from PD's gains with ki = 0.5 on x, y, z and 5 on φ, θ, ψ",
         extra: |_| {},
     },
     ControllerPreset {
         id: "lqr",
         label: "LQR",
         kind: ControllerKind::Lqr,
+        gains_from: "Q = diag(4, 1) on x, y, z and diag(1000, 1) on φ, θ, ψ, R = 1; the paper gives none that reproduce its LQR column",
         extra: |_| {},
     },
     ControllerPreset {
         id: "backstepping",
         label: "Backstepping",
         kind: ControllerKind::Backstepping,
+        gains_from: "the paper's Table 2 k1, k2",
         extra: |_| {},
     },
     ControllerPreset {
         id: "proposed-no-rbf",
         label: "Proposed, no RBF",
         kind: ControllerKind::Proposed,
+        gains_from: "the paper's Table 2, the RBF switched off",
         extra: |c| c.controller.proposed.rbf = false,
     },
     // The proposed controller as configured: its RBF switch is a setting (on
@@ -217,6 +223,7 @@ pub const CONTROLLERS: [ControllerPreset; 6] = [
         id: "proposed",
         label: "Proposed",
         kind: ControllerKind::Proposed,
+        gains_from: "the paper's Table 2; the RBF grid, width and Γ, which the paper leaves open, are rotorlab's (docs/model.md §7)",
         extra: |_| {},
     },
 ];

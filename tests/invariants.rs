@@ -337,21 +337,28 @@ fn divergence_bounds_stop_at_the_first_step_past_them() {
     }
 }
 
-/// PID with ki = 0 on every loop flies exactly as PD (the same IAE on every
-/// DoF and the same final state), and with its preset integral gains it
-/// removes part of the error the constant bias of Eq. 50 leaves PD with on
-/// scenario B: a lower IAE on every position DoF.
+/// PID with PD's kp, kd and ki = 0 on every loop flies exactly as PD (the same
+/// IAE on every DoF and the same final state), and with the integral gains
+/// the fair comparison starts it from (PD's kp, kd, ki = 0.5 and 5) it removes
+/// part of the error the constant bias of Eq. 50 leaves PD with on scenario
+/// B: a lower IAE on every position DoF.
 #[test]
 fn pid_is_pd_plus_an_integral() {
+    use rotorlab::control::pid::PidGains;
     let pd = simulate(&scenarios::config("B", "pd").unwrap()).unwrap();
     let mut c = scenarios::config("B", "pid").unwrap();
+    c.controller.pid.gains = rotorlab::axes::PerAxis::split(
+        PidGains::FAIR_START_POSITION,
+        PidGains::FAIR_START_ATTITUDE,
+    );
+    let with_i = c.clone();
     for a in Axis::ALL {
         c.controller.pid.gains[a].ki = 0.0;
     }
     let no_i = simulate(&c).unwrap();
     assert_eq!(no_i.metrics.iae, pd.metrics.iae);
     assert_eq!(no_i.final_state, pd.final_state);
-    let pid = simulate(&scenarios::config("B", "pid").unwrap()).unwrap();
+    let pid = simulate(&with_i).unwrap();
     for a in [Axis::X, Axis::Y, Axis::Z] {
         assert!(
             pid.metrics.iae[a] < pd.metrics.iae[a],

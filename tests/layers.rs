@@ -28,7 +28,8 @@ const LAYERS: &[(&str, u8)] = &[
     ("scenarios", 4),
     ("reproduce", 5),
     ("study", 5),
-    ("wasm", 6),
+    ("tune", 6),
+    ("wasm", 7),
 ];
 
 /// Every `.rs` file under `src/` (but the binary and lib.rs) with its

@@ -27,19 +27,39 @@ pub struct PidGains {
 
 impl Default for PidGains {
     fn default() -> Self {
-        Self::POSITION
+        Self::TUNED_XY
     }
 }
 
 impl PidGains {
-    /// Defaults for x, y, z: PD's (kp, kd) with ki = 0.5 (see the catalogue
-    /// for where these come from).
-    pub const POSITION: Self = Self::with_pd(PdGains::POSITION, 0.5);
-    /// Defaults for φ, θ, ψ: PD's (kp, kd) with ki = 5.
-    pub const ATTITUDE: Self = Self::with_pd(PdGains::ATTITUDE, 5.0);
+    /// The preset on x and y: what `rotorlab fair` (budget 200, seed 0,
+    /// docs/fair.md §3) found, starting from [`PidGains::FAIR_START_POSITION`].
+    pub const TUNED_XY: Self = Self {
+        kp: 6.158606218298656,
+        ki: 1.2340617510369165,
+        kd: 1.1083389117386608,
+    };
+    /// The preset on z (the same tune).
+    pub const TUNED_Z: Self = Self {
+        kp: 8.796353459662921,
+        ki: 0.17368505479390897,
+        kd: 4.138049508780521,
+    };
+    /// The preset on φ and θ (the same tune).
+    pub const TUNED_TILT: Self = Self {
+        kp: 206.9234454818542,
+        ki: 1.530067433126748,
+        kd: 29.15470135792094,
+    };
+    /// The preset on ψ (the same tune).
+    pub const TUNED_YAW: Self = Self {
+        kp: 75.3830917362636,
+        ki: 13.215463985300662,
+        kd: 6.644331176322453,
+    };
     /// Where the fair comparison's tuner starts PID on x, y, z (docs/fair.md
-    /// §3): PD's Table-2-derived (kp, kd) with ki = 0.5, whatever the preset,
-    /// so that PID's preset, which that tuner gave, earns it no second budget.
+    /// §3): PD's (kp, kd) with ki = 0.5, whatever the preset, so that PID's
+    /// preset, which that tuner gave, earns it no second budget.
     pub const FAIR_START_POSITION: Self = Self::with_pd(PdGains::POSITION, 0.5);
     /// The same on φ, θ, ψ: PD's (kp, kd) with ki = 5.
     pub const FAIR_START_ATTITUDE: Self = Self::with_pd(PdGains::ATTITUDE, 5.0);
@@ -134,7 +154,14 @@ pub struct PidConfig {
 impl Default for PidConfig {
     fn default() -> Self {
         Self {
-            gains: PerAxis::split(PidGains::POSITION, PidGains::ATTITUDE),
+            gains: PerAxis {
+                x: PidGains::TUNED_XY,
+                y: PidGains::TUNED_XY,
+                z: PidGains::TUNED_Z,
+                phi: PidGains::TUNED_TILT,
+                theta: PidGains::TUNED_TILT,
+                psi: PidGains::TUNED_YAW,
+            },
         }
     }
 }

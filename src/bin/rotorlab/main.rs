@@ -700,7 +700,7 @@ mod cli {
         }
         o += "\nControllers (--controller):\n";
         for c in &CONTROLLERS {
-            o += &format!("  {:<16} {}\n", c.id, c.label);
+            o += &format!("  {:<16} {}\n     gains: {}\n", c.id, c.label, c.gains_from);
         }
         o += &format!(
             "\nLimits: duration ≤ {MAX_DURATION} s, dt in [{}, {}] s, at most {MAX_STEPS} steps and {MAX_TRACE_ROWS} trace rows.\n",
