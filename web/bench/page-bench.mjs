@@ -1,12 +1,26 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 50] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX]
+//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR]
 //   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
-//   --gap MS: pause between changes (default 20; 600 leaves the idle theory run time to run between them);
-//   --height PX: viewport height (default 900; 6000 puts every figure, the theory figures among them, on screen at once)
+//   --gap MS: pause after each change's next frame (default 400: the idle work a change starts,
+//     the theory figures' own rerun among it, runs inside the change's window and is counted);
+//   --height PX: viewport height (default 900; 6000 puts every figure, the theory figures among them, on screen at once);
+//   --settle MS: after the last change, wait this long (default 1500) inside the last change's window, so the idle
+//     drawing of figures off screen that a burst leaves for the end is counted too;
+//   --root DIR: serve DIR (a web/dist built before, e.g. of another commit, for an A/B in one sitting) instead of building web/dist;
+//   --profile: one more round of the changes under a Performance trace and a CPU profile, broken down per change.
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
-//   - slider change → redrawn plots (input event → every chart's setData committed, and → the next frame), median and p95
+//   - per slider change (the page driven from here, one change at a time), median and p95 of:
+//       main-thread time: CDP Performance.getMetrics TaskDuration (every task of the page's main thread, minus
+//         DevToolsCommandDuration, the bench's own commands) from one change to the next, gap and settle included;
+//       of which script (ScriptDuration), layout (LayoutDuration) and style (RecalcStyleDuration);
+//       input → plots drawn (every visible chart's setData committed: the `rotorlab:drawn` event) and → the next frame;
+//       the run times of the controllers re-simulated for it (the workers' own timing of each result that arrived
+//         between the input and the draw; the theory run is listed apart) and the slowest of them;
+//       next frame − slowest run: what the page adds to the simulation;
+//   - and the issue's ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
+//     figure on screen), input → next frame p95 ≤ slowest run + 16 ms.
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
 import { chromium } from 'playwright-core';
 import { build } from '../build.mjs';
@@ -14,23 +28,116 @@ import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
 
 const arg = (name, def) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : def; };
-const CHANGES = Number(arg('--changes', 50));
+const CHANGES = Number(arg('--changes', 20));
 const QUERY = arg('--url', '');
-const SLIDERS = (arg('--slider', 'proposed-pos-k1-slider,pd-pos-kp-slider')).split(',');
+const SLIDERS = (arg('--slider', 'pd-pos-kp-slider,proposed-pos-k1-slider')).split(',');
 const LOADS = Number(arg('--loads', 5));
 const WARMUP = Number(arg('--warmup', 5)); // changes dropped while the Wasm code tiers up
 const SCROLL = arg('--scroll', '');
-const GAP = Number(arg('--gap', 20));
+const GAP = Number(arg('--gap', 400));
 const HEIGHT = Number(arg('--height', 900));
+const SETTLE = Number(arg('--settle', 1500));
+const PROFILE = process.argv.includes('--profile');
 
-const root = await build({ quiet: true });
+const ROOT = arg('--root', '');
+const root = ROOT || await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
 const browser = await chromium.launch({
   executablePath: '/usr/bin/chromium',
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
 });
-const q = (xs, p) => { const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.ceil(p * s.length) - 1)]; };
+const q = (xs, p) => { if (!xs.length) return NaN; const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.max(0, Math.ceil(p * s.length) - 1))]; };
 const f = (x) => `${x.toFixed(1)} ms`;
+const mp = (xs) => `median ${f(q(xs, 0.5))}, p95 ${f(q(xs, 0.95))}`;
+const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+
+/** One slider change in the page: resolves when its batch is drawn and the next frame has come. */
+function change({ id, i }) {
+  const s = document.getElementById(id);
+  const lo = Number(s.min), hi = Number(s.max);
+  s.dataset.benchBase ??= s.value;
+  const base = Number(s.dataset.benchBase);
+  const v = Math.min(hi, Math.max(lo, base + (hi - lo) * 0.2 * Math.sin(i + 1)));
+  const t = window.__test;
+  return new Promise((done) => {
+    const t0 = performance.now();
+    const gen = t.drawn.at(-1).gen + 1; // the next request's
+    const on = (e) => {
+      if (e.detail.gen < gen) return;
+      removeEventListener('rotorlab:drawn', on);
+      const t1 = performance.now();
+      requestAnimationFrame(() => {
+        const t2 = performance.now();
+        const runs = t.runLog.filter((r) => r.at >= t0 && r.at <= t1 && !r.theory).map((r) => ({ ctl: r.ctl, ms: r.ms }));
+        done({ drawn: t1 - t0, frame: t2 - t0, runs });
+      });
+    };
+    addEventListener('rotorlab:drawn', on);
+    s.value = String(v);
+    s.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+}
+
+const METRICS = ['TaskDuration', 'DevToolsCommandDuration', 'ScriptDuration', 'LayoutDuration', 'RecalcStyleDuration'];
+async function metrics(cdp) {
+  const { metrics: m } = await cdp.send('Performance.getMetrics');
+  return Object.fromEntries(m.filter((x) => METRICS.includes(x.name)).map((x) => [x.name, x.value * 1000]));
+}
+
+/** `n` changes of slider `id` driven from here; per change: main-thread times (CDP) and the page's timings. */
+async function changes(page, cdp, id, n, from) {
+  const out = [];
+  let m0 = await metrics(cdp);
+  for (let i = 0; i < n; i++) {
+    const r = await page.evaluate(change, { id, i: from + i });
+    await sleep(GAP + (i === n - 1 ? SETTLE : 0));
+    const m1 = await metrics(cdp);
+    const d = (k) => m1[k] - m0[k];
+    out.push({ ...r, task: d('TaskDuration') - d('DevToolsCommandDuration'), script: d('ScriptDuration'), layout: d('LayoutDuration'), style: d('RecalcStyleDuration') });
+    m0 = m1;
+  }
+  return out;
+}
+
+// The profile's self time per change, by what it is: the modules of the page (by file), uPlot, the GC, native work.
+const AREAS = [
+  [/uPlot/, 'uPlot (its script: paths, canvas calls)'], [/charts\.js/, 'charts.js (time figures)'], [/path3d\.js/, '3-D view (path3d.js)'],
+  [/rbfmap\.js/, 'RBF map (rbfmap.js)'], [/law\.js/, 'the law in MathML (law.js)'], [/theory\.js|theorypage\.js/, 'theory panels (theory.js)'],
+  [/metrics\.js/, 'metrics tables (metrics.js)'], [/readable\.js|figures\.js|format\.js/, 'summaries, series (readable.js, figures.js)'],
+  [/core\.js|scheduler\.js|store\.js|state\.js|main\.js|sim\.js|views\.js|sidebar\.js|controls\.js/, 'core, scheduler, store, controls'],
+];
+function byArea(profile, fns = new Map()) {
+  const self = new Map();
+  const dt = profile.timeDeltas;
+  const nodes = new Map(profile.nodes.map((nd) => [nd.id, nd]));
+  profile.samples.forEach((id, k) => {
+    const nd = nodes.get(id);
+    const { url, functionName } = nd.callFrame;
+    const area = url ? (AREAS.find(([re]) => re.test(url))?.[1] ?? `other script (${url.split('/').pop()})`) : `(${functionName || 'native'})`.replace('((', '(').replace('))', ')');
+    self.set(area, (self.get(area) ?? 0) + (dt[k + 1] ?? 0) / 1000);
+    const fn = `${functionName || '(anonymous)'} ${url.split('/').pop()}:${nd.callFrame.lineNumber + 1}`;
+    if (url) fns.set(fn, (fns.get(fn) ?? 0) + (dt[k + 1] ?? 0) / 1000);
+  });
+  return self;
+}
+// Self time of the trace's events on the page's main thread, by name.
+function traceSelf(trace) {
+  const ev = JSON.parse(trace.toString()).traceEvents;
+  const main = ev.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const xs = ev.filter((e) => e.pid === main.pid && e.tid === main.tid && e.ph === 'X' && e.dur > 0).sort((a, b) => a.ts - b.ts || b.dur - a.dur);
+  const self = new Map();
+  const stack = [];
+  for (const e of xs) {
+    while (stack.length && stack.at(-1).ts + stack.at(-1).dur <= e.ts) stack.pop();
+    const parent = stack.at(-1);
+    if (parent) self.set(parent.name, (self.get(parent.name) ?? 0) - e.dur / 1000);
+    self.set(e.name, (self.get(e.name) ?? 0) + e.dur / 1000);
+    stack.push(e);
+  }
+  return self;
+}
+const top = (m, n, per) => [...m].filter(([, v]) => v / per >= 0.05).sort((a, b) => b[1] - a[1]).slice(0, n).map(([k, v]) => `    ${(v / per).toFixed(2).padStart(7)} ms  ${k}`).join('\n');
+
 try {
   const firsts = [];
   let page;
@@ -43,46 +150,54 @@ try {
     firsts.push(await page.evaluate(() => window.__test.firstPlotMs));
     if (i < LOADS - 1) await ctx.close();
   }
+  console.log(`${ROOT || 'web/dist'}: viewport 1440 × ${HEIGHT}${QUERY ? `, ${QUERY}` : ''}${SCROLL ? `, scrolled to #${SCROLL}` : ''}; ${GAP} ms after each change's next frame, ${SETTLE} ms more after the last`);
   console.log(`navigation → first complete plot: median ${f(q(firsts, 0.5))}, worst ${f(Math.max(...firsts))} over ${LOADS} fresh loads (first ${f(firsts[0])})`);
   const runMs = await page.evaluate(() => window.__test.runMs);
   console.log(`  first simulation in the worker: ${Object.entries(runMs).map(([k, v]) => `${k} ${f(v)}`).join(', ')}`);
-
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable');
   if (SCROLL) {
     await page.evaluate((id) => document.getElementById(id)?.scrollIntoView(), SCROLL);
-    await page.waitForTimeout(1500);
+    await sleep(1500);
   }
+  await sleep(2000); // the first load's idle work (figures off screen, the theory run)
   for (const slider of SLIDERS) {
-    const res = await page.evaluate(async ({ id, n, warm, gap }) => {
-      const s = document.getElementById(id);
-      if (!s) return null;
-      const lo = Number(s.min), hi = Number(s.max);
-      const base = Number(s.value);
-      const out = { drawn: [], frame: [] };
-      for (let i = 0; i < n + warm; i++) {
-        const v = Math.min(hi, Math.max(lo, base + (hi - lo) * 0.2 * Math.sin(i + 1)));
-        await new Promise((done) => {
-          const t0 = performance.now();
-          const gen = window.__test.drawn.at(-1).gen + 1; // the next request's
-          const on = (e) => {
-            if (e.detail.gen < gen) return;
-            removeEventListener('rotorlab:drawn', on);
-            const t1 = performance.now();
-            requestAnimationFrame(() => {
-              if (i >= warm) { out.drawn.push(t1 - t0); out.frame.push(performance.now() - t0); }
-              setTimeout(done, gap);
-            });
-          };
-          addEventListener('rotorlab:drawn', on);
-          s.value = String(v);
-          s.dispatchEvent(new Event('input', { bubbles: true }));
-        });
-      }
-      return out;
-    }, { id: slider, n: CHANGES, warm: WARMUP, gap: GAP });
-    if (!res) { console.log(`${slider}: no such slider`); continue; }
-    console.log(`slider ${slider} → redrawn plots (${CHANGES} changes, ${await page.evaluate(() => Object.keys(window.__test.iae()).join('+'))}):`);
-    console.log(`  input → plots drawn: median ${f(q(res.drawn, 0.5))}, p95 ${f(q(res.drawn, 0.95))}`);
-    console.log(`  input → next frame:  median ${f(q(res.frame, 0.5))}, p95 ${f(q(res.frame, 0.95))}`);
+    if (!(await page.evaluate((id) => !!document.getElementById(id), slider))) { console.log(`${slider}: no such slider`); continue; }
+    await changes(page, cdp, slider, WARMUP, 0);
+    const res = await changes(page, cdp, slider, CHANGES, WARMUP);
+    const col = (k) => res.map((r) => r[k]);
+    const slowest = res.map((r) => Math.max(0, ...r.runs.map((x) => x.ms)));
+    const ran = {};
+    for (const r of res) for (const x of r.runs) (ran[x.ctl] ??= []).push(x.ms);
+    const over = res.map((r, i) => r.frame - slowest[i]);
+    console.log(`slider ${slider} (${CHANGES} changes, ${await page.evaluate(() => Object.keys(window.__test.iae()).join(' + '))} shown):`);
+    console.log(`  main-thread time per change: ${mp(col('task'))}, mean ${f(col('task').reduce((a, b) => a + b, 0) / CHANGES)}`);
+    console.log(`    of which script ${mp(col('script'))}; layout ${mp(col('layout'))}; style ${mp(col('style'))}`);
+    console.log(`  input → plots drawn: ${mp(col('drawn'))}`);
+    console.log(`  input → next frame:  ${mp(col('frame'))}`);
+    console.log(`  re-simulated: ${Object.entries(ran).map(([k, v]) => `${k} ${v.length}× ${mp(v)}`).join('; ') || 'none'}`);
+    console.log(`  next frame − slowest run: ${mp(over)}`);
+    const target = HEIGHT >= 6000 ? 25 : 8;
+    const okTask = q(col('task'), 0.5) <= target;
+    const okFrame = q(col('frame'), 0.95) <= q(slowest, 0.95) + 16;
+    console.log(`  targets: main thread median ${f(q(col('task'), 0.5))} ≤ ${target} ms: ${okTask ? 'met' : 'not met'}; `
+      + `next frame p95 ${f(q(col('frame'), 0.95))} ≤ slowest run p95 ${f(q(slowest, 0.95))} + 16 ms: ${okFrame ? 'met' : 'not met'}`);
+    if (PROFILE) {
+      await cdp.send('Profiler.enable');
+      await cdp.send('Profiler.setSamplingInterval', { interval: 100 });
+      await browser.startTracing(page, { categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline', 'v8', 'blink'] });
+      await cdp.send('Profiler.start');
+      await changes(page, cdp, slider, CHANGES, WARMUP);
+      const { profile } = await cdp.send('Profiler.stop');
+      const trace = await browser.stopTracing();
+      console.log(`  profile of ${CHANGES} more changes (CPU profile at 0.1 ms, self time per change, by area):`);
+      const fns = new Map();
+      console.log(top(byArea(profile, fns), 24, CHANGES));
+      console.log('  the script functions with the most self time per change:');
+      console.log(top(fns, 16, CHANGES));
+      console.log('  trace, main thread, self time per change by event:');
+      console.log(top(traceSelf(trace), 24, CHANGES));
+    }
   }
   const misc = await page.evaluate(() => navigator.hardwareConcurrency);
   console.log(`(Chromium ${browser.version()}, ${misc} logical CPUs)`);

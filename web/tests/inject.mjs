@@ -1,7 +1,7 @@
 // What the e2e tests and the page benchmark add to the page. None of it ships: the
 // page only dispatches its documented events and shows its state in the DOM.
 //   - an init script: window.__test records every `rotorlab:drawn`, `rotorlab:failed` and
-//     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time, and reads the messages, the charts'
+//     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time (runLog: every result, when it came), and reads the messages, the charts'
 //     points (data-points) and, with the wrappers, the charts' data;
 //   - wrappers served in place of shipped modules (page.route), each importing the real
 //     module from `<path>?real`:
@@ -12,7 +12,7 @@
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
 function setup({ timeoutMs }) {
-  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
+  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
   window.__test = t;
   addEventListener('rotorlab:drawn', (e) => {
     t.drawn.push(e.detail);
@@ -29,6 +29,7 @@ function setup({ timeoutMs }) {
       this.addEventListener('message', ({ data }) => {
         if (data.type !== 'result') return;
         t.runMs[data.ctl] = data.ms;
+        t.runLog.push({ ctl: data.ctl, ms: data.ms, theory: !!data.theory, at: performance.now() }); // when the page received it
         t.results++; // simulations run, on every worker of the page
       });
     }
