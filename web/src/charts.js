@@ -23,23 +23,29 @@ const axisStyle = { font: FONT, labelFont: LABEL_FONT, stroke: '#111', grid: { s
 
 /**
  * What the figures of one page share, owned by the front end's core (core.js): the
- * charts of each sync key (zoom and cursor follow within one key) and the observer
- * that redraws a figure off screen when it scrolls into view (or when idle), so a
- * change redraws what is visible first.
+ * charts of each sync key (zoom and cursor follow within one key), the observer that
+ * tells a figure, and each chart of a time figure, whether it is on screen, and the
+ * charts whose newest data waits until they come into view or the page is idle. So a
+ * change draws only what is on screen; whatever waits carries `data-stale` (and its
+ * figure `aria-busy`), which the page shows, so no figure shows older data than the
+ * controls without saying so.
  */
 export class ChartContext {
   constructor() {
     this.syncing = false; // a zoom being passed on to the other charts of its key
     this.chartsOf = new Map(); // sync key → its charts
-    this.lazyFigures = new Map(); // element → its view
+    this.watched = new Map(); // element → (onScreen) => void
+    this.later = new Set(); // () => void: draws a chart off screen whose newest data waits
     this.io = typeof IntersectionObserver === 'undefined' ? null : new IntersectionObserver((entries) => {
-      for (const e of entries) {
-        const f = this.lazyFigures.get(e.target);
-        if (!f) continue;
-        f.visible = e.isIntersecting;
-        if (f.visible) f.flush();
-      }
+      for (const e of entries) this.watched.get(e.target)?.(e.isIntersecting);
     }, { rootMargin: '40px' });
+  }
+
+  /** Calls `onScreen(boolean)` whenever `el` comes into view or leaves it (at once with true, without an observer). */
+  watch(el, onScreen) {
+    this.watched.set(el, onScreen);
+    if (this.io) this.io.observe(el);
+    else onScreen(true);
   }
 
   /** The charts of sync key `key`. */
@@ -54,18 +60,59 @@ export class ChartContext {
     fig.pending = null;
     fig.setRuns = (runs) => {
       fig.pending = runs;
-      return fig.visible !== false ? fig.flush() : null;
+      if (fig.visible !== false) return fig.flush();
+      stale(fig.el, true, true);
+      return null;
     };
     fig.flush = () => {
       if (!fig.pending) return null;
       const runs = fig.pending;
       fig.pending = null;
+      stale(fig.el, false, true);
       return fig.update(runs);
     };
-    this.lazyFigures.set(fig.el, fig);
-    this.io?.observe(fig.el);
-    if (!this.io) fig.visible = true;
+    this.watch(fig.el, (on) => {
+      fig.visible = on;
+      if (on) fig.flush();
+    });
     return fig;
+  }
+
+  /**
+   * The page's idle drawing of what waits off screen (`views`: every view of the page,
+   * lazy): once no call has come for `quiet` ms, one figure with runs waiting or one
+   * chart per step, as many steps per idle callback as fit in `slice` ms (at least
+   * one). busy() true: a newer run is on its way, and its draw calls this again.
+   * @param {{ pending: object|null, flush: () => void }[]} views
+   * @param {() => boolean} busy
+   * @returns {() => void} call after each draw
+   */
+  idleFlusher(views, busy, { quiet = 600, slice = 4 } = {}) {
+    let timer = null;
+    const step = () => {
+      const v = views.find((x) => x.pending);
+      if (v) return v.flush(), true;
+      const draw = this.later.values().next().value;
+      if (!draw) return false;
+      draw();
+      return true;
+    };
+    const idle = (deadline) => {
+      if (busy()) return;
+      const t0 = performance.now();
+      let last = 0;
+      let more = true;
+      do {
+        const t = performance.now();
+        more = step();
+        last = performance.now() - t;
+      } while (more && performance.now() - t0 + last <= slice && deadline.timeRemaining() > last);
+      if (more) timer = setTimeout(() => requestIdleCallback(idle, { timeout: 1000 }), 0);
+    };
+    return () => {
+      clearTimeout(timer);
+      timer = setTimeout(() => requestIdleCallback(idle, { timeout: 1000 }), quiet);
+    };
   }
 
   /** Puts the shared cursor of the charts under `sync` at sample `idx`; false if none is drawn. */
@@ -79,6 +126,26 @@ export class ChartContext {
     u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
     return true;
   }
+}
+
+/** Marks `el` as showing data older than the controls (data-stale; on a figure, aria-busy too), or not. */
+export function stale(el, on, figure = false) {
+  if (on === ('stale' in el.dataset)) return;
+  if (on) el.dataset.stale = '';
+  else delete el.dataset.stale;
+  if (figure) el.setAttribute('aria-busy', String(on));
+}
+
+/** Whether uPlot data `a` and `b` hold the same columns, value for value (Object.is). */
+function sameData(a, b) {
+  if (a.length !== b.length) return false;
+  for (let k = 0; k < a.length; k++) {
+    const x = a[k], y = b[k];
+    if (x === y) continue;
+    if (!x || !y || x.length !== y.length) return false;
+    for (let i = 0; i < x.length; i++) if (!Object.is(x[i], y[i])) return false;
+  }
+  return true;
 }
 
 /** Writes t and each series' value at the cursor into `el` (hidden off the plot). */
@@ -189,9 +256,20 @@ export class Figure {
       readout.hidden = true;
       box.append(empty, readout);
       this.el.append(box);
-      const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0 };
+      // next: the newest data, until drawn (the chart off screen); visible: null until the observer reports
+      const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0, next: null, visible: null };
+      slot.drawLater = () => this.drawSlot(slot);
       onKeys(box, (key, e) => this.key(slot, key, e.shiftKey));
       return slot;
+    });
+    this.slots.forEach((slot, i) => {
+      slot.i = i;
+      context.watch(slot.box, (on) => {
+        slot.visible = on;
+        if (!on) return;
+        if (this.pending) this.flush(); // the figure's newest runs (views.js makes it lazy)
+        else this.drawSlot(slot);
+      });
     });
     // What the keyboard cursor reads, for screen readers (the mouse's readout stays silent).
     this.spoken = document.createElement('p');
@@ -275,7 +353,11 @@ export class Figure {
     this.table.replaceChildren(dataTable(this.def.title, t, cols));
   }
 
-  /** Draws the runs; returns the number of points per chart. */
+  /**
+   * Takes the runs: the summary and legend at once, each chart's lines when it is on
+   * screen (else when it comes into view or the page is idle: drawSlot). Returns the
+   * number of points per chart drawn now.
+   */
   update(runs) {
     this.runs = runs;
     if (this.describe) {
@@ -284,15 +366,39 @@ export class Figure {
     }
     this.tableView.refresh();
     const legend = new Map();
-    let w;
-    this.slots.forEach((s, i) => {
+    const points = {};
+    for (const s of this.slots) {
       const list = runs.length ? s.def.series(runs) : [];
       for (const ser of list) {
         ser.label = typeof ser.label === 'function' ? ser.label(ser.run) : ser.label;
         ser.data = ser.data ?? ser.run.columns[ser.col];
+        const k = ser.label.replace(/ (commanded|applied)$/, '') + (ser.dash ? '|d' : '');
+        if (!legend.has(k)) legend.set(k, ser);
       }
-      if (!list.length) {
-        if (!s.plot && !s.empty.hidden) return;
+      s.next = { list, runs };
+      if (s.visible !== false) {
+        this.drawSlot(s);
+        points[s.def.id] = s.points;
+      } else {
+        stale(s.box, true);
+        this.context.later.add(s.drawLater);
+      }
+    }
+    this.renderLegend([...legend.values()]);
+    return points;
+  }
+
+  /** Draws the lines waiting for `s` (s.next), if any: the data only, unless the lines themselves changed. */
+  drawSlot(s) {
+    const next = s.next;
+    if (!next) return;
+    s.next = null;
+    this.context.later.delete(s.drawLater);
+    stale(s.box, false);
+    const { list, runs } = next;
+    if (!list.length) {
+      s.list = list;
+      if (s.plot || s.empty.hidden) {
         s.plot?.destroy();
         this.charts.delete(s.plot);
         s.plot = null;
@@ -300,34 +406,35 @@ export class Figure {
         s.points = 0;
         s.empty.textContent = s.def.empty ?? 'No data.';
         s.empty.hidden = false;
-        return;
       }
-      s.empty.hidden = true;
-      for (const ser of list) {
-        const k = ser.label.replace(/ (commanded|applied)$/, '') + (ser.dash ? '|d' : '');
-        if (!legend.has(k)) legend.set(k, ser);
-      }
-      const rows = Math.max(...list.map((ser) => ser.data.length));
-      const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
-      // Runs cut short by divergence are padded with gaps.
-      const data = [t, ...list.map((ser) => (ser.data.length === rows ? ser.data : pad(ser.data, rows)))];
-      s.list = list;
-      const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
-      if (s.plot && s.sig === sig) {
-        s.plot.setData(data);
-      } else {
-        s.plot?.destroy();
-        this.charts.delete(s.plot);
-        s.sig = sig;
-        w ??= this.width();
-        s.plot = new uPlot(this.options(s, list, w, this.heightOf(i), i === this.slots.length - 1), data, s.box);
-        this.charts.add(s.plot);
-      }
-      s.points = t.length;
-    });
-    for (const s of this.slots) s.box.dataset.points = s.points; // what the page shows, for tests and embedders
-    this.renderLegend([...legend.values()]);
-    return Object.fromEntries(this.slots.map((s) => [s.def.id, s.points]));
+      s.box.dataset.points = s.points; // what the page shows, for tests and embedders
+      return;
+    }
+    s.empty.hidden = true;
+    const rows = Math.max(...list.map((ser) => ser.data.length));
+    const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
+    // Runs cut short by divergence are padded with gaps.
+    const data = [t, ...list.map((ser) => (ser.data.length === rows ? ser.data : pad(ser.data, rows)))];
+    s.list = list;
+    const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
+    if (s.plot && s.sig === sig) {
+      // The same lines with the same values (a run from the cache, a change elsewhere): nothing to redraw.
+      if (!sameData(s.plot.data, data)) s.plot.setData(data);
+    } else {
+      s.plot?.destroy();
+      this.charts.delete(s.plot);
+      s.sig = sig;
+      s.plot = new uPlot(this.options(s, list, this.width(), this.heightOf(s.i), s.i === this.slots.length - 1), data, s.box);
+      this.charts.add(s.plot);
+    }
+    s.points = t.length;
+    s.box.dataset.points = s.points;
+  }
+
+  /** The newest runs in every chart, on screen or not (before reading or changing what they show). */
+  drawAll() {
+    this.flush?.();
+    for (const s of this.slots) this.drawSlot(s);
   }
 
   renderLegend(list) {
@@ -376,7 +483,7 @@ export class Figure {
 
   /** Highlights the lines that read column `col` of the run `run` (null: none); returns how many. */
   highlight(col, run = null) {
-    this.flush();
+    this.drawAll();
     let n = 0;
     for (const s of this.slots) {
       if (!s.plot) continue;
@@ -390,7 +497,7 @@ export class Figure {
 
   /** Scales the time window by `f` about its middle (Infinity: the whole run), within the run. */
   zoom(f) {
-    this.flush();
+    this.drawAll();
     const u = this.slots.find((s) => s.plot)?.plot;
     if (!u) return;
     const t = u.data[0];
@@ -411,7 +518,7 @@ export class Figure {
 
   /** The figure's charts stacked into one PNG, with its title and legend. */
   async savePng(download = true) {
-    this.flush();
+    this.drawAll();
     const plots = this.slots.map((s) => s.plot).filter(Boolean);
     if (!plots.length) return null;
     const ratio = plots[0].ctx.canvas.width / plots[0].width;

@@ -17,23 +17,6 @@ import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
 
-// Figures off screen wait until nothing has changed for a moment, then draw when idle.
-function idleFlusher(views, busy) {
-  let timer = null;
-  return () => {
-    clearTimeout(timer);
-    timer = setTimeout(function step() {
-      const v = views.find((x) => x.pending);
-      if (!v) return;
-      requestIdleCallback(() => {
-        if (busy()) return; // a newer run is on its way; its draw reschedules this
-        v.flush();
-        timer = setTimeout(step, 0);
-      }, { timeout: 1000 });
-    }, 600);
-  };
-}
-
 /** Draws `runs` (visible figures now, the rest when idle or shown), then tells the embedder (a copy of the results). */
 async function draw(views, { gen, t0, runs }, embed) {
   const points = {};
@@ -121,7 +104,7 @@ function start(core) {
     if (q === location.search || location.protocol === 'file:') return; // the single file keeps its address
     history.replaceState(null, '', location.pathname + q + location.hash);
   };
-  const flushIdle = idleFlusher(views, () => scheduler.busy);
+  const flushIdle = core.charts.idleFlusher(views, () => scheduler.busy); // what is off screen, when idle
   let urlTimer = null;
   store.subscribe((s, prev) => {
     if (s.config !== prev.config || s.ctl !== prev.ctl) {

@@ -5,6 +5,7 @@
 //   - StabilityPanel: the Eq. 42 report per loop, in numbers and in words;
 //   - AntiWindupPanel: scenario G with Eq. 27, none and the compensating signal.
 // Everything shown is text (textContent), never HTML.
+import { stale } from './charts.js';
 import { el } from './controls.js';
 import { figureShell } from './figparts.js';
 import { num as fmt, percent } from './format.js';
@@ -36,6 +37,7 @@ export function theoryFeed({ pool, busy, views, delay = 250 }) {
   let given = null; // the theory run last given: the same one is not redrawn (a PD gain moved)
   const give = (runs) => {
     const t = runs.find((r) => r.theory) ?? null;
+    for (const v of views) if (!v.pending) stale(v.el, false, v.el.classList.contains('figure')); // what waits off screen stays marked (charts.js makeLazy)
     if (t && t === given) return;
     given = t;
     for (const v of views) v.setRuns(runs);
@@ -74,8 +76,10 @@ export function theoryFeed({ pool, busy, views, delay = 250 }) {
         return;
       }
       want = { key: JSON.stringify(base.config), base, runs };
-      if (have?.key === want.key) give(merged());
-      else schedule();
+      if (have?.key === want.key) return give(merged());
+      // Until the theory run of these controls comes, the views say that they show an older one.
+      if (have) for (const v of views) stale(v.el, true, v.el.classList.contains('figure'));
+      schedule();
     },
   };
 }
