@@ -17,7 +17,7 @@ import { createStore } from './store.js';
 import { figureRegistry } from './figures.js';
 import { ChartContext } from './charts.js';
 import { el } from './controls.js';
-import { applySet, applyWrite, clone, parseQuery, recordEveryFor } from './state.js';
+import { applySet, applyWrite, clone, diffMemo, parseQuery, recordEveryFor } from './state.js';
 import { primaryRun } from './readable.js';
 import { makeView } from './views.js';
 
@@ -56,6 +56,8 @@ import { makeView } from './views.js';
  * @property {() => Worker} makeWorker a worker running worker.js (boot.js)
  * @property {ChartContext} charts
  * @property {(preset: string) => object} presetDefaults a copy of the preset's config
+ * @property {(preset: string) => object} presetBase the preset's config itself, frozen: to read, not to change
+ * @property {(config: object, preset: string) => readonly [string, unknown][]} presetDiff state.js diff of a store's config against the preset's, once per config
  * @property {(config: object) => object} validate the core's effective config; throws with a message naming the field
  * @property {(query: string) => object} parse state.js parseQuery with this core's lists
  * @property {(ctl: string, config: object) => Promise<object>} run one simulation
@@ -161,6 +163,11 @@ export class Group {
   }
 }
 
+const deepFreeze = (o) => {
+  if (o && typeof o === 'object' && !Object.isFrozen(o)) for (const v of Object.values(Object.freeze(o))) deepFreeze(v);
+  return o;
+};
+
 /** @implements {Core} */
 class CoreImpl {
   constructor(pool, { pageFigures, cacheRuns }) {
@@ -178,15 +185,21 @@ class CoreImpl {
     this.runs = new Map(); // JSON of a run's config → Promise of its result (cacheRuns > 0)
     this.cacheRuns = cacheRuns;
     this.validate = (c) => rl.effectiveConfig(c, undefined);
+    const diff = diffMemo();
+    this.presetDiff = (config, preset) => diff(config, this.presetBase(preset));
   }
 
   presetDefaults(p) {
+    return clone(this.presetBase(p));
+  }
+
+  presetBase(p) {
     if (!this.presetCache.has(p)) {
       const c = rl.defaultConfig(p, 'proposed');
       c.record_every = recordEveryFor(c.dt);
-      this.presetCache.set(p, c);
+      this.presetCache.set(p, deepFreeze(c));
     }
-    return clone(this.presetCache.get(p));
+    return this.presetCache.get(p);
   }
 
   parse(query) {

@@ -6,7 +6,7 @@
 // also answers its parent's messages (`rotorlab:set`, `rotorlab:get`; see listen()).
 import * as rl from '../pkg/rotorlab.js';
 import { renderMessages, runResults, startCore } from './core.js';
-import { diff, encodeQuery } from './state.js';
+import { encodeQuery } from './state.js';
 import { Controls, el } from './controls.js';
 import { METRICS, renderNotes } from './metrics.js';
 import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js';
@@ -54,7 +54,7 @@ function start(core) {
   const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric() });
   const query = (extra = {}) => {
     const s = store.get();
-    return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, presetDefaults(s.preset)), ...extra });
+    return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: core.presetDiff(s.config, s.preset), ...extra });
   };
   // A shared link: the state, the version and the digest of the primary run drawn for it.
   const shareQuery = () => {
@@ -63,7 +63,7 @@ function start(core) {
     return query({ ...(r && { version: core.version, digest: r.digest }), ...studyQuery() });
   };
   const controls = new Controls({ config: () => store.get().config, apply: (write) => group.apply(write), axes: cat.axes, caps: cat.caps });
-  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: core.version };
+  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, presetDiff: core.presetDiff, query, shareQuery, version: core.version };
   $('version').textContent = `rotorlab ${page.version}`;
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };

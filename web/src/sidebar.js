@@ -1,12 +1,12 @@
 // The sidebar (scenario, simulation, one section per controller kind of the core's
 // catalogue, export and share) and the embed bar. They read and change the page
 // state through the store only. page = { cat, store, controls, pool, figureIds,
-// presetDefaults(preset), query(extra) → query string, version }.
+// presetDefaults(preset), presetDiff(config, preset) (core.js), query(extra) → query string, version }.
 import { downloadBlob } from './charts.js';
 import { controllerPicker } from './picker.js';
 import { el } from './controls.js';
 import { controlledPaths, makeControl } from './controlspecs.js';
-import { diff, formatValue } from './state.js';
+import { formatValue } from './state.js';
 import { offlinePage } from './offline.js';
 
 const $ = (id) => document.getElementById(id);
@@ -56,7 +56,7 @@ const SHOWN = 6;
 function showUncontrolled(page, s, controlled) {
   const box = $('preset-extra');
   if (!box) return;
-  const extra = diff(s.config, page.presetDefaults(s.preset)).filter(([p]) => !controlled.has(p));
+  const extra = page.presetDiff(s.config, s.preset).filter(([p]) => !controlled.has(p));
   box.hidden = extra.length === 0;
   const list = extra.slice(0, SHOWN).map(([p, v]) => `${p} = ${formatValue(v)}`).join('; ');
   box.textContent = extra.length ? `Also set, with no control here: ${list}${extra.length > SHOWN ? `; and ${extra.length - SHOWN} more` : ''}.` : '';

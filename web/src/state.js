@@ -88,6 +88,24 @@ export function diff(config, base) {
   return out;
 }
 
+/**
+ * diff(config, base), kept per config object: for configs that are replaced and never
+ * changed in place (a store's) against bases that are never changed (the core's
+ * presetBase), so that the address, the share panel and the sidebar, which each ask
+ * after a change, flatten a config once. The lists are frozen.
+ * @returns {(config: object, base: object) => readonly [string, unknown][]}
+ */
+export function diffMemo() {
+  const seen = new WeakMap(); // config → { base, out }
+  return (config, base) => {
+    const hit = seen.get(config);
+    if (hit?.base === base) return hit.out;
+    const out = Object.freeze(diff(config, base));
+    seen.set(config, { base, out });
+    return out;
+  };
+}
+
 export const formatValue = (v) => (Array.isArray(v) ? v.map(String).join(',') : String(v));
 
 // encodeURIComponent, but keep the separators readable.

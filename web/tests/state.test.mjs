@@ -6,7 +6,7 @@ import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import * as rl from '../pkg/rotorlab.js';
-import { applySet, diff, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
+import { applySet, diff, diffMemo, encodeQuery, linspace, parseQuery, recordEveryFor, runKey, setPath } from '../src/state.js';
 import { figureRegistry } from '../src/figures.js';
 import { createStore } from '../src/store.js';
 import { Scheduler } from '../src/scheduler.js';
@@ -46,6 +46,19 @@ test('set entries apply and round-trip through encodeQuery', () => {
   assert.deepEqual(parse(again).config, s.config);
   assert.match(again, /^\?preset=C&ctl=pd,lqr&set=/);
   assert.ok(!again.includes('record_every'), again);
+});
+
+test('diffMemo gives diff once per config object: the same frozen list again, a new one for a new config or base', () => {
+  const base = rl.defaultConfig('B', 'proposed');
+  const memo = diffMemo();
+  const a = setPath(base, 'controller.pd.gains.x.kp', 3);
+  const first = memo(a, base);
+  assert.deepEqual(first, diff(a, base));
+  assert.equal(Object.isFrozen(first), true);
+  assert.equal(memo(a, base), first, 'the same config against the same base: kept');
+  const b = setPath(a, 'duration', 12);
+  assert.deepEqual(memo(b, base), diff(b, base), 'a new config object: diffed again');
+  assert.deepEqual(memo(a, b), diff(a, b), 'another base: diffed again');
 });
 
 test('garbled and hostile queries name the parameter and fall back', () => {
