@@ -1,7 +1,7 @@
 // What the e2e tests and the page benchmark add to the page. None of it ships: the
 // page only dispatches its documented events and shows its state in the DOM.
 //   - an init script: window.__test records every `rotorlab:drawn`, `rotorlab:failed` and
-//     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time (runLog: every result, when it came), and reads the messages, the charts'
+//     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time (runLog: every result, when it came) and the config of every run asked for (posted), and reads the messages, the charts'
 //     points (data-points) and, with the wrappers, the charts' data;
 //   - wrappers served in place of shipped modules (page.route), each importing the real
 //     module from `<path>?real`:
@@ -12,7 +12,7 @@
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
 function setup({ timeoutMs }) {
-  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
+  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], posted: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
   window.__test = t;
   addEventListener('rotorlab:drawn', (e) => {
     t.drawn.push(e.detail);
@@ -23,6 +23,11 @@ function setup({ timeoutMs }) {
   addEventListener('rotorlab-run', (e) => t.runs.push({ id: e.target.id, ...e.detail }));
   const Worker = window.Worker;
   window.Worker = class extends Worker {
+    postMessage(m, ...rest) {
+      if (m?.type === 'run') t.posted.push({ ctl: m.ctl, config: m.config }); // every run the page asked for
+      return super.postMessage(m, ...rest);
+    }
+
     constructor(...args) {
       super(...args);
       t.workers++;

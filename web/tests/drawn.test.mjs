@@ -1,0 +1,131 @@
+// After a burst of slider changes, every line a chart draws is the run's column for the
+// controls as they are: the page draws only what is on screen (the rest when it comes into
+// view or when idle), so this reads every uPlot chart of the page against runs simulated
+// here, in the page's own Wasm module, from the configs the page last asked its workers for.
+//   node --test web/tests/drawn.test.mjs
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { openPage, useBrowser } from './harness.mjs';
+
+const env = useBrowser();
+
+// In the page: every time chart (figures.js) against the runs of the last configs posted to the
+// workers, simulated again on the main thread. Returns one entry per chart: { id, stale, ok, why, lines }.
+async function compareCharts() {
+  const rl = await import('/pkg/rotorlab.js'); // the page's instance, initialised by its core
+  const { figureRegistry } = await import('/src/figures.js');
+  const t = window.__test;
+  const cat = rl.catalogue();
+  const label = Object.fromEntries(cat.controllers.map((c) => [c.id, c.label]));
+  const shown = t.drawn.at(-1).runs.map((r) => r.ctl);
+  const last = (pred) => t.posted.findLast(pred);
+  const simulate = (ctl, config, theory) => {
+    const run = rl.simulate(config);
+    try {
+      return { ctl, label: label[ctl], config, rows: run.rows, columns: run.columns(), digest: run.digest(), theory: theory ? { stability: {} } : null };
+    } finally {
+      run.free();
+    }
+  };
+  const runs = shown.map((ctl) => simulate(ctl, last((p) => p.ctl === ctl && !p.config.theory?.record).config, false));
+  const tj = last((p) => p.config.theory?.record);
+  const theoryRun = tj && simulate(tj.ctl, tj.config, true);
+  const withTheory = runs.map((r) => (theoryRun && r.ctl === theoryRun.ctl ? theoryRun : r));
+  const plotOf = (id) => [...t.plots].find((u) => u.root.isConnected && u.root.closest('[data-chart]')?.dataset.chart === id);
+  const same = (a, b) => a.length === b.length && Array.prototype.every.call(a, (v, i) => Object.is(v, b[i]));
+  const out = [];
+  for (const def of figureRegistry(cat).filter((f) => f.view === 'time')) {
+    const fig = document.getElementById(`fig-${def.id}`);
+    for (const c of def.charts) {
+      const box = fig.querySelector(`[data-chart="${c.id}"]`);
+      const stale = 'stale' in box.dataset || 'stale' in fig.dataset;
+      const list = c.series(def.theory ? withTheory : runs);
+      const u = plotOf(c.id);
+      let why = '';
+      if (!list.length) why = u ? 'a chart is drawn where there is no line' : '';
+      else if (!u) why = 'no chart';
+      else if (u.series.length !== list.length + 1) why = `${u.series.length - 1} lines drawn, ${list.length} wanted`;
+      else if (!same(u.data[0], (def.theory ? withTheory : runs)[0].columns.t)) why = 'time axis differs';
+      else {
+        list.forEach((ser, k) => {
+          const name = typeof ser.label === 'function' ? ser.label(ser.run) : ser.label;
+          const want = ser.data ?? ser.run.columns[ser.col];
+          if (u.series[k + 1].label !== name) why ||= `line ${k + 1} is “${u.series[k + 1].label}”, wanted “${name}”`;
+          else if (!same(u.data[k + 1], want)) why ||= `line “${name}” differs from the run's ${ser.col ?? 'values'}`;
+        });
+      }
+      out.push({ id: c.id, stale, ok: !why, why, lines: list.length });
+    }
+  }
+  return { charts: out, digests: runs.map((r) => r.digest), drawn: t.drawn.at(-1).runs.map((r) => r.digest), theory: !!theoryRun };
+}
+
+/** Moves slider `id` to the fraction `x` of its range, as a pointer would (an input event). */
+const move = (page, id, x) => page.evaluate(([id, x]) => {
+  const s = document.getElementById(id);
+  s.value = String(Number(s.min) + (Number(s.max) - Number(s.min)) * x);
+  s.dispatchEvent(new Event('input', { bubbles: true }));
+}, [id, x]);
+
+// Until no draw has come for `ms` and no request waits.
+const quiet = async (page, ms = 1200) => {
+  let n = -1;
+  for (;;) {
+    const now = await page.evaluate(() => window.__test.drawn.length);
+    if (now === n) return;
+    n = now;
+    await page.waitForTimeout(ms);
+  }
+};
+
+test('after a burst of slider changes every drawn line is the run’s column for the controls as they are, or its chart says it is updating', async () => {
+  // The page's idle callbacks are held until released, so that what is off screen waits for sure.
+  const holdIdle = () => {
+    const real = window.requestIdleCallback;
+    const held = [];
+    window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
+    window.__idle = { held, release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
+  };
+  const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [holdIdle] });
+  const sliders = ['pd-pos-kp-slider', 'proposed-pos-k1-slider'];
+  // A burst: 16 changes, 0–40 ms apart, of both controllers' gains (a drag, and a second control).
+  for (let i = 0; i < 16; i++) {
+    await move(page, sliders[i % 3 === 2 ? 1 : 0], 0.3 + 0.4 * Math.abs(Math.sin(i * 1.7)));
+    await page.waitForTimeout((i * 13) % 41);
+  }
+  await quiet(page);
+  // What is drawn is the newest, or marked as waiting (charts off screen, idle drawing held).
+  const now = await page.evaluate(compareCharts);
+  assert.deepEqual(now.drawn, now.digests, 'the runs drawn last are those of the newest configs');
+  const wrong = now.charts.filter((c) => !c.ok && !c.stale);
+  assert.deepEqual(wrong, [], 'a chart that does not say it is updating shows the newest runs');
+  assert.ok(now.charts.filter((c) => c.ok && c.lines > 0).length >= 3, `the charts on screen are drawn: ${JSON.stringify(now.charts)}`);
+  const onScreen = await page.evaluate(() => [...document.querySelectorAll('[data-chart]')].filter((b) => {
+    const r = b.getBoundingClientRect();
+    return r.bottom > 0 && r.top < innerHeight;
+  }).map((b) => b.dataset.chart));
+  assert.ok(onScreen.length >= 3);
+  for (const id of onScreen) assert.equal(now.charts.find((c) => c.id === id)?.stale, false, `${id} is on screen and up to date`);
+  const waiting = now.charts.filter((c) => c.stale).map((c) => c.id);
+  assert.ok(waiting.length >= 8 && waiting.every((id) => !onScreen.includes(id)), `charts off screen wait, marked: ${waiting}`);
+  assert.equal(await page.evaluate(() => document.querySelectorAll('[data-stale][aria-busy="true"]').length >= 4), true, 'their figures are busy');
+
+  // Idle drawing resumes: the charts off screen are drawn without being seen.
+  await page.evaluate(() => window.__idle.release());
+  await page.waitForFunction(() => !document.querySelector('.chart[data-stale]'), null, { timeout: 15000 });
+  const idle = await page.evaluate(compareCharts);
+  assert.deepEqual(idle.charts.filter((c) => !c.ok && !c.stale), []);
+
+  // Every figure in turn comes into view (the theory figures start their run then); nothing is left waiting.
+  for (const id of await page.evaluate(() => [...document.querySelectorAll('section.figure')].map((f) => f.id))) {
+    await page.locator(`#${id}`).scrollIntoViewIfNeeded();
+    await page.waitForTimeout(150);
+  }
+  await page.waitForFunction(() => !document.querySelector('[data-stale]'), null, { timeout: 15000 });
+  const all = await page.evaluate(compareCharts);
+  assert.equal(all.theory, true, 'the theory run was made');
+  assert.deepEqual(all.charts.filter((c) => !c.ok || c.stale), [], 'every chart shows the newest runs');
+  assert.ok(all.charts.filter((c) => c.lines > 0).length >= 18, `charts with lines: ${all.charts.filter((c) => c.lines > 0).length}`);
+  assert.deepEqual(problems, []);
+  await close();
+});
