@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR]
+//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR] [--wall]
 //   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
 //   --gap MS: pause after each change's next frame (default 400: the idle work a change starts,
 //     the theory figures' own rerun among it, runs inside the change's window and is counted);
@@ -8,12 +8,15 @@
 //   --settle MS: after the last change, wait this long (default 1500) inside the last change's window, so the idle
 //     drawing of figures off screen that a burst leaves for the end is counted too;
 //   --root DIR: serve DIR (a web/dist built before, e.g. of another commit, for an A/B in one sitting) instead of building web/dist;
+//   --trace-out PREFIX: with --profile, writes each slider's trace to PREFIX-SLIDER.json (for DevTools);
 //   --profile: one more round of the changes under a Performance trace and a CPU profile, broken down per change.
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - per slider change (the page driven from here, one change at a time), median and p95 of:
 //       main-thread time: CDP Performance.getMetrics TaskDuration (every task of the page's main thread, minus
-//         DevToolsCommandDuration, the bench's own commands) from one change to the next, gap and settle included;
+//         DevToolsCommandDuration, the bench's own commands) from one change to the next, gap and settle included,
+//         in the main thread's CPU time (timeDomain threadTicks: what the page itself costs, not what other
+//         processes on a shared machine take from it; --wall for wall-clock time);
 //       of which script (ScriptDuration), layout (LayoutDuration) and style (RecalcStyleDuration);
 //       input → plots drawn (every visible chart's setData committed: the `rotorlab:drawn` event) and → the next frame;
 //       the run times of the controllers re-simulated for it (the workers' own timing of each result that arrived
@@ -38,6 +41,7 @@ const GAP = Number(arg('--gap', 400));
 const HEIGHT = Number(arg('--height', 900));
 const SETTLE = Number(arg('--settle', 1500));
 const PROFILE = process.argv.includes('--profile');
+const WALL = process.argv.includes('--wall');
 
 const ROOT = arg('--root', '');
 const root = ROOT || await build({ quiet: true });
@@ -150,12 +154,12 @@ try {
     firsts.push(await page.evaluate(() => window.__test.firstPlotMs));
     if (i < LOADS - 1) await ctx.close();
   }
-  console.log(`${ROOT || 'web/dist'}: viewport 1440 × ${HEIGHT}${QUERY ? `, ${QUERY}` : ''}${SCROLL ? `, scrolled to #${SCROLL}` : ''}; ${GAP} ms after each change's next frame, ${SETTLE} ms more after the last`);
+  console.log(`${ROOT || 'web/dist'}: main-thread times in ${WALL ? 'wall-clock' : 'CPU'} time; viewport 1440 × ${HEIGHT}${QUERY ? `, ${QUERY}` : ''}${SCROLL ? `, scrolled to #${SCROLL}` : ''}; ${GAP} ms after each change's next frame, ${SETTLE} ms more after the last`);
   console.log(`navigation → first complete plot: median ${f(q(firsts, 0.5))}, worst ${f(Math.max(...firsts))} over ${LOADS} fresh loads (first ${f(firsts[0])})`);
   const runMs = await page.evaluate(() => window.__test.runMs);
   console.log(`  first simulation in the worker: ${Object.entries(runMs).map(([k, v]) => `${k} ${f(v)}`).join(', ')}`);
   const cdp = await page.context().newCDPSession(page);
-  await cdp.send('Performance.enable');
+  await cdp.send('Performance.enable', { timeDomain: WALL ? 'timeTicks' : 'threadTicks' });
   if (SCROLL) {
     await page.evaluate((id) => document.getElementById(id)?.scrollIntoView(), SCROLL);
     await sleep(1500);
@@ -190,6 +194,7 @@ try {
       await changes(page, cdp, slider, CHANGES, WARMUP);
       const { profile } = await cdp.send('Profiler.stop');
       const trace = await browser.stopTracing();
+      if (arg('--trace-out', '')) (await import('node:fs')).writeFileSync(`${arg('--trace-out')}-${slider}.json`, trace);
       console.log(`  profile of ${CHANGES} more changes (CPU profile at 0.1 ms, self time per change, by area):`);
       const fns = new Map();
       console.log(top(byArea(profile, fns), 24, CHANGES));
