@@ -158,6 +158,18 @@ try {
   console.log(`navigation → first complete plot: median ${f(q(firsts, 0.5))}, worst ${f(Math.max(...firsts))} over ${LOADS} fresh loads (first ${f(firsts[0])})`);
   const runMs = await page.evaluate(() => window.__test.runMs);
   console.log(`  first simulation in the worker: ${Object.entries(runMs).map(([k, v]) => `${k} ${f(v)}`).join(', ')}`);
+  // The module's compile in the same page (from its bytes, so no code cache), against the first plot.
+  const load = await page.evaluate(async () => {
+    const bytes = await (await fetch('pkg/rotorlab_bg.wasm')).arrayBuffer();
+    const t0 = performance.now();
+    await WebAssembly.compile(bytes);
+    const nav = performance.getEntriesByType('navigation')[0];
+    const wasm = performance.getEntriesByType('resource').find((r) => r.name.endsWith('rotorlab_bg.wasm'));
+    return { compile: performance.now() - t0, dcl: nav.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? NaN };
+  });
+  const bound = 2 * (load.compile + (runMs.proposed ?? NaN));
+  console.log(`  module compile ${f(load.compile)} (WebAssembly.compile of its bytes, in the last page); DOMContentLoaded at ${f(load.dcl)}, the module fetched by ${f(load.wasmEnd)}`);
+  console.log(`  target: first plot (last load) ${f(firsts.at(-1))} ≤ 2 × (compile + first proposed run) = ${f(bound)}: ${firsts.at(-1) <= bound ? 'met' : 'not met'}`);
   const cdp = await page.context().newCDPSession(page);
   await cdp.send('Performance.enable', { timeDomain: WALL ? 'timeTicks' : 'threadTicks' });
   if (SCROLL) {

@@ -38,7 +38,7 @@ export class ChartContext {
     this.later = new Set(); // () => void: draws a chart off screen whose newest data waits
     this.io = typeof IntersectionObserver === 'undefined' ? null : new IntersectionObserver((entries) => {
       for (const e of entries) this.watched.get(e.target)?.(e.isIntersecting);
-    }, { rootMargin: '40px' });
+    }, { rootMargin: `${MARGIN}px` });
   }
 
   /** Calls `onScreen(boolean)` whenever `el` comes into view or leaves it (at once with true, without an observer). */
@@ -56,11 +56,11 @@ export class ChartContext {
 
   /** Gives `fig` (with .el and .update(runs) → points per chart) setRuns/flush; returns it. */
   makeLazy(fig) {
-    fig.visible = null; // unknown until the observer reports: draw
+    fig.visible = null; // unknown until the observer reports: measured then (onScreen)
     fig.pending = null;
     fig.setRuns = (runs) => {
       fig.pending = runs;
-      if (fig.visible !== false) return fig.flush();
+      if ((fig.visible ?? onScreen(fig.el)) !== false) return fig.flush();
       stale(fig.el, true, true);
       return null;
     };
@@ -126,6 +126,14 @@ export class ChartContext {
     u.setCursor({ left: u.valToPos(t, 'x'), top: y ? u.valToPos(y[idx], 'y') : u.bbox.height / (devicePixelRatio || 1) / 2 });
     return true;
   }
+}
+
+// Whether `el` is within the observer's margin of the viewport: for a draw before the observer's first report.
+const MARGIN = 40;
+function onScreen(el) {
+  if (typeof IntersectionObserver === 'undefined') return true;
+  const r = el.getBoundingClientRect();
+  return r.bottom >= -MARGIN && r.top <= innerHeight + MARGIN && r.right >= -MARGIN && r.left <= innerWidth + MARGIN && (r.width > 0 || r.height > 0);
 }
 
 /** Marks `el` as showing data older than the controls (data-stale; on a figure, aria-busy too), or not. */
@@ -376,7 +384,7 @@ export class Figure {
         if (!legend.has(k)) legend.set(k, ser);
       }
       s.next = { list, runs };
-      if (s.visible !== false) {
+      if ((s.visible ?? onScreen(s.box)) !== false) {
         this.drawSlot(s);
         points[s.def.id] = s.points;
       } else {
