@@ -22,7 +22,7 @@
 //       the run times of the controllers re-simulated for it (the workers' own timing of each result that arrived
 //         between the input and the draw; the theory run is listed apart) and the slowest of them;
 //       next frame − slowest run: what the page adds to the simulation;
-//   - and the issue's ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
+//   - and the targets' ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
 //     figure on screen), input → next frame p95 ≤ slowest run + 16 ms.
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
 import { chromium } from 'playwright-core';
