@@ -191,7 +191,11 @@ export class Controls {
     if (h.node) row.append(h.node);
     const c = {
       id, paths: [path], row,
-      sync: (cfg) => { sel.value = String(getPath(cfg, path)); c.setError(null); },
+      sync: (cfg) => {
+        const v = String(getPath(cfg, path));
+        if (sel.value !== v) sel.value = v; // writing a select's value, even the same one, makes Chromium run a long task of forced layouts after the next frame
+        c.setError(null);
+      },
       setError: err.show,
     };
     sel.addEventListener('change', () => this.commit(c, (cfg) => setIn(cfg, path, sel.value)));
