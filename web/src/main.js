@@ -7,7 +7,7 @@
 import * as rl from '../pkg/rotorlab.js';
 import { boot } from './boot.js';
 import { renderMessages, runResults, startCore } from './core.js';
-import { diff, encodeQuery } from './state.js';
+import { encodeQuery } from './state.js';
 import { Controls, el } from './controls.js';
 import { METRICS, renderNotes } from './metrics.js';
 import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js';
@@ -17,23 +17,6 @@ import { buildStudy } from './study.js';
 import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
-
-// Figures off screen wait until nothing has changed for a moment, then draw when idle.
-function idleFlusher(views, busy) {
-  let timer = null;
-  return () => {
-    clearTimeout(timer);
-    timer = setTimeout(function step() {
-      const v = views.find((x) => x.pending);
-      if (!v) return;
-      requestIdleCallback(() => {
-        if (busy()) return; // a newer run is on its way; its draw reschedules this
-        v.flush();
-        timer = setTimeout(step, 0);
-      }, { timeout: 1000 });
-    }, 600);
-  };
-}
 
 /** Draws `runs` (visible figures now, the rest when idle or shown), then tells the embedder (a copy of the results). */
 async function draw(views, { gen, t0, runs }, embed) {
@@ -72,7 +55,7 @@ function start(core) {
   const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric() });
   const query = (extra = {}) => {
     const s = store.get();
-    return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, presetDefaults(s.preset)), ...extra });
+    return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: core.presetDiff(s.config, s.preset), ...extra });
   };
   // A shared link: the state, the version and the digest of the primary run drawn for it.
   const shareQuery = () => {
@@ -81,7 +64,7 @@ function start(core) {
     return query({ ...(r && { version: core.version, digest: r.digest }), ...studyQuery() });
   };
   const controls = new Controls({ config: () => store.get().config, apply: (write) => group.apply(write), axes: cat.axes, caps: cat.caps });
-  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, query, shareQuery, version: core.version };
+  const page = { cat, store, controls, pool, figureIds: FIGURES.map((f) => f.id), presetDefaults, presetDiff: core.presetDiff, query, shareQuery, version: core.version };
   $('version').textContent = `rotorlab ${page.version}`;
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };
@@ -122,7 +105,7 @@ function start(core) {
     if (q === location.search || location.protocol === 'file:') return; // the single file keeps its address
     history.replaceState(null, '', location.pathname + q + location.hash);
   };
-  const flushIdle = idleFlusher(views, () => scheduler.busy);
+  const flushIdle = core.charts.idleFlusher(views, () => scheduler.busy); // what is off screen, when idle
   let urlTimer = null;
   store.subscribe((s, prev) => {
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
