@@ -1,9 +1,89 @@
 // The Study panel's form: a preset question, the scenario, the controllers, up to two
 // swept parameters and three random draws, and the study as JSON (what `rotorlab
 // study` runs), kept in step both ways. A message from the core goes beside the
-// control it names (`sweep.1…` beside the second swept parameter, and so on).
+// control it names (`sweep.1…` beside the second swept parameter, and so on). The
+// draws and the small field helpers are exported: the Tune form (tuneform.js) builds
+// its training worlds from the same parts.
 import { el } from './controls.js';
 import { DEFAULT_METRIC, STUDY_METRICS, STUDY_PRESETS, worldOf } from './studypresets.js';
+
+/** A text field for a number, labelled: { input, row }. */
+export function num(id, text, attrs = {}) {
+  const input = el('input', { type: 'text', id, class: 'num', inputMode: 'decimal', autocomplete: 'off', ...attrs });
+  return { input, row: el('span', { class: 'study-num' }, el('label', { for: id, text }), input) };
+}
+
+/** A select of [value, text] options. */
+export function select(id, options, value) {
+  const s = el('select', { id }, ...options.map(([v, t]) => el('option', { value: v, text: t })));
+  if (value !== undefined) s.value = value;
+  return s;
+}
+
+/** A number field's value (undefined when empty; NaN when not a number, which the core names). */
+export const val = (input) => (input.value.trim() === '' ? undefined : Number(input.value.trim()));
+/** Shows `v` in a field ('' for none). */
+export const show = (input, v) => { input.value = v === undefined || v === null ? '' : String(v); };
+/** Adds `path` to a select's options when it is not one of them (a path typed in the JSON). */
+export function ensureOption(sel, path) {
+  if (typeof path === 'string' && path && ![...sel.options].some((o) => o.value === path)) sel.append(el('option', { value: path, text: path }));
+}
+
+/**
+ * The random draws of a study (three rows: a path, a kind and its numbers), with the
+ * draws' count and seed: the Study form's Monte Carlo and the Tune form's training
+ * worlds. prefix: the ids' prefix (`${prefix}-rnd0-path`, `${prefix}-runs`,
+ * `${prefix}-seed`); errLine(key, ...fields) → the message line of `random-K`, `runs`
+ * or `seed`. Returns { fieldset, read() → { random, runs, seed } or null (no draw),
+ * fill({ random, runs, seed }) }.
+ */
+export function buildDraws(cat, params, { prefix, errLine, legend, runsLabel, defaultRuns = 50 }) {
+  const world = worldOf(cat);
+  const drawOptions = [['', '(none)'], ...world.map((w) => [w.path, w.label]), ...params.filter((p) => !world.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
+  const draws = [0, 1, 2].map((k) => {
+    const path = select(`${prefix}-rnd${k}-path`, drawOptions, '');
+    const kind = select(`${prefix}-rnd${k}-kind`, [['uniform', 'uniform [a, b]'], ['normal', 'normal (mean a, sd b)'], ['scale', 'scale: × U(1 − a, 1 + a)'], ['seed', 'a fresh seed']], 'uniform');
+    const a = num(`${prefix}-rnd${k}-a`, 'a');
+    const b = num(`${prefix}-rnd${k}-b`, 'b');
+    const err = errLine(`random-${k}`, path, kind, a.input, b.input);
+    path.addEventListener('change', () => {
+      const w = world.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
+      if (w?.seedOnly) kind.value = 'seed';
+      else if (w && !a.input.value) { a.input.value = String(w.min); b.input.value = String(w.max); }
+    });
+    const row = el('div', { class: 'study-draw' },
+      el('span', { class: 'study-num wide' }, el('label', { for: path.id, text: `Draw ${k + 1}` }), path),
+      el('span', { class: 'study-num wide' }, el('label', { for: kind.id, text: 'as' }), kind), a.row, b.row, err);
+    return { path, kind, a: a.input, b: b.input, row };
+  });
+  const runs = num(`${prefix}-runs`, runsLabel, { inputMode: 'numeric' });
+  const seed = num(`${prefix}-seed`, 'seed', { inputMode: 'numeric' });
+  const fieldset = el('fieldset', { class: 'study-random' }, el('legend', { text: legend }),
+    ...draws.map((d) => d.row), el('div', { class: 'study-nums' }, runs.row, seed.row), errLine('runs', runs.input), errLine('seed', seed.input));
+  const read = () => {
+    const random = draws.filter((d) => d.path.value).map((d) => {
+      const k = d.kind.value;
+      if (k === 'seed') return { path: d.path.value, seed: true };
+      if (k === 'scale') return { path: d.path.value, scale: [val(d.a)] };
+      return { path: d.path.value, [k]: [val(d.a), val(d.b)] };
+    });
+    return random.length ? { random, runs: val(runs.input) ?? defaultRuns, seed: val(seed.input) ?? 1 } : null;
+  };
+  const fill = (spec) => {
+    draws.forEach((d, k) => {
+      const r = Array.isArray(spec?.random) ? spec.random[k] : undefined;
+      ensureOption(d.path, r?.path);
+      d.path.value = r?.path ?? '';
+      const kind = r && (r.seed === true ? 'seed' : ['uniform', 'normal', 'scale'].find((s) => Array.isArray(r[s])));
+      d.kind.value = kind ?? 'uniform';
+      const v = kind && kind !== 'seed' ? r[kind] : [];
+      show(d.a, v[0]); show(d.b, v[1]);
+    });
+    show(runs.input, spec?.random?.length ? spec.runs : '');
+    show(seed.input, spec?.random?.length ? spec.seed : '');
+  };
+  return { fieldset, read, fill };
+}
 
 /**
  * Builds the form. cat: the catalogue; params: parameterList(cat).
@@ -19,15 +99,6 @@ export function buildForm(cat, params) {
     for (const f of fields) f.setAttribute('aria-describedby', node.id);
     errs.set(key, { node, fields });
     return node;
-  };
-  const num = (id, text, attrs = {}) => {
-    const input = el('input', { type: 'text', id, class: 'num', inputMode: 'decimal', autocomplete: 'off', ...attrs });
-    return { input, row: el('span', { class: 'study-num' }, el('label', { for: id, text }), input) };
-  };
-  const select = (id, options, value) => {
-    const s = el('select', { id }, ...options.map(([v, t]) => el('option', { value: v, text: t })));
-    if (value !== undefined) s.value = value;
-    return s;
   };
 
   // --- the form
@@ -62,28 +133,8 @@ export function buildForm(cat, params) {
     });
     return { path, lo: lo.input, hi: hi.input, n: n.input, space, fs };
   });
-  const world = worldOf(cat);
-  const drawOptions = [['', '(none)'], ...world.map((w) => [w.path, w.label]), ...params.filter((p) => !world.some((w) => w.path === p.path)).map((p) => [p.path, p.label])];
-  const draws = [0, 1, 2].map((k) => {
-    const path = select(`study-rnd${k}-path`, drawOptions, '');
-    const kind = select(`study-rnd${k}-kind`, [['uniform', 'uniform [a, b]'], ['normal', 'normal (mean a, sd b)'], ['scale', 'scale: × U(1 − a, 1 + a)'], ['seed', 'a fresh seed']], 'uniform');
-    const a = num(`study-rnd${k}-a`, 'a');
-    const b = num(`study-rnd${k}-b`, 'b');
-    const err = errLine(`random-${k}`, path, kind, a.input, b.input);
-    path.addEventListener('change', () => {
-      const w = world.find((x) => x.path === path.value) ?? params.find((x) => x.path === path.value);
-      if (w?.seedOnly) kind.value = 'seed';
-      else if (w && !a.input.value) { a.input.value = String(w.min); b.input.value = String(w.max); }
-    });
-    const row = el('div', { class: 'study-draw' },
-      el('span', { class: 'study-num wide' }, el('label', { for: path.id, text: `Draw ${k + 1}` }), path),
-      el('span', { class: 'study-num wide' }, el('label', { for: kind.id, text: 'as' }), kind), a.row, b.row, err);
-    return { path, kind, a: a.input, b: b.input, row };
-  });
-  const runs = num('study-runs', 'draws per cell', { inputMode: 'numeric' });
-  const seed = num('study-seed', 'seed', { inputMode: 'numeric' });
-  const drawSet = el('fieldset', { class: 'study-random' }, el('legend', { text: 'Monte Carlo: drawn per run (the same draws for every controller)' }),
-    ...draws.map((d) => d.row), el('div', { class: 'study-nums' }, runs.row, seed.row), errLine('runs', runs.input), errLine('seed', seed.input));
+  const drawn = buildDraws(cat, params, { prefix: 'study', errLine, legend: 'Monte Carlo: drawn per run (the same draws for every controller)', runsLabel: 'draws per cell' });
+  const drawSet = drawn.fieldset;
   const metricSel = select('study-metric', STUDY_METRICS, DEFAULT_METRIC);
   const json = el('textarea', { id: 'study-json', rows: 6, class: 'wide', spellcheck: false });
   const runBtn = el('button', { type: 'button', id: 'study-run', text: 'Run study' });
@@ -112,7 +163,6 @@ export function buildForm(cat, params) {
       general, status)];
 
   // --- form ⇄ JSON
-  const val = (input) => (input.value.trim() === '' ? undefined : Number(input.value.trim()));
   const formSpec = () => {
     const spec = { scenario: scenarioSel.value, controllers: ctlBoxes.filter((b) => b.box.checked).map((b) => b.id) };
     let prev = {};
@@ -123,20 +173,10 @@ export function buildForm(cat, params) {
     if (Object.keys(set).length) spec.set = set;
     const sweep = axes.filter((a) => a.path.value).map((a) => ({ path: a.path.value, [a.space.value]: [val(a.lo), val(a.hi), val(a.n)] }));
     if (sweep.length) spec.sweep = sweep;
-    const random = draws.filter((d) => d.path.value).map((d) => {
-      const k = d.kind.value;
-      if (k === 'seed') return { path: d.path.value, seed: true };
-      if (k === 'scale') return { path: d.path.value, scale: [val(d.a)] };
-      return { path: d.path.value, [k]: [val(d.a), val(d.b)] };
-    });
-    if (random.length) {
-      spec.random = random;
-      spec.runs = val(runs.input) ?? 50;
-      spec.seed = val(seed.input) ?? 1;
-    }
+    const w = drawn.read();
+    if (w) Object.assign(spec, w);
     return spec;
   };
-  const show = (input, v) => { input.value = v === undefined || v === null ? '' : String(v); };
   const fillForm = (spec) => {
     if (ids.length && typeof spec.scenario === 'string' && cat.scenarios.some((s) => s.id === spec.scenario)) scenarioSel.value = spec.scenario;
     const ctl = Array.isArray(spec.controllers) ? spec.controllers : [];
@@ -151,20 +191,7 @@ export function buildForm(cat, params) {
       const r = space ? ax[space] : [];
       show(a.lo, r[0]); show(a.hi, r[1]); show(a.n, r[2]);
     });
-    draws.forEach((d, k) => {
-      const r = Array.isArray(spec.random) ? spec.random[k] : undefined;
-      ensureOption(d.path, r?.path);
-      d.path.value = r?.path ?? '';
-      const kind = r && (r.seed === true ? 'seed' : ['uniform', 'normal', 'scale'].find((s) => Array.isArray(r[s])));
-      d.kind.value = kind ?? 'uniform';
-      const v = kind && kind !== 'seed' ? r[kind] : [];
-      show(d.a, v[0]); show(d.b, v[1]);
-    });
-    show(runs.input, spec.random?.length ? spec.runs : '');
-    show(seed.input, spec.random?.length ? spec.seed : '');
-  };
-  const ensureOption = (sel, path) => {
-    if (typeof path === 'string' && path && ![...sel.options].some((o) => o.value === path)) sel.append(el('option', { value: path, text: path }));
+    drawn.fill(spec);
   };
   // Two-space JSON with every list of plain values on one line.
   const writeJson = (spec) => { json.value = JSON.stringify(spec, null, 2).replace(/\[\s+([^[\]{}]*?)\s+\]/g, (m, inner) => `[${inner.split(/,\s+/).join(', ')}]`); };
