@@ -7,6 +7,7 @@
 // runs get the cores first. cancel() terminates the workers: nothing more arrives, and
 // fresh workers are started for the next study. Each study (each spec object) has a
 // key; a worker plans a key's study once (a StudyPlan) and keeps it for its chunks.
+// runConfigs() runs a list of full configs the same way (the Tune panel's batches).
 export class StudyPool {
   /** makeWorker() → a Worker running worker.js; module: Promise of the compiled Wasm module. */
   constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false }) {
@@ -101,8 +102,36 @@ export class StudyPool {
   }
 
   chunkSize(job) {
+    if (job.configs) return Math.max(1, Math.min(this.sizeOf(job), Math.ceil((job.total - job.next) / this.size)));
+    return this.sizeOf(job);
+  }
+
+  sizeOf(job) {
     if (job.msPerRun === null) return 2; // the first chunks: small, so that cells appear at once
     return Math.max(1, Math.min(64, Math.round(this.chunkMs / Math.max(0.05, job.msPerRun))));
+  }
+
+  /**
+   * Runs a list of full configs (metrics only: worker.js's `outcomes`, rl.runOutcome
+   * each) as run() runs a study's indices, the same chunks, yielding and cancel; a
+   * list shorter than the workers' chunks is split over them. onChunk(outcomes, from)
+   * per chunk, in any order; resolves with every { metrics, diverged } in the
+   * configs' order (a tune's batch, told to its Tuner in that order). One job at a
+   * time, a study or a list: starting one cancels the other.
+   */
+  runConfigs(configs, onChunk = () => {}) {
+    this.cancel();
+    const out = new Array(configs.length);
+    if (!configs.length) return Promise.resolve(out);
+    return new Promise((done, fail) => {
+      const onRows = (outcomes, from) => {
+        outcomes.forEach((o, i) => { out[from + i] = o; });
+        onChunk(outcomes, from);
+      };
+      const job = { configs, total: configs.length, next: 0, left: configs.length, onRows, done: () => { this.configMs = job.msPerRun; done(out); }, fail, msPerRun: this.configMs ?? null };
+      this.job = job;
+      this.warm().then(() => this.job === job && this.pump(), (e) => this.job === job && this.finish(e));
+    });
   }
 
   pump() {
@@ -119,7 +148,8 @@ export class StudyPool {
       const to = Math.min(job.total, from + this.chunkSize(job));
       job.next = to;
       s.busy = { id: this.nextId++, from, to, job };
-      s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, key: this.keyOf(job.spec), spec: job.spec, from, to });
+      if (job.configs) s.w.postMessage({ type: 'study', op: 'outcomes', id: s.busy.id, configs: job.configs.slice(from, to) });
+      else s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, key: this.keyOf(job.spec), spec: job.spec, from, to });
     }
   }
 
@@ -143,7 +173,7 @@ export class StudyPool {
     const per = data.ms / n;
     job.msPerRun = job.msPerRun === null ? per : 0.7 * job.msPerRun + 0.3 * per;
     job.left -= n;
-    job.onRows(data.result);
+    job.onRows(data.result, chunk.from);
     if (job.left === 0) return this.finish(null);
     this.pump();
   }

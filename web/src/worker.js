@@ -11,6 +11,8 @@
 //          messages with that key; a new key frees it and plans the new study.
 //          op 'rows': plan.runIndices(from, to), metrics only → {type:'study', id, result: rows, ms}
 //          op 'summary' | 'output' | 'csv': plan.summarise | output | rowsCsv(rows) → {type:'study', id, result}
+//          op 'outcomes' (with configs, no spec): rl.runOutcome of each config, metrics only
+//            → {type:'study', id, result: [{ metrics, diverged }], ms}  (the Tune panel's batches)
 //   trap: the Wasm instance trapped (RuntimeError) and may be unusable; the page replaces this worker.
 import init, * as rl from '../pkg/rotorlab.js';
 
@@ -71,7 +73,7 @@ function planOf(msg) {
 function study(msg) {
   try {
     const t0 = performance.now();
-    const result = STUDY[msg.op](planOf(msg), msg);
+    const result = msg.op === 'outcomes' ? msg.configs.map((c) => rl.runOutcome(c)) : STUDY[msg.op](planOf(msg), msg);
     self.postMessage({ type: 'study', id: msg.id, result, ms: performance.now() - t0 });
   } catch (e) {
     const trap = e instanceof WebAssembly.RuntimeError;
