@@ -14,6 +14,7 @@ import { buildEmbedBar, buildSidebar, follow, refreshShare } from './sidebar.js'
 import { primaryRun } from './readable.js';
 import { builtInState } from './offline.js';
 import { buildStudy } from './study.js';
+import { buildTune } from './tune.js';
 import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
@@ -63,13 +64,14 @@ function start(core) {
   const { cat, pool } = core;
   const presetDefaults = (p) => core.presetDefaults(p);
   const FIGURES = core.figures;
-  const { messages, study: studyText, smetric, ...parsed } = core.parse(location.search || builtInState());
+  const { messages, study: studyText, smetric, tune: tuneText, ...parsed } = core.parse(location.search || builtInState());
   const group = core.group({ ...parsed, messages });
   const { store, scheduler } = group;
   const s0 = store.get();
 
   let study = null; // the Study panel (study.js)
-  const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric() });
+  let tune = null; // the Tune panel (tune.js)
+  const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric(), tune: tune?.param() });
   const query = (extra = {}) => {
     const s = store.get();
     return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: diff(s.config, presetDefaults(s.preset)), ...extra });
@@ -145,7 +147,8 @@ function start(core) {
       cat, store, module: core.module, makeWorker: core.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
       writeUrl: () => { writeUrl(); refreshShare(page); },
     });
-  } else $('study-panel').hidden = true;
+    tune = buildTune($('tune-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
+  } else $('study-panel').hidden = $('tune-panel').hidden = true;
   renderMessages($('messages'), store.get().messages, dismiss);
   writeUrl();
 }

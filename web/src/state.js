@@ -5,8 +5,9 @@
 export const DEFAULT_PRESET = 'B';
 export const DEFAULT_CTL = ['pd', 'proposed']; // in the catalogue's order, like every ctl list
 // v and digest: the version and the primary run's digest when the link was made (a check, not a setting).
-// study, smetric: the Study panel's study (its JSON) and metric, checked by study.js and the core.
-const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig', 'v', 'digest', 'study', 'smetric']);
+// study, smetric: the Study panel's study (its JSON) and metric, checked by study.js and the core;
+// tune: the Tune panel's tune spec (its JSON), checked by tune.js and the core.
+const KNOWN = new Set(['preset', 'ctl', 'set', 'embed', 'fig', 'v', 'digest', 'study', 'smetric', 'tune']);
 // Set per run from `ctl`, or derived from dt: never written to `set`.
 const DERIVED = new Set(['controller.kind']);
 
@@ -94,7 +95,7 @@ export const formatValue = (v) => (Array.isArray(v) ? v.map(String).join(',') : 
 const enc = (s) => encodeURIComponent(s).replace(/%3A/g, ':').replace(/%2C/g, ',').replace(/%3B/g, ';');
 
 /** The query string (with `?`, or '' when everything is default). */
-export function encodeQuery({ preset, ctl, entries = [], embed = false, fig, version, digest, study, smetric }) {
+export function encodeQuery({ preset, ctl, entries = [], embed = false, fig, version, digest, study, smetric, tune }) {
   const parts = [];
   if (embed) parts.push('embed=1');
   if (embed && fig) parts.push('fig=' + enc(fig));
@@ -104,6 +105,7 @@ export function encodeQuery({ preset, ctl, entries = [], embed = false, fig, ver
   if (version && digest) parts.push('v=' + enc(version), 'digest=' + enc(digest));
   if (study) parts.push('study=' + enc(study));
   if (study && smetric) parts.push('smetric=' + enc(smetric));
+  if (tune) parts.push('tune=' + enc(tune));
   return parts.length ? '?' + parts.join('&') : '';
 }
 
@@ -138,8 +140,9 @@ function parseValue(path, raw, def) {
  * parameter, and the bad part falls back to the default.
  *   presets: ['A','B','C']; controllers: ['pd',...]; figures: ['position',...];
  *   defaults(preset) → full config; validate(config) throws Error(message) when invalid.
- * Returns { preset, ctl, config, embed, fig, made, study, smetric, messages }; made: null, or the
- * { version, digest } a link was made with; study, smetric: the text given or null (study.js reads them).
+ * Returns { preset, ctl, config, embed, fig, made, study, smetric, tune, messages }; made: null, or the
+ * { version, digest } a link was made with; study, smetric, tune: the text given or null (study.js and
+ * tune.js read them).
  */
 export function parseQuery(search, { presets, controllers, figures, defaults, validate, plantFields = [] }) {
   const messages = [];
@@ -253,7 +256,7 @@ export function parseQuery(search, { presets, controllers, figures, defaults, va
     else if (d === null || !/^[0-9a-f]{16,64}$/.test(d)) messages.push(`digest: ${quote(d ?? '')} is not a digest (16 to 64 hex digits); the link's numbers are not checked.`);
     else made = { version: v, digest: d };
   }
-  return { preset, ctl, config, embed, fig, made, study: last('study'), smetric: last('smetric'), messages };
+  return { preset, ctl, config, embed, fig, made, study: last('study'), smetric: last('smetric'), tune: last('tune'), messages };
 }
 
 /**

@@ -1,0 +1,106 @@
+// The Tune panel: a controller's gains tuned by CMA-ES on training worlds and tested
+// on held-out ones, as `rotorlab tune SPEC.json` runs it (docs/fair.md), to the bit.
+// Its parts: the form (tuneform.js, with the Study form's draws), the running
+// (tunerun.js: the core's Tuner on this thread, each batch on the Study panel's
+// workers) and the plots (tuneplots.js). Here they are wired with the page: Load best
+// puts the best values into the main figures (the config the core makes of them, on
+// the scenario as it is), the exports and the address (`tune=JSON`). The page
+// dispatches `rotorlab:tune` on window at each step (see docs/playground.md).
+import * as rl from '../pkg/rotorlab.js';
+import { el } from './controls.js';
+import { recordEveryFor } from './state.js';
+import { parameterList } from './studypresets.js';
+import { buildTuneForm, gainOptions } from './tuneform.js';
+import { buildTunePlots } from './tuneplots.js';
+import { tuneRunner } from './tunerun.js';
+
+const MAX_URL_TUNE = 8000; // characters of the address's tune
+
+/**
+ * Builds the Tune panel into `root`. page: { cat,
+ * store, pool (the Study panel's StudyPool), writeUrl(), tune (the address's tune text
+ * or null) }. Returns { param() → the tune's JSON for the address or null }.
+ */
+export function buildTune(root, page) {
+  const { cat } = page;
+  const params = parameterList(cat);
+  const form = buildTuneForm(cat, params, (s, c) => rl.defaultConfig(s, c));
+  const plots = buildTunePlots();
+  const { runBtn, loadBtn, expJson, expOut, status, json, readJson, writeJson, fillForm, showError } = form;
+  root.append(...form.nodes, ...plots.nodes);
+  const emit = (detail) => window.dispatchEvent(new CustomEvent('rotorlab:tune', { detail }));
+  // A parameter's name: the gain's (the tuned controller's options), else the path.
+  const label = (path, p) => {
+    const same = (o) => o.path === path && (o.also ?? []).join() === (p.also ?? []).join();
+    return cat.controllers.flatMap((c) => gainOptions(cat, c.id)).find(same)?.label ?? params.find((x) => x.path === path)?.label ?? path;
+  };
+  const runner = tuneRunner({ pool: page.pool, form, plots, label, emit, onStart: () => page.writeUrl() });
+
+  runBtn.addEventListener('click', () => {
+    const spec = readJson();
+    if (spec) runner.start(spec);
+  });
+  form.cancelBtn.addEventListener('click', () => runner.cancel());
+
+  // --- the best values into the main figures: the config the core makes of the
+  // scenario, the preset, `set` and the values (the tune's `config`), no training draw.
+  loadBtn.addEventListener('click', () => {
+    const cur = runner.current();
+    const best = cur?.tuner.best();
+    if (!best) return;
+    const { spec } = cur;
+    let config;
+    try {
+      const plan = new rl.StudyPlan({ scenario: spec.scenario, controllers: [spec.controller], set: { ...(spec.set ?? {}), ...best.values } });
+      try { config = plan.config(0); } finally { plan.free(); }
+      config = { ...config, record_every: recordEveryFor(config.dt) };
+      rl.effectiveConfig(config, undefined);
+    } catch (e) {
+      return showError(String(e.message ?? e));
+    }
+    page.store.dispatch({ type: 'load', preset: spec.scenario, config, ctl: [spec.controller] });
+    const name = cat.controllers.find((c) => c.id === spec.controller)?.label ?? spec.controller;
+    status.textContent = `Loaded the best values (evaluation ${best.eval}) into the figures above: ${name} on scenario ${spec.scenario} as it is (no training draw).`;
+    emit({ state: 'loaded', eval: best.eval, values: best.values, config });
+  });
+
+  // --- export
+  const save = (text, name) => {
+    const a = el('a', { href: URL.createObjectURL(new Blob([text], { type: 'application/json' })), download: name });
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+    status.textContent = `Saved ${name}.`;
+  };
+  expJson.addEventListener('click', () => {
+    const spec = runner.current()?.spec ?? readJson();
+    if (spec) save(JSON.stringify(spec, null, 2) + '\n', 'rotorlab-tune.json');
+  });
+  expOut.addEventListener('click', () => {
+    const out = runner.current()?.output;
+    if (out) save(JSON.stringify(out, null, 2) + '\n', 'rotorlab-tune-output.json');
+  });
+
+  // --- the address: a tune given there fills the form and runs; a bad one is named
+  // beside its field, and the form keeps its text.
+  const fromUrl = () => {
+    if (page.tune === null || page.tune === undefined) {
+      const spec = form.defaultSpec();
+      fillForm(spec);
+      writeJson(spec);
+      return;
+    }
+    root.scrollIntoView?.({ block: 'start' });
+    if (page.tune.length > MAX_URL_TUNE) return showError(`tune: the address's tune is ${page.tune.length} characters; at most ${MAX_URL_TUNE}.`);
+    json.value = page.tune;
+    const spec = readJson();
+    if (!spec) return;
+    fillForm(spec);
+    runner.start(spec).then((ok) => { if (ok) writeJson(spec); });
+  };
+  fromUrl();
+  return {
+    param: () => (runner.current() ? JSON.stringify(runner.current().spec) : null),
+  };
+}

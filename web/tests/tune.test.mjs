@@ -1,0 +1,150 @@
+// The Tune panel in Chromium (Playwright), against web/dist: a
+// small tune run in the page gives the native CLI's `rotorlab tune` JSON to the bit
+// (the exported file); Load best puts the best values into the main figures (the
+// CLI's run of the tune's config gives the page's IAE); the address holds the tune
+// and a bad one is named beside its field with nothing shown lost. The page is read
+// through its DOM, its downloads and its documented `rotorlab:tune` and
+// `rotorlab:drawn` events.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { cli, cliRun, openPage, shotsDir, useBrowser, web } from './harness.mjs';
+
+const shots = shotsDir('TUNE_SHOTS');
+const env = useBrowser();
+
+// 2 parameters (one of them two tied paths), 2-s runs, 2 training worlds, budget 12
+// (λ = 6: two generations), a held-out test on B and on D.
+const SPEC = {
+  scenario: 'B', controller: 'pd', set: { duration: 2 },
+  params: [
+    { path: 'controller.pd.gains.z.kp', range: [0.2, 400], log: true },
+    { path: 'controller.pd.gains.x.kd', also: ['controller.pd.gains.y.kd'], range: [0.1, 20], log: true },
+  ],
+  objective: { 'iae.z': 1, 'iae.x': 0.5, 'time_saturated.u1': 0.1 },
+  worlds: { random: [{ path: 'plant.m', uniform: [0.55, 0.8] }], runs: 2, seed: 1 },
+  test: { runs: 3, seed: 2, scenarios: ['D'] },
+  budget: 12, seed: 5,
+};
+
+async function open(query = '') {
+  const record = () => {
+    window.__tune = [];
+    window.__fair = [];
+    addEventListener('rotorlab:tune', (e) => window.__tune.push({ ...e.detail, at: performance.now() }));
+    addEventListener('rotorlab:fair', (e) => window.__fair.push(e.detail));
+  };
+  return openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [record], drawn: true, drawnTimeout: 20000 });
+}
+const until = (page, state) => page.waitForFunction((s) => window.__tune.some((e) => e.state === s), state, { timeout: 120000 });
+const events = (page) => page.evaluate(() => window.__tune);
+
+/** Puts `spec` in the panel's JSON field (the form follows) and presses Run. */
+async function runSpec(page, spec) {
+  await page.fill('#tune-json', JSON.stringify(spec));
+  await page.dispatchEvent('#tune-json', 'change');
+  await page.click('#tune-run');
+}
+
+/** `rotorlab tune` of `spec`, parsed. */
+function cliTune(spec) {
+  const dir = mkdtempSync(join(tmpdir(), 'rotorlab-tune-'));
+  try {
+    const file = join(dir, 'spec.json');
+    writeFileSync(file, JSON.stringify(spec));
+    return JSON.parse(cli(['tune', file, '--format', 'json']));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+test('a small tune in the page gives the CLI\'s `rotorlab tune` JSON to the bit; Load best puts its values into the figures', async () => {
+  const { page, problems, close } = await open();
+  await runSpec(page, SPEC);
+  await until(page, 'done');
+  const ev = await events(page);
+  assert.ok(ev.filter((e) => e.state === 'progress').length >= 3, 'progress after each batch');
+  // The plots: one point per evaluation.
+  assert.equal(await page.locator('[data-chart="tune-convergence"]').getAttribute('data-points'), '12');
+  assert.match(await page.textContent('#tune-status'), /^Done: 12 evaluations \(\d+ runs\)/);
+
+  // The exported output equals the native CLI's, every number to the bit (JSON
+  // numbers parse to the same doubles only if they are the same doubles).
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#tune-export-out')]);
+  assert.equal(download.suggestedFilename(), 'rotorlab-tune-output.json');
+  const out = JSON.parse(readFileSync(await download.path(), 'utf8'));
+  const native = cliTune(SPEC);
+  assert.equal(out.history.length, 12);
+  assert.deepEqual(out.history, native.history);
+  assert.deepEqual(out.best, native.best);
+  assert.deepEqual(out, native);
+  await page.locator('#tune-panel').screenshot({ path: join(shots, 'tune-panel.png') });
+
+  // Load best: the best values in the main figures, with the CLI's IAE for the tune's config.
+  const draws = await page.evaluate(() => window.__test.drawn.length);
+  await page.click('#tune-load');
+  await until(page, 'loaded');
+  await page.waitForFunction((d) => window.__test.drawn.length > d, draws, { timeout: 15000 });
+  const loaded = (await events(page)).find((e) => e.state === 'loaded');
+  assert.equal(loaded.eval, native.best.eval);
+  assert.deepEqual(loaded.values, native.best.values);
+  for (const [path, v] of Object.entries(native.best.values)) {
+    assert.equal(path.split('.').reduce((o, k) => o[k], loaded.config), v, path);
+  }
+  const iae = await page.evaluate(() => window.__test.iae());
+  assert.deepEqual(Object.keys(iae), ['pd']);
+  const dir = mkdtempSync(join(tmpdir(), 'rotorlab-tune-'));
+  const cfg = join(dir, 'best.json');
+  writeFileSync(cfg, JSON.stringify(native.config));
+  assert.deepEqual(iae.pd, cliRun(['--config', cfg]).iae);
+  rmSync(dir, { recursive: true, force: true });
+  assert.match(await page.textContent('#tune-status'), /^Loaded the best values \(evaluation \d+\) into the figures above: PD on scenario B/);
+  // The address holds the tune (and the loaded values in its set).
+  await page.waitForFunction(() => (new URLSearchParams(location.search).get('set') ?? '').includes('controller.pd.gains.z.kp:'));
+  const q = new URLSearchParams(await page.evaluate(() => location.search));
+  assert.deepEqual(JSON.parse(q.get('tune')), SPEC);
+  const set = Object.fromEntries(q.get('set').split(';').map((e) => e.split(':')));
+  assert.equal(Number(set['controller.pd.gains.z.kp']), native.best.values['controller.pd.gains.z.kp']);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('the address\'s tune fills the form and runs; a bad one shows the core\'s message beside its field and loses nothing shown', async () => {
+  const small = { ...SPEC, test: undefined, budget: 6 };
+  delete small.test;
+  const a = await open('?tune=' + encodeURIComponent(JSON.stringify(small)));
+  await until(a.page, 'done');
+  assert.equal(await a.page.inputValue('#tune-controller'), 'pd');
+  assert.equal(await a.page.inputValue('#tune-p0-path'), 'controller.pd.gains.z.kp');
+  assert.equal(await a.page.inputValue('#tune-p1-path'), 'controller.pd.gains.x.kd controller.pd.gains.y.kd');
+  assert.equal(await a.page.inputValue('#tune-budget'), '6');
+  assert.deepEqual(JSON.parse(await a.page.inputValue('#tune-json')), small);
+  assert.deepEqual(a.problems, []);
+  await a.close();
+
+  const cases = [
+    [{ ...SPEC, budget: 0 }, '#tune-budget-err', /^budget = 0: must be a whole number of evaluations from 1 to 10000$/],
+    [{ ...SPEC, params: [{ path: 'controller.pd.gains.z.kq', range: [1, 2] }] }, '#tune-params-0-err', /^params\.0\.path: controller\.pd\.gains\.z\.kq: no such field; known here: kd, kp$/],
+    [{ ...SPEC, params: [SPEC.params[0], { path: 'controller.pd.gains.z.kd', range: [0, 2], log: true }] }, '#tune-params-1-err', /^params\.1\.range = \[0, 2\]: a log range must lie above 0/],
+    [{ ...SPEC, objective: { 'iae.q': 1 } }, '#tune-objective-err', /^objective = iae\.q: is not a metric key/],
+    [{ ...SPEC, worlds: { random: [{ path: 'plant.m', uniform: [2, 1] }], runs: 2, seed: 1 } }, '#tune-random-0-err', /^worlds\.random\.0\.uniform\.0 = 2: must be at most the upper end 1$/],
+    [{ ...SPEC, test: { runs: 3, seed: 1 } }, '#tune-test-err', /^test\.seed = 1: must differ from worlds\.seed/],
+  ];
+  for (const [spec, where, msg] of cases) {
+    const text = JSON.stringify(spec);
+    const { page, problems, close } = await open('?tune=' + encodeURIComponent(text));
+    await page.waitForFunction(() => window.__tune.some((e) => e.state === 'invalid'));
+    const ev = (await events(page)).find((e) => e.state === 'invalid');
+    const shown = await page.locator(where).textContent();
+    assert.match(shown, msg);
+    assert.equal(shown, ev.message);
+    assert.equal(await page.locator(where).isVisible(), true, where);
+    // Nothing is lost: the JSON field keeps the address's text, the figures are drawn.
+    assert.equal(await page.inputValue('#tune-json'), text);
+    assert.ok(await page.evaluate(() => window.__test.drawn.length) >= 1);
+    assert.deepEqual(problems, []);
+    await close();
+  }
+});
