@@ -1,7 +1,9 @@
 #!/usr/bin/env node
 // Assembles the static playground in web/dist/ from index.html, style.css, src/,
 // the wasm-pack output in pkg/ and uPlot from node_modules, with rotorlab-embed.js
-// (the <rotorlab-figure> element) and examples/. No bundler: files are copied as
+// (the <rotorlab-figure> element), examples/ and data/ (the fair comparison's shipped
+// report, data/fair.json, which `rotorlab fair --format json --out web/data/fair.json`
+// writes). No bundler: files are copied as
 // they are, and every URL inside them is relative; index.html only gains a
 // modulepreload link per page module, so they load at once, not level by level.
 // Then standalone.mjs writes the single-file page, rotorlab-standalone.html.
@@ -22,12 +24,14 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
     ['node_modules/uplot/dist/uPlot.esm.js', 'uPlot is missing'],
     ['node_modules/uplot/dist/uPlot.min.css', 'uPlot is missing'],
     ['index.html', 'web/index.html is missing'],
+    ['data/fair.json', 'the fair comparison\'s report is missing'],
   ];
   for (const [rel, why] of need) {
     if (!existsSync(join(here, rel))) {
       const hint = rel.startsWith('pkg/')
         ? 'build it first, from the repository root:\n  PATH=$PWD/web/node_modules/.bin:$PATH wasm-pack build --target web --out-dir web/pkg --mode no-install --release -- --features typescript'
-        : rel.startsWith('node_modules/') ? 'run `npm ci` in web/ first' : '';
+        : rel.startsWith('node_modules/') ? 'run `npm ci` in web/ first'
+          : rel.startsWith('data/') ? 'make it from the repository root: cargo build --release --bin rotorlab && target/release/rotorlab fair --format json --out web/data/fair.json' : '';
       throw new Error(`build: ${why} (web/${rel} not found)${hint ? '; ' + hint : ''}`);
     }
   }
@@ -54,11 +58,12 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   if (!html.includes(main)) throw new Error(`build: web/index.html has no ${main}`);
   await writeFile(join(out, 'index.html'), html.replace(main, [main, ...preload].join('\n')));
   await cp(join(here, 'examples'), join(out, 'examples'), { recursive: true });
+  await cp(join(here, 'data'), join(out, 'data'), { recursive: true });
   const single = await buildStandalone(out);
   if (!quiet) {
     let total = 0;
     for (const [, to] of copies) total += (await stat(join(out, to))).size;
-    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/ and examples/); ${STANDALONE}: ${single} bytes (budget 1000000)`);
+    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/, examples/ and data/); ${STANDALONE}: ${single} bytes (budget 1000000)`);
   }
   return out;
 }

@@ -1,7 +1,8 @@
 // Writes rotorlab-standalone.html: the playground as one self-contained file that
 // opens from file:// with no server and no network (for an LMS upload or a laptop).
 // No bundler (the lockfile has none, and the page's modules need none): the file
-// holds every page module's own text, the Wasm (gzip, base64), uPlot and the styles,
+// holds every page module's own text, the Wasm (gzip, base64), uPlot, the styles and
+// the fair comparison's report (data/fair.json, fetched from its Blob URL),
 // and a 20-line loader that turns them into Blob URLs, leaves first, pointing each
 // import and each `new URL('…', import.meta.url)` at its Blob. The worker is a
 // classic script (a page from file:// cannot start module workers): worker.js with
@@ -16,8 +17,10 @@ const here = dirname(fileURLToPath(import.meta.url));
 export const STANDALONE = 'rotorlab-standalone.html';
 export const BUDGET = 1_000_000; // bytes (the issue's 1 MB)
 const ENTRY = 'src/main.js';
+// The data files the page fetches, held as text.
+const DATA = ['data/fair.json'];
 // What `new URL(…, import.meta.url)` may name: made into Blob URLs by the loader.
-const ASSETS = ['pkg/rotorlab_bg.wasm', 'src/worker.js', STANDALONE];
+const ASSETS = ['pkg/rotorlab_bg.wasm', 'src/worker.js', STANDALONE, ...DATA];
 
 const IMPORT = /(\bfrom\s*|\bimport\s*)'(\.{1,2}\/[^']+)'/g;
 const ASSET_URL = /new URL\('([^']+)', import\.meta\.url\)/g;
@@ -91,6 +94,7 @@ const LOADER = `(async () => {
     'src/worker.js': url([b.worker], 'text/javascript'),
     '${STANDALONE}': url([file], 'text/html'),
   };
+  for (const [key, text] of Object.entries(b.data)) urls[key] = url([text], 'application/json');
   for (const [key, text] of b.modules) urls[key] = url([text.replace(/\\u0000([^\\u0000]+)\\u0000/g, (m, k) => urls[k])], 'text/javascript');
   await import(urls[b.entry]);
 })().catch((e) => {
@@ -118,7 +122,9 @@ export async function buildStandalone(dist) {
   swap(/\n<script type="module" src="[^"]*"><\/script>/g, '', 'module scripts');
   swap(/<\/head>/, `<style>\n${css}</style>\n</head>`, '</head>');
   swap(/<footer id="site-foot" class="site-foot">[\s\S]*?<\/footer>/, '<footer id="site-foot" class="site-foot">\n  <p>This is rotorlab’s single-file page: it runs from disk, with no server and no network. Its “Offline page” button (Export and share) saves a copy with the current settings built in.</p>\n</footer>', 'footer');
-  const bundle = { entry: ENTRY, modules, worker, wasm };
+  const data = {};
+  for (const key of DATA) data[key] = await readFile(join(dist, key), 'utf8');
+  const bundle = { entry: ENTRY, modules, worker, wasm, data };
   swap(/<\/body>/, `<script type="application/json" id="rotorlab-bundle">${jsonScript(bundle)}</script>\n<script>\n${LOADER}\n</script>\n</body>`, '</body>');
   await writeFile(join(dist, STANDALONE), html);
   const size = Buffer.byteLength(html);

@@ -70,7 +70,7 @@ function start(core) {
   const s0 = store.get();
 
   let study = null; // the Study panel (study.js)
-  let tune = null; // the Tune panel (tune.js)
+  let tune = null; // the Tune panel and the fair section (tune.js)
   const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric(), tune: tune?.param() });
   const query = (extra = {}) => {
     const s = store.get();
@@ -147,8 +147,8 @@ function start(core) {
       cat, store, module: core.module, makeWorker: core.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
       writeUrl: () => { writeUrl(); refreshShare(page); },
     });
-    tune = buildTune($('tune-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
-  } else $('study-panel').hidden = $('tune-panel').hidden = true;
+    tune = buildTune($('tune-panel'), $('fair-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
+  } else $('study-panel').hidden = $('tune-panel').hidden = $('fair-panel').hidden = true;
   renderMessages($('messages'), store.get().messages, dismiss);
   writeUrl();
 }

@@ -4,11 +4,13 @@
 // (tunerun.js: the core's Tuner on this thread, each batch on the Study panel's
 // workers) and the plots (tuneplots.js). Here they are wired with the page: Load best
 // puts the best values into the main figures (the config the core makes of them, on
-// the scenario as it is), the exports and the address (`tune=JSON`). The page
-// dispatches `rotorlab:tune` on window at each step (see docs/playground.md).
+// the scenario as it is), the exports, the address (`tune=JSON`), and, below the
+// panel, the fair comparison (fair.js). The page dispatches `rotorlab:tune` on window
+// at each step and `rotorlab:fair` for the fair section (see docs/playground.md).
 import * as rl from '../pkg/rotorlab.js';
 import { el } from './controls.js';
 import { recordEveryFor } from './state.js';
+import { buildFair } from './fair.js';
 import { parameterList } from './studypresets.js';
 import { buildTuneForm, gainOptions } from './tuneform.js';
 import { buildTunePlots } from './tuneplots.js';
@@ -17,11 +19,11 @@ import { tuneRunner } from './tunerun.js';
 const MAX_URL_TUNE = 8000; // characters of the address's tune
 
 /**
- * Builds the Tune panel into `root`. page: { cat,
+ * Builds the Tune panel into `root` and the fair section into `fairRoot`. page: { cat,
  * store, pool (the Study panel's StudyPool), writeUrl(), tune (the address's tune text
  * or null) }. Returns { param() → the tune's JSON for the address or null }.
  */
-export function buildTune(root, page) {
+export function buildTune(root, fairRoot, page) {
   const { cat } = page;
   const params = parameterList(cat);
   const form = buildTuneForm(cat, params, (s, c) => rl.defaultConfig(s, c));
@@ -100,7 +102,9 @@ export function buildTune(root, page) {
     runner.start(spec).then((ok) => { if (ok) writeJson(spec); });
   };
   fromUrl();
+  buildFair(fairRoot, { pool: page.pool, emit: (detail) => window.dispatchEvent(new CustomEvent('rotorlab:fair', { detail })) });
   return {
-    param: () => (runner.current() ? JSON.stringify(runner.current().spec) : null),
+    // The tune run last; before any, the address's own text (a bad one stays there, as in the form).
+    param: () => (runner.current() ? JSON.stringify(runner.current().spec) : page.tune ?? null),
   };
 }

@@ -87,7 +87,7 @@ test('directory redirects stay on this host', async () => {
 test('build assembles dist with relative URLs only', async () => {
   const out = join(dir, 'dist');
   await build({ out, quiet: true });
-  for (const f of ['index.html', 'style.css', 'src/main.js', 'src/boot.js', 'src/worker.js', 'pkg/rotorlab.js', 'pkg/rotorlab_bg.wasm', 'vendor/uPlot.esm.js', 'vendor/uPlot.min.css']) {
+  for (const f of ['index.html', 'style.css', 'src/main.js', 'src/boot.js', 'src/worker.js', 'pkg/rotorlab.js', 'pkg/rotorlab_bg.wasm', 'vendor/uPlot.esm.js', 'vendor/uPlot.min.css', 'data/fair.json']) {
     assert.ok(existsSync(join(out, f)), `dist/${f}`);
   }
   assert.deepEqual((await readdir(join(out, 'pkg'))).sort(), ['rotorlab.js', 'rotorlab_bg.wasm']);

@@ -1,15 +1,17 @@
-// The Tune panel in Chromium (Playwright), against web/dist: a
+// The Tune panel and the fair section in Chromium (Playwright), against web/dist: a
 // small tune run in the page gives the native CLI's `rotorlab tune` JSON to the bit
 // (the exported file); Load best puts the best values into the main figures (the
 // CLI's run of the tune's config gives the page's IAE); the address holds the tune
-// and a bad one is named beside its field with nothing shown lost. The page is read
-// through its DOM, its downloads and its documented `rotorlab:tune` and
-// `rotorlab:drawn` events.
+// and a bad one is named beside its field with nothing shown lost; the fair section
+// shows the shipped report's rows, version, digest and lesson. The page is read
+// through its DOM, its downloads and its documented `rotorlab:tune`, `rotorlab:fair`
+// and `rotorlab:drawn` events.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { cli, cliRun, openPage, shotsDir, useBrowser, web } from './harness.mjs';
 
 const shots = shotsDir('TUNE_SHOTS');
@@ -29,14 +31,14 @@ const SPEC = {
   budget: 12, seed: 5,
 };
 
-async function open(query = '') {
+async function open(query = '', url = env.server.url + query) {
   const record = () => {
     window.__tune = [];
     window.__fair = [];
     addEventListener('rotorlab:tune', (e) => window.__tune.push({ ...e.detail, at: performance.now() }));
     addEventListener('rotorlab:fair', (e) => window.__fair.push(e.detail));
   };
-  return openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [record], drawn: true, drawnTimeout: 20000 });
+  return openPage(env.browser, url, { width: 1400, height: 1000, wrap: false, init: [record], drawn: true, drawnTimeout: 20000 });
 }
 const until = (page, state) => page.waitForFunction((s) => window.__tune.some((e) => e.state === s), state, { timeout: 120000 });
 const events = (page) => page.evaluate(() => window.__tune);
@@ -143,8 +145,59 @@ test('the address\'s tune fills the form and runs; a bad one shows the core\'s m
     assert.equal(await page.locator(where).isVisible(), true, where);
     // Nothing is lost: the JSON field keeps the address's text, the figures are drawn.
     assert.equal(await page.inputValue('#tune-json'), text);
+    assert.equal(await page.evaluate(() => new URLSearchParams(location.search).get('tune')), text, 'the address keeps the tune');
     assert.ok(await page.evaluate(() => window.__test.drawn.length) >= 1);
     assert.deepEqual(problems, []);
     await close();
   }
+});
+
+/** The shipped report and its 64-bit FNV-1a digest, worked out here apart from the page. */
+function shippedReport() {
+  const text = readFileSync(join(web, 'data', 'fair.json'), 'utf8');
+  let h = 0xcbf29ce484222325n;
+  for (const b of Buffer.from(text, 'utf8')) h = ((h ^ BigInt(b)) * 0x100000001b3n) & 0xffffffffffffffffn;
+  return { report: JSON.parse(text), h };
+}
+
+test('the fair section shows the shipped report: version, budget, digest, every controller\'s six rows and the lesson', async () => {
+  const { page, problems, close } = await open();
+  await page.waitForFunction(() => window.__fair.some((e) => e.state === 'shown'));
+  const { report, h } = shippedReport();
+  const meta = await page.textContent('#fair-meta');
+  assert.ok(meta.includes(`rotorlab ${report.version}`), meta);
+  assert.ok(meta.includes(`${report.options.budget} evaluations per controller`), meta);
+  assert.ok(meta.includes(`digest ${h.toString(16).padStart(16, '0')}`), meta);
+  const rows = await page.locator('#fair-table tbody tr').count();
+  assert.equal(rows, report.entries.length * 6);
+  const groups = await page.locator('#fair-table tbody th[scope="rowgroup"]').allTextContents();
+  assert.deepEqual(groups, report.entries.map((e) => e.label));
+  assert.deepEqual(await page.locator('#fair-objective tbody th').allTextContents(), report.entries.map((e) => e.label));
+  // The evaluations column: the same budget for every controller.
+  const evals = await page.locator('#fair-objective tbody tr td:nth-of-type(2)').allTextContents();
+  assert.deepEqual(evals, report.entries.map((e) => String(e.evaluations)));
+  assert.deepEqual(await page.locator('#fair-lesson li').allTextContents(), report.lesson);
+  // The first row: PD's x, the paper's Table 4 beside rotorlab's run with the paper's gains.
+  const first = await page.locator('#fair-table tbody tr').first().locator('td').allTextContents();
+  const pd = report.entries[0];
+  assert.equal(first[0], String(Number(pd.paper.x.toPrecision(4))));
+  assert.equal(first[1], String(Number(pd.paper_gains.x.toPrecision(4))));
+  await page.locator('#fair-panel').screenshot({ path: join(shots, 'fair-section.png') });
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('the single file holds the shipped report: opened from file://, its fair section shows the same digest and rows', async () => {
+  const dir = mkdtempSync(join(tmpdir(), 'rotorlab-file-'));
+  copyFileSync(join(web, 'dist', 'rotorlab-standalone.html'), join(dir, 'rotorlab-standalone.html')); // alone in its folder
+  const { page, problems, requests, close } = await open('', pathToFileURL(join(dir, 'rotorlab-standalone.html')).href);
+  await page.waitForFunction(() => window.__fair.some((e) => e.state === 'shown' || e.state === 'missing'), null, { timeout: 20000 });
+  const { report, h } = shippedReport();
+  assert.match(await page.textContent('#fair-meta'), new RegExp(`digest ${h.toString(16).padStart(16, '0')}`));
+  assert.equal(await page.locator('#fair-table tbody tr').count(), report.entries.length * 6);
+  assert.deepEqual(await page.locator('#fair-lesson li').allTextContents(), report.lesson);
+  assert.deepEqual(requests.filter((u) => !u.startsWith('file:') && !u.startsWith('blob:') && !u.startsWith('data:')), []);
+  assert.deepEqual(problems, []);
+  await close();
+  rmSync(dir, { recursive: true, force: true });
 });
