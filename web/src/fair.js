@@ -56,14 +56,16 @@ export function reportNodes(report) {
         td(spread(e.train[a])), td(spread(e.held_out[a])), td(num(e.held_out[a].p95, 4)), td(spread(e.d[a])), td(spread(e.e[a]))));
     });
   }
-  const iae = el('div', { class: 'table-wrap' }, el('table', { id: 'fair-table', class: 'metrics fair-table' },
+  // Wide tables scroll inside their box, which the keyboard can reach (a focusable region).
+  const wrap = (label, table) => el('div', { class: 'table-wrap', tabIndex: 0, role: 'region', 'aria-label': label }, table);
+  const iae = wrap('IAE table, scrollable', el('table', { id: 'fair-table', class: 'metrics fair-table' },
     el('caption', { text: 'IAE per controller and DoF (lower is better): the paper’s Table 4, rotorlab with the paper’s gains on B and on the held-out worlds, and tuned: the training worlds, the held-out worlds (mean, p95), scenarios D and E (means; ✗ counts diverged runs)' }),
     el('thead', {}, el('tr', {}, th('controller'), th('DoF'), th('paper, Table 4'), th('paper’s gains, B'), th('paper’s gains, held-out'), th('tuned, train'), th('tuned, held-out mean'), th('held-out p95'), th('tuned, D'), th('tuned, E'))),
     el('tbody', {}, ...body)));
   const rows = report.entries.map((e) => el('tr', {}, el('th', { scope: 'row', text: e.label }),
     td(String(e.params)), td(String(e.evaluations)), td(num(e.objective_paper_gains, 4)), td(num(e.objective_train, 4)), td(num(e.objective_tuned, 4)),
     td(spread(e.peak_u1)), td(spread(e.time_saturated_u1))));
-  const obj = el('div', { class: 'table-wrap' }, el('table', { id: 'fair-objective', class: 'metrics' },
+  const obj = wrap('Objective table, scrollable', el('table', { id: 'fair-objective', class: 'metrics' },
     el('caption', { text: 'Per controller: the parameters tuned, the evaluations (the same budget for all), the objective with the paper’s gains and tuned, and, tuned on the held-out worlds, the peak commanded U1 (N) and the time at the U1 limit (s)' }),
     el('thead', {}, el('tr', {}, th('controller'), th('parameters'), th('evaluations'), th('objective, paper’s gains (held-out)'), th('tuned (train)'), th('tuned (held-out)'), th('peak U1 (N)'), th('time at U1 limit (s)'))),
     el('tbody', {}, ...rows)));

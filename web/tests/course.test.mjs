@@ -300,6 +300,9 @@ test('axe-core: no serious or critical violations on the main page, the embed, t
     // The Study panel with a Monte Carlo's strip plot and win rates, opened from its link.
     ['main page, Study panel with results', `${env.server.url}?study=${encodeURIComponent(JSON.stringify({ scenario: 'B', controllers: ['pd', 'proposed'], set: { duration: 3 }, random: [{ path: 'plant.m', uniform: [0.6, 0.8] }], runs: 4 }))}`,
       async (page) => page.waitForSelector('#study-wins li', { timeout: 30000 })],
+    // The Tune panel with its plots, opened from its link (the fair section's table is on the page too).
+    ['main page, Tune panel with results', `${env.server.url}?tune=${encodeURIComponent(JSON.stringify({ scenario: 'B', controller: 'pd', set: { duration: 2 }, params: [{ path: 'controller.pd.gains.z.kp', range: [0.2, 400], log: true }], objective: { 'iae.z': 1 }, budget: 6 }))}`,
+      async (page) => page.waitForSelector('[data-chart="tune-convergence"][data-points="6"]', { timeout: 30000 })],
     ['embed mode', `${env.server.url}?embed=1&fig=thrust&ctl=pd,proposed`, async (page) => page.waitForFunction(() => window.__test.drawn.length)],
     ['lesson', `${env.server.url}examples/saturation-lesson.html`, async (page) => page.waitForFunction(() => window.__test.runs.length >= 1, null, { timeout: 20000 })],
     ['custom elements', figuresUrl(), async (page) => {
