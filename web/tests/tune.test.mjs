@@ -2,8 +2,11 @@
 // small tune run in the page gives the native CLI's `rotorlab tune` JSON to the bit
 // (the exported file); Load best puts the best values into the main figures (the
 // CLI's run of the tune's config gives the page's IAE); the address holds the tune
-// and a bad one is named beside its field with nothing shown lost; the fair section
-// shows the shipped report's rows, version, digest and lesson. The page is read
+// and a bad one is named beside its field with nothing shown lost; cancel stops at
+// once; every gain the form offers has a range the core accepts; the fair section
+// shows the shipped report's rows, version, digest and lesson (served and in the
+// single file), and Recompute finds a report of the CLI's to the bit (or names the
+// first field where it differs). The page is read
 // through its DOM, its downloads and its documented `rotorlab:tune`, `rotorlab:fair`
 // and `rotorlab:drawn` events.
 import { test } from 'node:test';
@@ -200,4 +203,80 @@ test('the single file holds the shipped report: opened from file://, its fair se
   assert.deepEqual(problems, []);
   await close();
   rmSync(dir, { recursive: true, force: true });
+});
+
+test('Recompute runs the protocol in the page and finds the shipped report to the bit; a report that differs is named where', async () => {
+  // The CLI's report of the protocol with 2-s runs and a budget of 2, served in place of data/fair.json.
+  const text = cli(['fair', '--budget', '2', '--set', 'duration=2', '--format', 'json']);
+  const report = JSON.parse(text);
+  const altered = structuredClone(report);
+  altered.entries[1].held_out.z.mean += 1e-9;
+  for (const [served, want] of [[text, /it equals the shipped report, to the bit\.$/], [JSON.stringify(altered), /it differs from the shipped report, first at entries\.1\.held_out\.z\.mean \(/]]) {
+    const { page, problems, close } = await open();
+    await page.route('**/data/fair.json', (r) => r.fulfill({ status: 200, contentType: 'application/json', body: served }));
+    await page.reload();
+    await page.waitForFunction(() => window.__fair.some((e) => e.state === 'shown'));
+    assert.match(await page.textContent('#fair-meta'), /2 evaluations per controller/);
+    await page.click('#fair-recompute');
+    await page.waitForFunction(() => window.__fair.some((e) => ['done', 'failed', 'cancelled'].includes(e.state)), null, { timeout: 120000 });
+    const done = (await page.evaluate(() => window.__fair)).find((e) => e.state === 'done');
+    assert.ok(done, await page.textContent('#fair-status'));
+    assert.equal(done.equal, served === text);
+    assert.match(await page.textContent('#fair-status'), want);
+    assert.ok((await page.evaluate(() => window.__fair)).some((e) => e.state === 'progress'), 'progress while it runs');
+    // The table shown is the recomputed one: the CLI's report.
+    assert.deepEqual(await page.locator('#fair-lesson li').allTextContents(), report.lesson);
+    assert.deepEqual(problems, []);
+    await close();
+  }
+});
+
+test('cancel stops a running tune at once and keeps what came back; Load best then loads the best so far', async () => {
+  const big = { ...SPEC, set: { duration: 10 }, worlds: { ...SPEC.worlds, runs: 8 }, budget: 300 };
+  delete big.test;
+  const { page, problems, close } = await open();
+  await runSpec(page, big);
+  await page.waitForFunction(() => window.__tune.some((e) => e.state === 'progress' && e.evals >= 12), null, { timeout: 60000 });
+  const clicked = await page.evaluate(() => { document.getElementById('tune-cancel').click(); return performance.now(); });
+  await until(page, 'cancelled');
+  const cancelled = (await events(page)).find((e) => e.state === 'cancelled');
+  assert.ok(cancelled.at - clicked < 100, `cancelled after ${cancelled.at - clicked} ms`);
+  await page.waitForTimeout(400);
+  assert.deepEqual((await events(page)).filter((e) => e.at > cancelled.at && e.state === 'progress'), [], 'nothing arrives after cancel');
+  assert.ok(cancelled.evals > 0 && cancelled.evals < 300, `${cancelled.evals} evaluations`);
+  assert.match(await page.textContent('#tune-status'), /^Cancelled after \d+ of 300 evaluations/);
+  assert.equal(await page.locator('[data-chart="tune-convergence"]').getAttribute('data-points'), String(cancelled.evals));
+  assert.equal(await page.isDisabled('#tune-load'), false);
+  await page.click('#tune-load');
+  await until(page, 'loaded');
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('the form offers every controller\'s tunable gains from the catalogue, each with a range the core accepts', async () => {
+  const { page, problems, close } = await open();
+  const bad = [];
+  const cat = await page.evaluate(async () => (await import('/pkg/rotorlab.js')).catalogue());
+  for (const c of cat.controllers) {
+    await page.selectOption('#tune-controller', c.id);
+    for (const k of [1, 2, 3]) await page.selectOption(`#tune-p${k}-path`, ''); // one parameter at a time
+    const kind = cat.kinds.find((k) => k.id === c.kind);
+    const options = (await page.locator('#tune-p0-path option').evaluateAll((os) => os.map((o) => o.value))).filter(Boolean);
+    // Every gain of the kind, on every loop alone and on the x–y and φ–θ pairs.
+    assert.deepEqual(new Set(options.map((o) => o.split(' ')[0].split('.').at(-1))), new Set(kind.tuning.map((t) => t.key)), c.id);
+    assert.equal(options.length, kind.tuning.length * 8, c.id);
+    for (const o of options) {
+      await page.selectOption('#tune-p0-path', o);
+      const spec = JSON.parse(await page.inputValue('#tune-json'));
+      assert.equal(spec.controller, c.id);
+      const err = await page.evaluate(async (s) => {
+        const rl = await import('/pkg/rotorlab.js');
+        try { new rl.Tuner(s).free(); return null; } catch (e) { return e.message; }
+      }, spec);
+      if (err) bad.push(`${c.id} ${o}: ${err}`);
+    }
+  }
+  assert.deepEqual(bad, []);
+  assert.deepEqual(problems, []);
+  await close();
 });
