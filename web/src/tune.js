@@ -99,7 +99,18 @@ export function buildTune(root, fairRoot, page) {
     const spec = readJson();
     if (!spec) return;
     fillForm(spec);
-    runner.start(spec).then((ok) => { if (ok) writeJson(spec); });
+    // The workers run one job at a time: a study from the same address goes first
+    // (a bad tune is named at once: start() checks it before anything runs).
+    let valid = true;
+    try { new rl.Tuner(spec).free(); } catch { valid = false; }
+    const go = () => {
+      if (valid && page.pool.job) {
+        status.textContent = 'Waiting for the Study panel’s runs to finish…';
+        return setTimeout(go, 250);
+      }
+      runner.start(spec).then((ok) => { if (ok) writeJson(spec); });
+    };
+    go();
   };
   fromUrl();
   buildFair(fairRoot, { pool: page.pool, emit: (detail) => window.dispatchEvent(new CustomEvent('rotorlab:fair', { detail })) });

@@ -280,3 +280,16 @@ test('the form offers every controller\'s tunable gains from the catalogue, each
   assert.deepEqual(problems, []);
   await close();
 });
+
+test('an address with a study and a tune runs both: the study first, then the tune on the same workers', async () => {
+  const study = { scenario: 'B', controllers: ['pd'], set: { duration: 2 }, sweep: [{ path: 'controller.pd.gains.z.kp', linspace: [1, 3, 3] }] };
+  const small = { ...SPEC, budget: 6 };
+  delete small.test;
+  const q = `?study=${encodeURIComponent(JSON.stringify(study))}&tune=${encodeURIComponent(JSON.stringify(small))}`;
+  const { page, problems, close } = await open(q);
+  await until(page, 'done');
+  assert.match(await page.textContent('#study-status'), /^Done: 3 runs/);
+  assert.match(await page.textContent('#tune-status'), /^Done: 6 evaluations/);
+  assert.deepEqual(problems, []);
+  await close();
+});
