@@ -132,7 +132,7 @@ export function tuneRunner({ pool, form, plots, label, emit, onStart }) {
     loadBtn.disabled = false;
     expOut.disabled = false;
     const out = run.output;
-    status.textContent = `Done: ${out.history.length} evaluations (${tuner.progress().runs_total} runs) in ${fixed(run.ms / 1000, 2)} s; best: evaluation ${out.best.eval}, objective ${num(out.best.objective, 6)}.`;
+    status.textContent = `Done: ${out.history.length} evaluations (${tuner.progress().runs_total} runs) in ${fixed(run.ms / 1000, 2)} s; best: evaluation ${out.best.eval}, objective ${num(out.best.objective, 6)}, at ${Object.entries(out.best.values).map(([path, v]) => `${path} = ${num(v, 4)}`).join(', ')}.`;
     emit({ state: 'done', evals: out.history.length, ms: run.ms, best: out.best });
     return true;
   }
