@@ -94,6 +94,7 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
     el('div', { class: 'buttons' }, recompute, cancel), progress, status);
 
   let shipped = null; // { text, report }
+  let job = null; // the recompute running, { stopped }
   const show = (report) => {
     const o = report.objective;
     objective.textContent = `Objective: Σ over the DoF of IAE / (the proposed controller’s IAE on B with Table 2’s gains) + ${num(o['time_saturated.u1'])} × seconds of U1 at its limit, averaged over the worlds (${report.train_worlds} training worlds, ${report.held_out_worlds} held-out worlds per scenario); a diverged world scores +∞.`;
@@ -105,15 +106,16 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
     const report = JSON.parse(text);
     shipped = { text, report };
     const same = report.version === rl.version();
+    // Drawn when the page is idle: the main figures' first runs come first.
+    await new Promise((ok) => requestIdleCallback(ok, { timeout: 2000 }));
     meta.textContent = `Shipped with this build: rotorlab ${report.version}${same ? '' : ` (this page is rotorlab ${rl.version()})`}, ${report.options.budget} evaluations per controller, seed ${report.options.seed}; data/fair.json, digest ${fnv1a64(text)} (64-bit FNV-1a of the file).`;
-    show(report);
+    if (!job) show(report); // a recompute started meanwhile shows its own
     emit({ state: 'shown', version: report.version, budget: report.options.budget });
   }).catch((e) => {
     meta.textContent = `No report came with this build (data/fair.json: ${e.message}); Recompute runs the comparison here with the default budget.`;
     emit({ state: 'missing', message: String(e.message) });
   });
 
-  let job = null;
   recompute.addEventListener('click', async () => {
     if (job) return;
     const opts = shipped?.report.options ?? { budget: 240, seed: 0, set: {} };
