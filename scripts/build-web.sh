@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the static playground into web/dist/ (serve it from any web server)
-# and checks the Wasm size budget (gzip -9 at most 336 KiB).
+# and checks the Wasm size budget (gzip -9 at most 416 KiB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/wasm-env.sh
@@ -13,8 +13,11 @@ gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)
 # controller for metrics-only runs) brought the module to 319 KB gzip; the
 # study plan's cell and run descriptions to 320 241, and PID, the sixth
 # controller (its own step loops, each controller's law being inlined into
-# them), to 328 154. 336 KiB keeps a ceiling on that while a size pass is
-# planned.
-budget=344064
+# them), to 328 154; the tuner (CMA-ES, the Tuner and FairRun handles, and
+# above all serde_path_to_error's tracked deserializers of the tune spec and
+# the outcomes) to 406 662. 416 KiB keeps a ceiling on that; the size pass
+# this calls for (path_to_error alone is about 200 KB of code before
+# wasm-opt) is not done yet.
+budget=425984
 echo "rotorlab_bg.wasm: $raw bytes raw, $gz bytes gzip -9 (budget $budget)"
 [ "$gz" -le "$budget" ] || { echo "the Wasm module is over its $((budget / 1024)) KiB gzip budget" >&2; exit 1; }

@@ -193,7 +193,7 @@ pub const CONTROLLERS: [ControllerPreset; 6] = [
         id: "pid",
         label: "PID",
         kind: ControllerKind::Pid,
-        gains_from: "tuned by `rotorlab fair` (budget 200, seed 0; docs/fair.md), starting from PD's gains with ki = 0.5 on x, y, z and 5 on φ, θ, ψ",
+        gains_from: "tuned by `rotorlab fair` (budget 160, seed 0; docs/fair.md), starting from PD's gains with ki = 0.5 on x, y, z and 5 on φ, θ, ψ",
         extra: |_| {},
     },
     ControllerPreset {

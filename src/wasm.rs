@@ -28,6 +28,10 @@ export interface DivergenceInfo { t: number; step: number; reason: string }
 export type TuneBatch =
   | { kind: 'train'; generation: number; first_eval: number; candidates: number[][]; jobs: SimConfig[] }
   | { kind: 'test'; jobs: SimConfig[] };
+/** A batch of the fair comparison: the paper-gain studies, then each controller's tune. */
+export type FairBatch =
+  | { stage: 'paper_gains'; scenario: string; jobs: SimConfig[] }
+  | ({ stage: 'tune'; controller: string } & TuneBatch);
 "#;
 
 #[wasm_bindgen(start)]
@@ -760,6 +764,11 @@ impl Tuner {
     pub fn output(&self) -> Result<JsValue, JsError> {
         to_js(&self.tuner.output().map_err(js_err)?)
     }
+
+    /// The result as `rotorlab tune --format text` prints it.
+    pub fn text(&self) -> Result<String, JsError> {
+        Ok(crate::tune::text(&self.tuner.output().map_err(js_err)?))
+    }
 }
 
 /// Runs one config for a tune (metrics only): `{ metrics, diverged }`.
@@ -769,15 +778,6 @@ pub fn run_outcome(
 ) -> Result<JsValue, JsError> {
     let cfg = read_config(&SimConfig::default(), config)?;
     to_js(&crate::tune::run_one(&cfg).map_err(js_err)?)
-}
-
-/// The text report of `rotorlab tune --format text`.
-#[wasm_bindgen(js_name = tuneText)]
-pub fn tune_text(
-    #[wasm_bindgen(unchecked_param_type = "TuneOutput")] output: JsValue,
-) -> Result<String, JsError> {
-    let out: crate::tune::TuneOutput = read_as(output, "a tune output", "")?;
-    Ok(crate::tune::text(&out))
 }
 
 fn fair_options(options: JsValue) -> Result<crate::tune::fair::FairOptions, JsError> {
@@ -819,26 +819,66 @@ pub fn fair_paper_gain_studies(
     )?))
 }
 
-/// The fair table from the six tunes' outputs (catalogue order) and the
-/// paper-gain studies' outputs: what `rotorlab fair --format json` prints.
-#[wasm_bindgen(js_name = fairReport, unchecked_return_type = "FairReport")]
-pub fn fair_report(
-    #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "TuneOutput[]")] tunes: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "StudyOutput[]")] studies: JsValue,
-) -> Result<JsValue, JsError> {
-    let opts = fair_options(options)?;
-    let tunes: Vec<crate::tune::TuneOutput> = read_as(tunes, "an array of tune outputs", "tunes")?;
-    let studies: Vec<crate::study::StudyOutput> =
-        read_as(studies, "an array of study outputs", "studies")?;
-    to_js(&crate::tune::fair::report(&opts, &tunes, &studies).map_err(js_err)?)
+/// The whole fair comparison (`new FairRun(options)`, `rotorlab fair`'s
+/// protocol): the same `ask` / `tell` / `progress` / `output` as a [`Tuner`],
+/// its batches being the paper-gain studies and then each controller's tune;
+/// `output()` is what `rotorlab fair --format json` prints, to the bit.
+#[wasm_bindgen]
+pub struct FairRun {
+    run: crate::tune::fair::FairRun,
 }
 
-/// The fair table as Markdown, as `rotorlab fair --format markdown`.
-#[wasm_bindgen(js_name = fairMarkdown)]
-pub fn fair_markdown(
-    #[wasm_bindgen(unchecked_param_type = "FairReport")] report: JsValue,
-) -> Result<String, JsError> {
-    let r: crate::tune::fair::FairReport = read_as(report, "a fair report", "")?;
-    Ok(crate::tune::fair::markdown(&r))
+#[wasm_bindgen]
+impl FairRun {
+    /// Checks the options (`{ budget, seed, set }`, each optional) and plans the comparison.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
+    ) -> Result<FairRun, JsError> {
+        let opts = fair_options(options)?;
+        Ok(FairRun {
+            run: crate::tune::fair::FairRun::new(opts, crate::tune::CLI_MAX_RUNS)
+                .map_err(js_err)?,
+        })
+    }
+
+    /// The next batch: `{ stage: 'paper_gains', scenario, jobs }` or `{ stage:
+    /// 'tune', controller, kind, …, jobs }`; `null` when the report is ready.
+    #[wasm_bindgen(unchecked_return_type = "FairBatch | null")]
+    pub fn ask(&mut self) -> Result<JsValue, JsError> {
+        match self.run.ask().map_err(js_err)? {
+            Some(b) => to_js(&b),
+            None => Ok(JsValue::NULL),
+        }
+    }
+
+    /// The outcomes of the last batch, in its order.
+    pub fn tell(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Outcome[]")] outcomes: JsValue,
+    ) -> Result<(), JsError> {
+        let outcomes: Vec<crate::tune::Outcome> =
+            read_as(outcomes, "an array of outcomes", "outcomes")?;
+        self.run.tell(outcomes).map_err(js_err)
+    }
+
+    /// `{ runs_done, runs_total }`.
+    #[wasm_bindgen(unchecked_return_type = "{ runs_done: number; runs_total: number }")]
+    pub fn progress(&self) -> Result<JsValue, JsError> {
+        let (runs_done, runs_total) = self.run.progress();
+        to_js(&serde_json::json!({ "runs_done": runs_done, "runs_total": runs_total }))
+    }
+
+    /// The report (once `ask` gives `null`).
+    #[wasm_bindgen(unchecked_return_type = "FairReport")]
+    pub fn output(&self) -> Result<JsValue, JsError> {
+        to_js(&self.run.output().map_err(js_err)?)
+    }
+
+    /// The report as Markdown, as `rotorlab fair --format markdown`.
+    pub fn markdown(&self) -> Result<String, JsError> {
+        Ok(crate::tune::fair::markdown(
+            &self.run.output().map_err(js_err)?,
+        ))
+    }
 }

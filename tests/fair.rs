@@ -14,6 +14,7 @@ fn small() -> FairOptions {
     FairOptions {
         budget: 6,
         seed: 0,
+        worlds: fair::TRAIN_WORLDS,
         set,
     }
 }
@@ -156,4 +157,48 @@ fn the_table_is_what_its_columns_say() {
     for e in &report.entries {
         assert!(md.contains(&format!("| {} | x |", e.label)), "{}", e.label);
     }
+}
+
+/// The report the page ships is the default protocol's, of this version, and
+/// `rotorlab fair --report` prints it in every format; a file that is no
+/// report exits 2 with one line.
+#[test]
+fn the_shipped_report_is_the_default_protocols() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/web/data/fair.json");
+    let text = std::fs::read_to_string(path).expect("web/data/fair.json");
+    let report: fair::FairReport = serde_json::from_str(&text).expect("a fair report");
+    assert_eq!(
+        report.options,
+        FairOptions::default(),
+        "made with `rotorlab fair` and no option"
+    );
+    assert_eq!(report.version, rotorlab::VERSION);
+    assert_eq!(report.objective, fair::objective().expect("objective"));
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_rotorlab"))
+            .args(args)
+            .output()
+            .expect("the binary runs")
+    };
+    let md = run(&["fair", "--report", path, "--format", "markdown"]);
+    let md = String::from_utf8_lossy(&md.stdout);
+    assert!(md.starts_with("# Is the comparison fair?"), "{md}");
+    for e in &report.entries {
+        assert!(md.contains(&format!("| {} | x |", e.label)));
+    }
+    let json = run(&["fair", "--report", path, "--format", "json"]);
+    let again: fair::FairReport = serde_json::from_slice(&json.stdout).expect("json");
+    assert_eq!(again, report);
+    let bad = run(&[
+        "fair",
+        "--report",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("not the JSON report of `rotorlab fair`")
+            && err.trim_end().lines().count() == 1,
+        "{err}"
+    );
 }

@@ -15,7 +15,9 @@ import { fileURLToPath } from 'node:url';
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const STANDALONE = 'rotorlab-standalone.html';
-export const BUDGET = 1_000_000; // bytes (the 1 MB)
+// bytes: 1 MB until the tuner came into the module (406 662 bytes of Wasm gzip
+// then, base64 in here); raised until the Wasm size pass brings it back.
+export const BUDGET = 1_250_000;
 const ENTRY = 'src/main.js';
 // The data files the page fetches, held as text.
 const DATA = ['data/fair.json'];

@@ -32,30 +32,30 @@ impl Default for PidGains {
 }
 
 impl PidGains {
-    /// The preset on x and y: what `rotorlab fair` (budget 200, seed 0,
+    /// The preset on x and y: what `rotorlab fair` (budget 160, seed 0,
     /// docs/fair.md §3) found, starting from [`PidGains::FAIR_START_POSITION`].
     pub const TUNED_XY: Self = Self {
-        kp: 6.158606218298656,
-        ki: 1.2340617510369165,
-        kd: 1.1083389117386608,
+        kp: 3.642915434597614,
+        ki: 2.6359887462202143,
+        kd: 1.908609060427345,
     };
     /// The preset on z (the same tune).
     pub const TUNED_Z: Self = Self {
-        kp: 8.796353459662921,
-        ki: 0.17368505479390897,
-        kd: 4.138049508780521,
+        kp: 11.363298944839862,
+        ki: 0.2286673248293189,
+        kd: 5.895959795951921,
     };
     /// The preset on φ and θ (the same tune).
     pub const TUNED_TILT: Self = Self {
-        kp: 206.9234454818542,
-        ki: 1.530067433126748,
-        kd: 29.15470135792094,
+        kp: 157.02778851092188,
+        ki: 20.05265778152571,
+        kd: 45.743262207783104,
     };
     /// The preset on ψ (the same tune).
     pub const TUNED_YAW: Self = Self {
-        kp: 75.3830917362636,
-        ki: 13.215463985300662,
-        kd: 6.644331176322453,
+        kp: 23.050628656595144,
+        ki: 29.773522642002895,
+        kd: 24.40585561939138,
     };
     /// Where the fair comparison's tuner starts PID on x, y, z (docs/fair.md
     /// §3): PD's (kp, kd) with ki = 0.5, whatever the preset, so that PID's

@@ -39,9 +39,11 @@ use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 
 /// Evaluations per controller by default.
-pub const DEFAULT_BUDGET: u64 = 200;
-/// Training worlds per evaluation.
-pub const TRAIN_WORLDS: u64 = 8;
+pub const DEFAULT_BUDGET: u64 = 160;
+/// Training worlds per evaluation, by default.
+pub const TRAIN_WORLDS: u64 = 6;
+/// Most training worlds per evaluation.
+pub const MAX_TRAIN_WORLDS: u64 = 64;
 /// Held-out worlds per test scenario.
 pub const HELD_OUT: u64 = 32;
 /// Seeds of the training and the held-out draws.
@@ -66,11 +68,15 @@ const GROUPS: [&[Axis]; 4] = [
 #[cfg_attr(feature = "typescript", derive(tsify::Tsify))]
 #[serde(deny_unknown_fields)]
 pub struct FairOptions {
-    /// Evaluations per controller.
+    /// Evaluations per controller (default [`DEFAULT_BUDGET`]).
+    #[serde(default = "default_budget")]
     pub budget: u64,
     /// Seed of the tuners' sampling.
     #[serde(default)]
     pub seed: u64,
+    /// Training worlds per evaluation (default [`TRAIN_WORLDS`], at most [`MAX_TRAIN_WORLDS`]).
+    #[serde(default = "default_worlds")]
+    pub worlds: u64,
     /// Settings for every controller and world, over the protocol's own
     /// (dotted paths, as a study's `set`).
     #[serde(default)]
@@ -78,11 +84,20 @@ pub struct FairOptions {
     pub set: Map<String, Value>,
 }
 
+fn default_budget() -> u64 {
+    DEFAULT_BUDGET
+}
+
+fn default_worlds() -> u64 {
+    TRAIN_WORLDS
+}
+
 impl Default for FairOptions {
     fn default() -> Self {
         Self {
             budget: DEFAULT_BUDGET,
             seed: 0,
+            worlds: TRAIN_WORLDS,
             set: Map::new(),
         }
     }
@@ -197,7 +212,7 @@ pub fn spec(controller: &str, opts: &FairOptions) -> Result<TuneSpec, ConfigErro
         objective: objective()?,
         worlds: Some(Worlds {
             random: draws(),
-            runs: TRAIN_WORLDS,
+            runs: opts.worlds,
             seed: TRAIN_SEED,
         }),
         test: Some(TestSpec {
@@ -446,7 +461,7 @@ pub fn report(
         objective: weights,
         set: fixed(opts),
         draws: draws(),
-        train_worlds: TRAIN_WORLDS,
+        train_worlds: opts.worlds,
         held_out_worlds: HELD_OUT,
         entries,
         lesson,
@@ -572,10 +587,7 @@ fn lesson(entries: &[FairEntry], weights: &BTreeMap<String, f64>) -> Vec<String>
         .filter(|e| e.paper.x.is_none())
         .map(|e| e.label.as_str())
         .collect();
-    if !beyond.is_empty()
-        && after.first().map(|(e, _)| e.controller.as_str())
-            != tuned5.first().map(|(e, _)| e.controller.as_str())
-    {
+    if !beyond.is_empty() {
         out.push(verdict(
             &format!("With {}, which the paper leaves out", beyond.join(", ")),
             &after,
@@ -647,6 +659,19 @@ pub fn markdown(r: &FairReport) -> String {
             sp(&e.time_saturated_u1)
         );
     }
+    let beyond: Vec<&str> = r
+        .entries
+        .iter()
+        .filter(|e| e.paper.x.is_none())
+        .map(|e| e.label.as_str())
+        .collect();
+    if !beyond.is_empty() {
+        let _ = writeln!(
+            t,
+            "\n{} is not in the paper: its \"paper's gains\" columns are its preset, which is this comparison's own result for it.",
+            beyond.join(", ")
+        );
+    }
     let _ = writeln!(
         t,
         "\n{}",
@@ -659,6 +684,170 @@ pub fn markdown(r: &FairReport) -> String {
     t
 }
 
+/// What a batch of [`FairRun::ask`] is for.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+pub enum FairStage {
+    /// Every controller with the paper's gains on the held-out worlds of one scenario.
+    PaperGains {
+        /// The scenario.
+        scenario: String,
+    },
+    /// A batch of one controller's tune.
+    Tune {
+        /// The controller.
+        controller: String,
+        /// The tune's own batch.
+        #[serde(flatten)]
+        batch: super::BatchKind,
+    },
+}
+
+/// Configs to run for the comparison, and what for.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FairBatch {
+    /// What the batch is.
+    #[serde(flatten)]
+    pub stage: FairStage,
+    /// The configs; their outcomes go to [`FairRun::tell`] in this order.
+    pub jobs: Vec<crate::sim::SimConfig>,
+}
+
+/// The whole comparison as a state machine of batches, as [`super::Tuner`]:
+/// the paper-gain studies (B, D, E), then each controller's tune in catalogue
+/// order. Whoever runs the batches gets the same report to the bit.
+#[derive(Clone, Debug)]
+pub struct FairRun {
+    opts: FairOptions,
+    studies: Vec<Plan>,
+    study_outs: Vec<StudyOutput>,
+    tuners: Vec<super::Tuner>,
+    tunes: Vec<TuneOutput>,
+    runs_done: u64,
+    runs_total: u64,
+    pending: Option<usize>,
+    report: Option<FairReport>,
+}
+
+impl FairRun {
+    /// Checks the options (every controller's tune spec and the studies)
+    /// against a cap of `max_runs` runs per tune.
+    pub fn new(opts: FairOptions, max_runs: u64) -> Result<FairRun, ConfigError> {
+        if opts.worlds < 1 || opts.worlds > MAX_TRAIN_WORLDS {
+            return Err(ConfigError::invalid(
+                "worlds",
+                opts.worlds,
+                format!("must be a whole number of training worlds from 1 to {MAX_TRAIN_WORLDS}"),
+            ));
+        }
+        let studies: Vec<Plan> = paper_gain_studies(&opts)
+            .into_iter()
+            .map(|s| s.plan(max_runs))
+            .collect::<Result<_, _>>()?;
+        let tuners = specs(&opts)?
+            .into_iter()
+            .map(|s| super::Tuner::new(s, max_runs))
+            .collect::<Result<Vec<_>, _>>()?;
+        let runs_total = tuners.iter().map(|t| t.progress().runs_total).sum::<u64>()
+            + studies.iter().map(Plan::len).sum::<u64>();
+        Ok(FairRun {
+            opts,
+            studies,
+            study_outs: Vec::new(),
+            tuners,
+            tunes: Vec::new(),
+            runs_done: 0,
+            runs_total,
+            pending: None,
+            report: None,
+        })
+    }
+
+    /// (runs done, runs in all).
+    pub fn progress(&self) -> (u64, u64) {
+        (self.runs_done, self.runs_total)
+    }
+
+    /// The next batch, or `None` when the report is ready. Asking again
+    /// before [`FairRun::tell`] gives the same batch.
+    pub fn ask(&mut self) -> Result<Option<FairBatch>, ConfigError> {
+        let k = self.study_outs.len();
+        if let Some(plan) = self.studies.get(k) {
+            let jobs = (0..plan.len())
+                .map(|i| plan.config(i))
+                .collect::<Result<Vec<_>, _>>()?;
+            return Ok(Some(FairBatch {
+                stage: FairStage::PaperGains {
+                    scenario: plan.study().scenario.clone(),
+                },
+                jobs,
+            }));
+        }
+        while let Some(t) = self.tuners.get_mut(self.tunes.len()) {
+            if let Some(b) = t.ask()? {
+                self.pending = Some(self.tunes.len());
+                return Ok(Some(FairBatch {
+                    stage: FairStage::Tune {
+                        controller: t.spec().controller.clone(),
+                        batch: b.kind,
+                    },
+                    jobs: b.jobs,
+                }));
+            }
+            self.tunes.push(t.output()?);
+        }
+        if self.report.is_none() {
+            self.report = Some(report(&self.opts, &self.tunes, &self.study_outs)?);
+        }
+        Ok(None)
+    }
+
+    /// Hands back the outcomes of the batch [`FairRun::ask`] gave, in its order.
+    pub fn tell(&mut self, outcomes: Vec<super::Outcome>) -> Result<(), ConfigError> {
+        let n = outcomes.len() as u64;
+        if let Some(plan) = self.studies.get(self.study_outs.len()) {
+            if n != plan.len() {
+                return Err(ConfigError::invalid(
+                    "outcomes",
+                    format!("{n} outcomes"),
+                    format!("the batch has {} runs", plan.len()),
+                ));
+            }
+            let rows = outcomes
+                .into_iter()
+                .enumerate()
+                .map(|(i, o)| plan.row(i as u64, o.metrics, o.diverged))
+                .collect::<Result<Vec<_>, _>>()?;
+            self.study_outs.push(plan.output(rows, None)?);
+        } else {
+            let k = self
+                .pending
+                .take()
+                .filter(|&k| k == self.tunes.len())
+                .ok_or_else(|| {
+                    ConfigError::invalid("tell", "outcomes", "no batch is waiting: ask first")
+                })?;
+            if let Err(e) = self.tuners[k].tell(outcomes) {
+                self.pending = Some(k);
+                return Err(e);
+            }
+        }
+        self.runs_done += n;
+        Ok(())
+    }
+
+    /// The report, once [`FairRun::ask`] has given `None`.
+    pub fn output(&self) -> Result<FairReport, ConfigError> {
+        self.report.clone().ok_or_else(|| {
+            ConfigError::invalid(
+                "fair",
+                format!("{} of {} runs", self.runs_done, self.runs_total),
+                "is not finished: ask and tell until ask gives nothing",
+            )
+        })
+    }
+}
+
 /// Runs the whole comparison, each batch of configs through `run` (as
 /// [`super::run`]), calling `progress` with (runs done, runs in all).
 pub fn run(
@@ -667,42 +856,11 @@ pub fn run(
     mut run: impl FnMut(&[crate::sim::SimConfig]) -> Result<Vec<super::Outcome>, ConfigError>,
     mut progress: impl FnMut(u64, u64),
 ) -> Result<FairReport, ConfigError> {
-    let specs = specs(opts)?;
-    let studies: Vec<Plan> = paper_gain_studies(opts)
-        .into_iter()
-        .map(|s| s.plan(max_runs))
-        .collect::<Result<_, _>>()?;
-    let mut tuners = specs
-        .into_iter()
-        .map(|s| super::Tuner::new(s, max_runs))
-        .collect::<Result<Vec<_>, _>>()?;
-    let total: u64 = tuners.iter().map(|t| t.progress().runs_total).sum::<u64>()
-        + studies.iter().map(Plan::len).sum::<u64>();
-    let mut done = 0;
-    let mut outs = Vec::new();
-    for plan in &studies {
-        let jobs = (0..plan.len())
-            .map(|i| plan.config(i))
-            .collect::<Result<Vec<_>, _>>()?;
-        let results = run(&jobs)?;
-        let rows = results
-            .into_iter()
-            .enumerate()
-            .map(|(i, o)| plan.row(i as u64, o.metrics, o.diverged))
-            .collect::<Result<Vec<_>, _>>()?;
-        outs.push(plan.output(rows, None)?);
-        done += plan.len();
+    let mut f = FairRun::new(opts.clone(), max_runs)?;
+    while let Some(batch) = f.ask()? {
+        f.tell(run(&batch.jobs)?)?;
+        let (done, total) = f.progress();
         progress(done, total);
     }
-    let mut tunes = Vec::new();
-    for t in &mut tuners {
-        while let Some(batch) = t.ask()? {
-            let n = batch.jobs.len() as u64;
-            t.tell(run(&batch.jobs)?)?;
-            done += n;
-            progress(done, total);
-        }
-        tunes.push(t.output()?);
-    }
-    report(opts, &tunes, &outs)
+    f.output()
 }

@@ -41,7 +41,7 @@ function tuneInJs(s, order = (n) => [...Array(n).keys()]) {
       t.tell(outcomes);
       batches += 1;
     }
-    return { out: t.output(), batches, progress: t.progress() };
+    return { out: t.output(), text: t.text(), batches, progress: t.progress() };
   } finally {
     t.free();
   }
@@ -52,7 +52,7 @@ test('ask/tell in JS gives the CLI tune output to the bit, in any order of the r
   const file = path.join(dir, 'spec.json');
   fs.writeFileSync(file, JSON.stringify(spec));
   const native = JSON.parse(cli(['tune', file, '--threads', '2']));
-  const { out, batches, progress } = tuneInJs(spec, (n) => [...Array(n).keys()].reverse());
+  const { out, text, batches, progress } = tuneInJs(spec, (n) => [...Array(n).keys()].reverse());
   // 15 evaluations at λ = 6: generations of 6, 6 and 3, then the tests.
   assert.equal(batches, 4);
   assert.deepEqual(progress, { runs_done: 15 * 3 + 3 + 4 + 4, runs_total: 15 * 3 + 3 + 4 + 4, evals_done: 15, budget: 15 });
@@ -63,7 +63,7 @@ test('ask/tell in JS gives the CLI tune output to the bit, in any order of the r
   assert.deepEqual(out.config, native.config);
   assert.deepEqual(out, native);
   assert.deepEqual(out.best.values['controller.pd.gains.x.kp'], out.best.values['controller.pd.gains.y.kp']);
-  assert.match(rl.tuneText(out), /best: evaluation \d+, objective/);
+  assert.match(text, /best: evaluation \d+, objective/);
   fs.rmSync(dir, { recursive: true });
 });
 
@@ -102,6 +102,29 @@ test('the fair pieces: one spec per controller with the same budget, worlds and 
   }
   const studies = rl.fairPaperGainStudies({ budget: 12 });
   assert.deepEqual(studies.map((s) => s.scenario), ['B', 'D', 'E']);
+  assert.equal(rl.fairSpecs({})[0].budget, 160, 'the default budget');
   assert.throws(() => rl.fairSpecs({ budget: 0 }), { message: /^budget = 0/ });
   assert.throws(() => rl.fairSpecs({ budget: 3, sett: {} }), { message: /unknown field `sett`/ });
+});
+
+test('FairRun in JS gives `rotorlab fair --format json` to the bit (a small budget, 1-s worlds)', () => {
+  const opts = { budget: 2, seed: 1, set: { duration: 1 } };
+  const native = JSON.parse(cli(['fair', '--budget', '2', '--seed', '1', '--set', 'duration=1', '--format', 'json', '--threads', '2']));
+  const run = new rl.FairRun(opts);
+  try {
+    let batch;
+    const stages = new Set();
+    while ((batch = run.ask()) !== null) {
+      stages.add(batch.stage === 'paper_gains' ? `paper_gains ${batch.scenario}` : `tune ${batch.controller}`);
+      run.tell(batch.jobs.map((c) => rl.runOutcome(c)));
+    }
+    const { runs_done, runs_total } = run.progress();
+    assert.equal(runs_done, runs_total);
+    assert.equal(stages.size, 3 + rl.catalogue().controllers.length);
+    assert.deepEqual(run.output(), native);
+    assert.match(run.markdown(), /^# Is the comparison fair\?/);
+  } finally {
+    run.free();
+  }
+  assert.throws(() => new rl.FairRun({ budget: 0 }), { message: /^budget = 0/ });
 });

@@ -4,10 +4,10 @@
 // FNV-1a of the file's bytes), per controller and DoF: the paper's Table 4, rotorlab
 // with the paper's gains, tuned on the training worlds and on held-out ones, on D and
 // E, then the objective, peak U1 and time at the U1 limit, and the lesson in words.
-// Recompute runs the whole protocol here: the core's specs (fairSpecs) each through a
-// Tuner, the paper-gain studies (fairPaperGainStudies) each through a StudyPlan, both
-// on the Study panel's workers, then the core's report (fairReport); and says whether
-// it equals the shipped one.
+// Recompute runs the whole protocol here: the core's FairRun handle asks for every
+// batch (the paper's gains on B, D and E, then each controller's tune), the Study
+// panel's workers run them (runTuner, as a tune), and the handle gives the report;
+// the page says whether it equals the shipped one.
 import * as rl from '../pkg/rotorlab.js';
 import { el } from './controls.js';
 import { fixed, num } from './format.js';
@@ -118,7 +118,7 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
 
   recompute.addEventListener('click', async () => {
     if (job) return;
-    const opts = shipped?.report.options ?? { budget: 240, seed: 0, set: {} };
+    const opts = shipped?.report.options ?? {};
     const me = { stopped: false };
     job = me;
     recompute.disabled = true;
@@ -126,40 +126,17 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
     progress.hidden = false;
     progress.value = 0;
     const t0 = performance.now();
-    const tuners = [];
-    const plans = [];
+    let what = 'starting';
+    let run = null;
     try {
-      const specs = rl.fairSpecs(opts);
-      const studies = rl.fairPaperGainStudies(opts);
-      for (const s of studies) plans.push(new rl.StudyPlan(s));
-      for (const s of specs) tuners.push(new rl.Tuner(s));
-      const total = tuners.reduce((n, t) => n + t.progress().runs_total, 0) + plans.reduce((n, p) => n + p.runs, 0);
-      let done = 0;
-      const tell = (what, now) => {
-        progress.value = (done + now) / total;
-        status.textContent = `Recomputing: ${what}, ${done + now} of ${total} runs (${fixed((performance.now() - t0) / 1000, 0)} s)…`;
-        emit({ state: 'progress', done: done + now, runs: total });
-      };
-      const outputs = [];
-      for (const [k, plan] of plans.entries()) {
-        const rows = new Array(plan.runs);
-        let got = 0;
-        await pool.run(studies[k], plan.runs, (chunk) => {
-          for (const r of chunk) rows[r.index] = r;
-          got += chunk.length;
-          tell(`the paper’s gains on ${studies[k].scenario}`, got);
-        });
-        done += plan.runs;
-        outputs.push(plan.output(rows));
-        if (me.stopped) throw Object.assign(new Error('cancelled'), { cancelled: true });
-      }
-      const tunes = [];
-      for (const [k, t] of tuners.entries()) {
-        const name = specs[k].controller;
-        tunes.push(await runTuner(t, pool, (now) => tell(`tuning ${name} (${k + 1} of ${tuners.length})`, now), () => me.stopped));
-        done += t.progress().runs_total;
-      }
-      const report = rl.fairReport(opts, tunes, outputs);
+      run = new rl.FairRun(opts);
+      const total = run.progress().runs_total;
+      const report = await runTuner(run, pool, (done, batch) => {
+        if (batch) what = batch.stage === 'paper_gains' ? `the paper’s gains on ${batch.scenario}` : `tuning ${batch.controller}`;
+        progress.value = done / total;
+        status.textContent = `Recomputing: ${what}, ${done} of ${total} runs (${fixed((performance.now() - t0) / 1000, 0)} s)…`;
+        emit({ state: 'progress', done, runs: total });
+      }, () => me.stopped);
       show(report);
       const s = (performance.now() - t0) / 1000;
       let verdict = 'there is no shipped report to compare with';
@@ -176,8 +153,7 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
       if (shipped) show(shipped.report);
       emit({ state: e.cancelled ? 'cancelled' : 'failed', message: String(e.message ?? e) });
     } finally {
-      for (const t of tuners) t.free();
-      for (const p of plans) p.free();
+      run?.free();
       job = null;
       recompute.disabled = false;
       cancel.disabled = true;

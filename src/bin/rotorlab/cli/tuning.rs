@@ -129,6 +129,9 @@ pub(super) struct FairArgs {
     /// Seed of the tuners' sampling.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Training worlds per evaluation (the same for every controller).
+    #[arg(long, default_value_t = tune::fair::TRAIN_WORLDS)]
+    worlds: u64,
     /// A setting for every controller and world, over the protocol's own, e.g.
     /// --set cascade.attitude_ref_derivative=backward (repeatable; VALUE is JSON, or text).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -142,6 +145,10 @@ pub(super) struct FairArgs {
     /// Threads to run on (default: one per core); the result is the same on any number.
     #[arg(long)]
     threads: Option<usize>,
+    /// Print a report saved before (`--format json`, e.g. the page's web/data/fair.json)
+    /// in the chosen format instead of running the comparison.
+    #[arg(long, value_name = "REPORT.json", conflicts_with_all = ["budget", "seed", "worlds", "set", "threads"])]
+    report: Option<std::path::PathBuf>,
 }
 
 /// Markdown tables with their columns padded to a common width.
@@ -193,6 +200,30 @@ fn aligned(md: &str) -> String {
 }
 
 pub(super) fn cmd_fair(a: FairArgs) -> Result<(), Fail> {
+    let report = match &a.report {
+        Some(path) => {
+            let shown = path.display();
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Fail(2, format!("{shown}: cannot read: {e}")))?;
+            serde_json::from_str(&text).map_err(|e| {
+                Fail(
+                    2,
+                    format!("{shown}: not the JSON report of `rotorlab fair`: {e}"),
+                )
+            })?
+        }
+        None => run_fair(&a)?,
+    };
+    let md = tune::fair::markdown(&report);
+    let text = match a.format {
+        FairFormat::Json => pretty(&report),
+        FairFormat::Markdown => md,
+        FairFormat::Text => aligned(&md),
+    };
+    emit(a.out.as_deref(), &text)
+}
+
+fn run_fair(a: &FairArgs) -> Result<tune::fair::FairReport, Fail> {
     let mut set = serde_json::Map::new();
     for item in &a.set {
         let Some((path, value)) = item.split_once('=') else {
@@ -205,6 +236,7 @@ pub(super) fn cmd_fair(a: FairArgs) -> Result<(), Fail> {
     let opts = tune::fair::FairOptions {
         budget: a.budget,
         seed: a.seed,
+        worlds: a.worlds,
         set,
     };
     let pool = pool(a.threads)?;
@@ -220,11 +252,5 @@ pub(super) fn cmd_fair(a: FairArgs) -> Result<(), Fail> {
     )
     .map_err(|e| Fail(2, format!("fair: {e}")))?;
     bar.finish_and_clear();
-    let md = tune::fair::markdown(&report);
-    let text = match a.format {
-        FairFormat::Json => pretty(&report),
-        FairFormat::Markdown => md,
-        FairFormat::Text => aligned(&md),
-    };
-    emit(a.out.as_deref(), &text)
+    Ok(report)
 }
