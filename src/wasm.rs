@@ -675,6 +675,16 @@ fn read_as<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// `v` as a JS value, or `null`.
+fn or_null<T: Serialize>(v: Option<T>) -> Result<JsValue, JsError> {
+    v.map_or(Ok(JsValue::NULL), |v| to_js(&v))
+}
+
+/// The outcomes handed to a `tell`.
+fn read_outcomes(v: JsValue) -> Result<Vec<crate::tune::Outcome>, JsError> {
+    read_as(v, "an array of outcomes", "outcomes")
+}
+
 /// A tune in progress (`new Tuner(spec)`, docs/fair.md §2): `ask()` gives a
 /// batch of configs to run (`null` when the tune is finished), `tell(outcomes)`
 /// takes their outcomes in the batch's order, and `output()` the result: the
@@ -710,10 +720,7 @@ impl Tuner {
     /// when finished. Asking again before `tell` gives the same batch.
     #[wasm_bindgen(unchecked_return_type = "TuneBatch | null")]
     pub fn ask(&mut self) -> Result<JsValue, JsError> {
-        match self.tuner.ask().map_err(js_err)? {
-            Some(b) => to_js(&b),
-            None => Ok(JsValue::NULL),
-        }
+        or_null(self.tuner.ask().map_err(js_err)?)
     }
 
     /// The outcomes (`{ metrics, diverged }`, as `runOutcome` gives them) of
@@ -722,9 +729,7 @@ impl Tuner {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "Outcome[]")] outcomes: JsValue,
     ) -> Result<(), JsError> {
-        let outcomes: Vec<crate::tune::Outcome> =
-            read_as(outcomes, "an array of outcomes", "outcomes")?;
-        self.tuner.tell(outcomes).map_err(js_err)
+        self.tuner.tell(read_outcomes(outcomes)?).map_err(js_err)
     }
 
     /// The spec as run (defaults filled in).
@@ -747,10 +752,7 @@ impl Tuner {
     /// The best evaluation so far (`null` before any).
     #[wasm_bindgen(unchecked_return_type = "Best | null")]
     pub fn best(&self) -> Result<JsValue, JsError> {
-        match self.tuner.best() {
-            Some(b) => to_js(&b),
-            None => Ok(JsValue::NULL),
-        }
+        or_null(self.tuner.best())
     }
 
     /// Every evaluation so far.
@@ -846,10 +848,7 @@ impl FairRun {
     /// 'tune', controller, kind, …, jobs }`; `null` when the report is ready.
     #[wasm_bindgen(unchecked_return_type = "FairBatch | null")]
     pub fn ask(&mut self) -> Result<JsValue, JsError> {
-        match self.run.ask().map_err(js_err)? {
-            Some(b) => to_js(&b),
-            None => Ok(JsValue::NULL),
-        }
+        or_null(self.run.ask().map_err(js_err)?)
     }
 
     /// The outcomes of the last batch, in its order.
@@ -857,9 +856,7 @@ impl FairRun {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "Outcome[]")] outcomes: JsValue,
     ) -> Result<(), JsError> {
-        let outcomes: Vec<crate::tune::Outcome> =
-            read_as(outcomes, "an array of outcomes", "outcomes")?;
-        self.run.tell(outcomes).map_err(js_err)
+        self.run.tell(read_outcomes(outcomes)?).map_err(js_err)
     }
 
     /// `{ runs_done, runs_total }`.

@@ -12,7 +12,7 @@ import { cp, mkdir, readFile, readdir, rm, stat, writeFile } from 'node:fs/promi
 import { existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { buildStandalone, STANDALONE } from './standalone.mjs';
+import { buildStandalone, BUDGET, STANDALONE } from './standalone.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 
@@ -63,7 +63,7 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   if (!quiet) {
     let total = 0;
     for (const [, to] of copies) total += (await stat(join(out, to))).size;
-    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/, examples/ and data/); ${STANDALONE}: ${single} bytes (budget 1000000)`);
+    console.log(`build: wrote ${out} (${(total / 1024).toFixed(0)} KiB plus src/, examples/ and data/); ${STANDALONE}: ${single} bytes (budget ${BUDGET})`);
   }
   return out;
 }

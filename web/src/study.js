@@ -8,7 +8,7 @@
 // plan's config of it) into the main figures; the exports; the address (`study=JSON`,
 // `smetric=`). The page dispatches `rotorlab:study` on window at each step (see docs/playground.md).
 import * as rl from '../pkg/rotorlab.js';
-import { el } from './controls.js';
+import { downloadBlob } from './charts.js';
 import { quote, recordEveryFor } from './state.js';
 import { buildForm } from './studyform.js';
 import { StudyPool } from './studypool.js';
@@ -86,11 +86,7 @@ export function buildStudy(root, page) {
 
   // --- export
   const save = (blob, name) => {
-    const a = el('a', { href: URL.createObjectURL(blob), download: name });
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+    downloadBlob(blob, name);
     status.textContent = `Saved ${name}.`;
   };
   expJson.addEventListener('click', () => {

@@ -8,7 +8,7 @@
 // panel, the fair comparison (fair.js). The page dispatches `rotorlab:tune` on window
 // at each step and `rotorlab:fair` for the fair section (see docs/playground.md).
 import * as rl from '../pkg/rotorlab.js';
-import { el } from './controls.js';
+import { downloadBlob } from './charts.js';
 import { recordEveryFor } from './state.js';
 import { buildFair } from './fair.js';
 import { parameterList } from './studypresets.js';
@@ -68,11 +68,7 @@ export function buildTune(root, fairRoot, page) {
 
   // --- export
   const save = (text, name) => {
-    const a = el('a', { href: URL.createObjectURL(new Blob([text], { type: 'application/json' })), download: name });
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+    downloadBlob(new Blob([text], { type: 'application/json' }), name);
     status.textContent = `Saved ${name}.`;
   };
   expJson.addEventListener('click', () => {
