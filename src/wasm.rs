@@ -832,14 +832,15 @@ pub struct FairRun {
 
 #[wasm_bindgen]
 impl FairRun {
-    /// Checks the options (`{ budget, seed, set }`, each optional) and plans the comparison.
+    /// Checks the options (`{ budget, seed, worlds, set }`, each optional;
+    /// the page's cap of 20 000 runs a tune) and plans the comparison.
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(unchecked_param_type = "FairOptions | undefined")] options: JsValue,
     ) -> Result<FairRun, JsError> {
         let opts = fair_options(options)?;
         Ok(FairRun {
-            run: crate::tune::fair::FairRun::new(opts, crate::tune::CLI_MAX_RUNS)
+            run: crate::tune::fair::FairRun::new(opts, crate::tune::PAGE_MAX_RUNS)
                 .map_err(js_err)?,
         })
     }

@@ -258,6 +258,14 @@ fn more_columns_move_no_digest() {
 
 const STUDY_STORED: &str = include_str!("vectors/study_digests.json");
 
+/// FNV-1a-64 of a JSON text's bytes (the trace's own digest, fed byte by
+/// byte): equal text, so equal shortest round-trip numbers, so equal bits.
+fn text_digest(text: &str) -> String {
+    let mut h = rotorlab::sim::trace::Fnv64::default();
+    h.bytes(text.as_bytes());
+    h.hex()
+}
+
 /// A small study (2 cells × 3 draws × 2 controllers, 2-s runs, uniform and
 /// normal draws) gives the same rows natively and in Node: an FNV-1a-64
 /// digest of the rows' JSON text (shortest round-trip numbers, so equal text
@@ -271,12 +279,7 @@ fn study_rows_digest_matches_stored() {
         .plan(rotorlab::study::PAGE_MAX_RUNS)
         .expect("spec is valid");
     let rows = plan.run_range(0, plan.len()).expect("runs");
-    let text = serde_json::to_string(&rows).expect("rows serialise");
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    let digest = format!("{h:016x}");
+    let digest = text_digest(&serde_json::to_string(&rows).expect("rows serialise"));
     let iae_z: Vec<serde_json::Value> = rows.iter().map(|r| r.metrics.iae.z.into()).collect();
     #[cfg(not(target_arch = "wasm32"))]
     if std::env::var_os("ROTORLAB_BLESS").is_some() {
@@ -334,12 +337,7 @@ fn tune_history_digest_matches_stored() {
         |_| {},
     )
     .expect("tune runs");
-    let text = serde_json::to_string(&out.history).expect("history serialises");
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    let digest = format!("{h:016x}");
+    let digest = text_digest(&serde_json::to_string(&out.history).expect("history serialises"));
     let objectives: Vec<serde_json::Value> =
         out.history.iter().map(|e| e.objective.into()).collect();
     #[cfg(not(target_arch = "wasm32"))]

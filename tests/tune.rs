@@ -245,3 +245,16 @@ fn bad_specs_exit_2_with_one_line() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown field `budgett`"));
 }
+
+/// A weight so large that a finite metric times it overflows is refused, so
+/// an objective is +∞ only when a world diverged.
+#[test]
+fn an_overflowing_weight_is_refused() {
+    let mut v = small(6);
+    v["objective"] = json!({ "iae.z": 1e300 });
+    let err = Tuner::new(spec(v), CLI_MAX_RUNS).expect_err("refused");
+    assert_eq!(
+        err.to_string(),
+        "objective.iae.z = 1e300: a weight must be a finite number ≥ 0 and at most 1000000000"
+    );
+}

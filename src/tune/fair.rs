@@ -204,12 +204,21 @@ pub fn params(controller: &str, opts: &FairOptions) -> Result<Vec<Param>, Config
 
 /// The tune spec of one controller.
 pub fn spec(controller: &str, opts: &FairOptions) -> Result<TuneSpec, ConfigError> {
+    spec_with(controller, opts, objective()?)
+}
+
+/// The tune spec of one controller with the objective's weights given.
+fn spec_with(
+    controller: &str,
+    opts: &FairOptions,
+    objective: BTreeMap<String, f64>,
+) -> Result<TuneSpec, ConfigError> {
     Ok(TuneSpec {
         scenario: "B".into(),
         controller: controller.into(),
         set: fixed(opts),
         params: params(controller, opts)?,
-        objective: objective()?,
+        objective,
         worlds: Some(Worlds {
             random: draws(),
             runs: opts.worlds,
@@ -227,9 +236,14 @@ pub fn spec(controller: &str, opts: &FairOptions) -> Result<TuneSpec, ConfigErro
     })
 }
 
-/// Every controller's tune spec, in catalogue order.
+/// Every controller's tune spec, in catalogue order (the objective's
+/// reference run done once for all).
 pub fn specs(opts: &FairOptions) -> Result<Vec<TuneSpec>, ConfigError> {
-    CONTROLLERS.iter().map(|c| spec(c.id, opts)).collect()
+    let w = objective()?;
+    CONTROLLERS
+        .iter()
+        .map(|c| spec_with(c.id, opts, w.clone()))
+        .collect()
 }
 
 /// The studies of every controller with its preset (the paper's) gains on the
@@ -403,7 +417,8 @@ pub fn report(
             ),
         ));
     }
-    let weights = objective()?;
+    // The weights the tunes ran with (every fair spec has the same).
+    let weights = tunes[0].spec.objective.clone();
     let mut entries = Vec::new();
     for (c, t) in CONTROLLERS.iter().zip(tunes) {
         if t.spec.controller != c.id {

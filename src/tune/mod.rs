@@ -45,6 +45,8 @@ pub const MAX_PARAMS: usize = 64;
 pub const MAX_POPULATION: u64 = 1_000;
 /// The initial step size σ₀ on the unit cube (a quarter of every range).
 pub const DEFAULT_SIGMA: f64 = 0.25;
+/// Largest objective weight (so that a weighted sum of finite metrics stays finite).
+pub const MAX_WEIGHT: f64 = 1e9;
 /// Held-out draws when `test.runs` is not given.
 pub const DEFAULT_TEST_RUNS: u64 = 64;
 
@@ -507,11 +509,14 @@ impl Tuner {
                     format!("is not a metric key; the keys: {}", keys.join(", ")),
                 ));
             }
-            if !w.is_finite() || w < 0.0 {
+            if !(0.0..=MAX_WEIGHT).contains(&w) {
                 return Err(ConfigError::invalid(
                     format!("objective.{k}"),
                     fmt(w),
-                    "a weight must be a finite number ≥ 0",
+                    format!(
+                        "a weight must be a finite number ≥ 0 and at most {}",
+                        fmt(MAX_WEIGHT)
+                    ),
                 ));
             }
             objective.push((k.clone(), w));
@@ -1027,16 +1032,25 @@ impl Tuner {
 pub fn run(
     spec: TuneSpec,
     max_runs: u64,
-    mut run: impl FnMut(&[SimConfig]) -> Result<Vec<Outcome>, ConfigError>,
-    mut progress: impl FnMut(Progress),
+    run: impl FnMut(&[SimConfig]) -> Result<Vec<Outcome>, ConfigError>,
+    progress: impl FnMut(Progress),
 ) -> Result<TuneOutput, ConfigError> {
-    let mut t = Tuner::new(spec, max_runs)?;
-    while let Some(batch) = t.ask()? {
-        let outcomes = run(&batch.jobs)?;
-        t.tell(outcomes)?;
-        progress(t.progress());
+    Tuner::new(spec, max_runs)?.run_to_end(run, progress)
+}
+
+impl Tuner {
+    /// Runs this tune to the end, as [`run`] does.
+    pub fn run_to_end(
+        mut self,
+        mut run: impl FnMut(&[SimConfig]) -> Result<Vec<Outcome>, ConfigError>,
+        mut progress: impl FnMut(Progress),
+    ) -> Result<TuneOutput, ConfigError> {
+        while let Some(batch) = self.ask()? {
+            self.tell(run(&batch.jobs)?)?;
+            progress(self.progress());
+        }
+        self.output()
     }
-    t.output()
 }
 
 /// Runs one config for a tune: metrics only, as a study runs it.

@@ -233,20 +233,26 @@ export function buildForm(cat, params) {
     e.node.textContent = msg;
     for (const f of e.fields) f.setAttribute('aria-invalid', 'true');
   };
-  const readJson = () => {
-    const text = json.value;
-    if (text.length > 100000) return (showError(`study: ${text.length} characters; at most 100000`), null);
-    try {
-      const v = JSON.parse(text);
-      if (v === null || typeof v !== 'object' || Array.isArray(v)) throw new Error('expected a study object {scenario, controllers, …}');
-      return v;
-    } catch (e) {
-      showError(`study JSON: ${e.message}`);
-      return null;
-    }
-  };
+  const readJson = () => parseSpec(json.value, 'study', 'scenario, controllers, …', showError);
   return {
     nodes, metricSel, runBtn, cancelBtn, expJson, expCsv, expOut, status, json,
     formSpec, fillForm, writeJson, readJson, showError, clearErrors,
   };
+}
+
+/**
+ * A spec field's JSON text as an object (`what`: 'study' or 'tune'; `shape`: its
+ * first fields, for the message), at most 100 000 characters; otherwise
+ * showError(message) and null.
+ */
+export function parseSpec(text, what, shape, showError) {
+  if (text.length > 100000) return (showError(`${what}: ${text.length} characters; at most 100000`), null);
+  try {
+    const v = JSON.parse(text);
+    if (v === null || typeof v !== 'object' || Array.isArray(v)) throw new Error(`expected a ${what} object {${shape}}`);
+    return v;
+  } catch (e) {
+    showError(`${what} JSON: ${e.message}`);
+    return null;
+  }
 }

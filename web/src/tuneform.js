@@ -8,7 +8,7 @@
 // A message from the core goes beside the field it names.
 import { el } from './controls.js';
 import { getPath } from './state.js';
-import { buildDraws, ensureOption, num, select, show, val } from './studyform.js';
+import { buildDraws, ensureOption, num, parseSpec, select, show, val } from './studyform.js';
 import { STUDY_METRICS } from './studypresets.js';
 
 /** Parameter rows in the form (a spec may have more: they stay in the JSON). */
@@ -277,18 +277,7 @@ export function buildTuneForm(cat, params, defaults) {
     e.node.textContent = msg;
     for (const f of e.fields) f.setAttribute('aria-invalid', 'true');
   };
-  const readJson = () => {
-    const text = json.value;
-    if (text.length > 100000) return (showError(`tune: ${text.length} characters; at most 100000`), null);
-    try {
-      const v = JSON.parse(text);
-      if (v === null || typeof v !== 'object' || Array.isArray(v)) throw new Error('expected a tune object {scenario, controller, params, objective, budget, …}');
-      return v;
-    } catch (e) {
-      showError(`tune JSON: ${e.message}`);
-      return null;
-    }
-  };
+  const readJson = () => parseSpec(json.value, 'tune', 'scenario, controller, params, objective, budget, …', showError);
   setOptions();
   return {
     nodes, runBtn, cancelBtn, loadBtn, expJson, expOut, status, progress, json,

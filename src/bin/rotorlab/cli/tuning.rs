@@ -76,12 +76,10 @@ pub(super) fn run_batch(
 /// Runs a tune on the pool, with the bar.
 pub(super) fn tune_on(
     pool: &rayon::ThreadPool,
-    spec: TuneSpec,
+    tuner: tune::Tuner,
     bar: &indicatif::ProgressBar,
 ) -> Result<TuneOutput, rotorlab::ConfigError> {
-    tune::run(
-        spec,
-        CLI_MAX_RUNS,
+    tuner.run_to_end(
         |jobs| run_batch(pool, jobs, bar),
         |p: Progress| {
             bar.set_message(format!(", {}/{} evaluations", p.evals_done, p.budget));
@@ -95,14 +93,11 @@ pub(super) fn cmd_tune(a: TuneArgs) -> Result<(), Fail> {
         .map_err(|e| Fail(2, format!("{shown}: cannot read: {e}")))?;
     let in_spec = |e: rotorlab::ConfigError| Fail(2, format!("{shown}: {e}"));
     let spec = TuneSpec::from_json(&text).map_err(in_spec)?;
-    // Checked once here, before the pool starts, for the bar's length.
-    let total = tune::Tuner::new(spec.clone(), CLI_MAX_RUNS)
-        .map_err(in_spec)?
-        .progress()
-        .runs_total;
+    // Checked before the pool starts; its size is the bar's length.
+    let tuner = tune::Tuner::new(spec, CLI_MAX_RUNS).map_err(in_spec)?;
     let pool = pool(a.threads)?;
-    let bar = bar(total, "tune");
-    let out = tune_on(&pool, spec, &bar).map_err(in_spec)?;
+    let bar = bar(tuner.progress().runs_total, "tune");
+    let out = tune_on(&pool, tuner, &bar).map_err(in_spec)?;
     bar.finish_and_clear();
     let text = match a.format {
         TuneFormat::Json => pretty(&out),
