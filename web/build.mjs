@@ -53,7 +53,7 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   const modules = (await readdir(join(here, 'src'))).filter((f) => f.endsWith('.js')).sort();
   for (const f of modules) await cp(join(here, 'src', f), join(out, 'src', f));
   const main = '<link rel="modulepreload" href="src/main.js">';
-  const preload = modules.filter((f) => !['main.js', 'boot.js', 'worker.js'].includes(f)).map((f) => `<link rel="modulepreload" href="src/${f}">`);
+  const preload = modules.filter((f) => !['main.js', 'boot.js', 'loader.js', 'worker.js'].includes(f)).map((f) => `<link rel="modulepreload" href="src/${f}">`);
   const html = await readFile(join(out, 'index.html'), 'utf8');
   if (!html.includes(main)) throw new Error(`build: web/index.html has no ${main}`);
   await writeFile(join(out, 'index.html'), html.replace(main, [main, ...preload].join('\n')));

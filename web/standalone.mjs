@@ -121,7 +121,7 @@ export async function buildStandalone(dist) {
   };
   swap(/<meta http-equiv="Content-Security-Policy" content="[^"]*">/, `<meta http-equiv="Content-Security-Policy" content="${CSP}">\n<meta name="rotorlab-state" content="">`, 'CSP');
   swap(/\n<link rel="(?:stylesheet|modulepreload)" href="[^"]*">/g, '', 'links');
-  swap(/\n<script type="module" src="[^"]*"><\/script>/g, '', 'module scripts');
+  swap(/\n<script type="module"(?: async)? src="[^"]*"><\/script>/g, '', 'module scripts');
   swap(/<\/head>/, `<style>\n${css}</style>\n</head>`, '</head>');
   swap(/<footer id="site-foot" class="site-foot">[\s\S]*?<\/footer>/, '<footer id="site-foot" class="site-foot">\n  <p>This is rotorlab’s single-file page: it runs from disk, with no server and no network. Its “Offline page” button (Export and share) saves a copy with the current settings built in.</p>\n</footer>', 'footer');
   const data = {};

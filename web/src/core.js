@@ -52,6 +52,7 @@ import { makeView } from './views.js';
  * @property {string[]} ids the controllers' ids
  * @property {string} version
  * @property {SimPool} pool
+ * @property {Promise<void>} poolReady settles when every worker has its Wasm instance (or failed: onPoolError says so)
  * @property {Promise<WebAssembly.Module>} module the compiled Wasm (loader.js), for another pool
  * @property {() => Worker} makeWorker a worker running worker.js (loader.js)
  * @property {ChartContext} charts
@@ -246,8 +247,11 @@ export function startCore({ loader, pageFigures = false, cacheRuns = 0, onPoolEr
   const ready = (async () => {
     const module = await loader.module;
     await init({ module_or_path: module });
-    pool.init(module).catch(onPoolError);
-    return new CoreImpl(pool, loader, { pageFigures, cacheRuns });
+    const poolReady = pool.init(module);
+    poolReady.catch(onPoolError);
+    const core = new CoreImpl(pool, loader, { pageFigures, cacheRuns });
+    core.poolReady = poolReady.then(() => {}, () => {});
+    return core;
   })();
   return { pool, ready };
 }

@@ -42,8 +42,17 @@ function fitEmbed(f) {
   if (Math.abs(h - f.height) > 2) f.setHeight(h);
 }
 
+/**
+ * Until the workers have their Wasm instance, or `ms` at most, the main thread stays free.
+ * Messages posted to a worker whose script has not run yet wait in the page's thread
+ * for a task that says it has; if the page then builds itself for a few hundred
+ * milliseconds, the first runs wait that long before they start. Idle here, they
+ * start now and run while the page is built.
+ */
+const workersStarted = (core, ms) => Promise.race([core.poolReady, new Promise((ok) => setTimeout(ok, ms))]);
+
 /** Builds the page on `core` (core.js). */
-function start(core) {
+async function start(core) {
   const { cat, pool } = core;
   const presetDefaults = (p) => core.presetDefaults(p);
   const FIGURES = core.figures;
@@ -51,6 +60,7 @@ function start(core) {
   const group = core.group({ ...parsed, messages });
   const { store, scheduler } = group;
   const s0 = store.get();
+  await workersStarted(core, 150); // the group has asked for its first runs
 
   let study = null; // the Study panel (study.js)
   let tune = null; // the Tune panel and the fair section (tune.js)
@@ -108,19 +118,33 @@ function start(core) {
     history.replaceState(null, '', location.pathname + q + location.hash);
   };
   const flushIdle = core.charts.idleFlusher(views, () => scheduler.busy); // what is off screen, when idle
+  // The address follows the controls 1 s after the last change (a drag or a run of
+  // key presses writes it once: each write costs the page about 5 ms, and Safari
+  // refuses more than 100 in 30 s), and at once when the page is hidden or left.
   let urlTimer = null;
+  const flushUrl = () => {
+    if (urlTimer === null) return;
+    clearTimeout(urlTimer);
+    urlTimer = null;
+    writeUrl();
+  };
+  addEventListener('pagehide', flushUrl);
+  document.addEventListener('visibilitychange', () => { if (document.visibilityState === 'hidden') flushUrl(); });
+  const show = (s) => {
+    draw(views.filter((v) => !theory.owns(v)), s.shown, s0.embed);
+    theory.shown(s.shown.runs);
+    flushIdle();
+    if (s0.made && s.shown.gen === 1) store.dispatch({ type: 'link', text: linkCheck(s0.made, primaryRun(s.shown.runs), page.version) });
+  };
+  if (store.get().shown) show(store.get()); // the first runs came while the page waited for its workers
   store.subscribe((s, prev) => {
     if (s.config !== prev.config || s.ctl !== prev.ctl) {
       clearTimeout(urlTimer);
-      urlTimer = setTimeout(writeUrl, 250);
+      urlTimer = setTimeout(flushUrl, 1000);
     }
     if (s.messages.url !== prev.messages.url || s.messages.link !== prev.messages.link || s.messages.run.join('\n') !== prev.messages.run.join('\n')) renderMessages($('messages'), s.messages, dismiss);
-    if (s.shown !== prev.shown) {
-      draw(views.filter((v) => !theory.owns(v)), s.shown, s0.embed);
-      theory.shown(s.shown.runs);
-      flushIdle();
-      if (s0.made && s.shown.gen === 1) store.dispatch({ type: 'link', text: linkCheck(s0.made, primaryRun(s.shown.runs), page.version) });
-    } else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
+    if (s.shown !== prev.shown) show(s);
+    else if (s.metric !== prev.metric && s.shown) metricsView?.setRuns(s.shown.runs);
     if (s.config !== prev.config) theory.sync(s.config);
   });
   if (window.parent !== window) listen(group);
