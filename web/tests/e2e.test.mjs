@@ -6,7 +6,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { cli, cliIae, openPage, shotsDir, useBrowser, web } from './harness.mjs';
+import { cli, cliIae, openPage, shotsDir, shownText, useBrowser, web } from './harness.mjs';
 
 const artifacts = shotsDir();
 const env = useBrowser();
@@ -43,7 +43,8 @@ test('main view loads cleanly, every figure has data, every control is labelled'
   assert.equal(await page.locator('.figure canvas').count() >= charts.length, true);
   assert.equal(await page.locator('#notes li').count(), (await page.evaluate(() => document.querySelectorAll('#notes li').length)));
   assert.ok(await page.locator('#notes li').count() >= 5);
-  assert.match(await page.locator('#notes').innerText(), /controller\.proposed\.filter_start/);
+  assert.match(await shownText(page.locator('#notes')), /controller\.proposed\.filter_start/);
+  await page.evaluate(() => scrollTo(0, 0)); // the screenshots below show the page as it opens
   const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, textarea')]
     .filter((e) => !e.closest('[hidden]') && e.labels.length === 0 && !e.getAttribute('aria-label')).map((e) => e.id || e.outerHTML));
   assert.deepEqual(unlabelled, []);
@@ -115,7 +116,7 @@ test('the RBF switch off runs the proposed controller without the estimator, as 
   const want = cliIae('B', 'proposed-no-rbf');
   for (const [dof, digits] of Object.entries(want)) assert.equal(String(after.iae.proposed[dof]), digits, dof);
   await page.waitForFunction(() => window.__test.points()['rbf-pos'] === 0);
-  assert.match(await page.locator('[data-chart="rbf-pos"] .placeholder').innerText(), /only in “Proposed” with the RBF on/);
+  assert.match(await shownText(page.locator('[data-chart="rbf-pos"] .placeholder')), /only in “Proposed” with the RBF on/);
   await page.waitForFunction(() => location.search.includes('controller.proposed.rbf:false'));
   assert.deepEqual(problems, []);
   await close();
@@ -348,8 +349,8 @@ test('scenario C shows peak U1 commanded and applied; exports CSV, JSON and PNG'
 test('each figure\'s summary speaks of what it shows: the thrust its time at the limit, the RBF its estimate\'s error, the weights their growth; politely', async () => {
   const { page, problems, close } = await open('?preset=C&ctl=pd,proposed');
   await page.waitForFunction(() => ['u1', 'rbf-pos', 'rbf-att', 'theta-norm'].every((c) => window.__test.points()[c] === 3000), null, { timeout: 15000 });
-  const text = (id) => page.locator(`#fig-${id} .summary`).innerText();
-  const [position, thrust, rbf, theta] = await Promise.all(['position', 'thrust', 'rbf', 'theta'].map(text));
+  const text = (id) => shownText(page.locator(`#fig-${id} .summary`));
+  const [position, thrust, rbf, theta] = [await text('position'), await text('thrust'), await text('rbf'), await text('theta')];
   assert.equal(new Set([position, thrust, rbf, theta]).size, 4, [position, thrust, rbf, theta].join('\n'));
   for (const id of ['position', 'thrust', 'rbf', 'theta']) assert.equal(await page.locator(`#fig-${id} .summary`).getAttribute('aria-live'), 'polite');
   const sig = (v, n = 3) => String(Number(v.toPrecision(n)));

@@ -22,6 +22,17 @@ export const web = join(dirname(fileURLToPath(import.meta.url)), '..');
 export const repo = join(web, '..');
 
 /** Debian's Chromium, and the flags that keep it headless, offline and quiet. */
+/**
+ * The text of `locator` as a reader sees it: scrolled into view first, two frames
+ * later (figures and panels off screen are not rendered, content-visibility: auto,
+ * so their innerText is empty until they come near the viewport).
+ */
+export async function shownText(locator) {
+  await locator.scrollIntoViewIfNeeded();
+  await locator.page().evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  return locator.innerText();
+}
+
 export const CHROMIUM = '/usr/bin/chromium';
 export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
