@@ -3,7 +3,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { figureShell, legendAndSummary, onKeys, tableView, toolButton } from './figparts.js';
 import { num } from './format.js';
-import { dataTable, drawMarker, swatch } from './readable.js';
+import { dataTable, drawMarker, drawMarkers, swatch } from './readable.js';
 
 const FONT = '14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 const LABEL_FONT = 'bold 14px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -174,7 +174,7 @@ function showReadout(el, u) {
 
 // Markers along a controller's line, about every 90 px, offset per series so that
 // overlaid lines keep theirs apart.
-function drawMarkers(u, list) {
+function drawLineMarkers(u, list) {
   const g = u.ctx;
   const { left, top, width, height } = u.bbox;
   const t = u.data[0];
@@ -187,14 +187,16 @@ function drawMarkers(u, list) {
   list.forEach((ser, k) => {
     if (!ser.marker || !u.series[k + 1].show) return;
     const y = u.data[k + 1];
+    const at = [];
     for (let m = 0; m < n; m++) {
       const i = lowerBound(t, min + ((max - min) * (m + 0.2 + 0.13 * (k % 5))) / n);
       if (i >= t.length || y[i] == null || !Number.isFinite(y[i])) continue;
       const px = u.valToPos(t[i], 'x', true);
       const py = u.valToPos(y[i], 'y', true);
       if (py < top || py > top + height) continue;
-      drawMarker(g, ser.marker, px, py, 4 * (devicePixelRatio || 1), ser.stroke, 1.6 * (devicePixelRatio || 1));
+      at.push([px, py]);
     }
+    drawMarkers(g, ser.marker, at, 4 * (devicePixelRatio || 1), ser.stroke, 1.6 * (devicePixelRatio || 1));
   });
   g.restore();
 }
@@ -484,7 +486,7 @@ export class Figure {
           showReadout(slot.readout, u);
           fig.onCursor?.(u.cursor.idx);
         }],
-        draw: [(u) => drawMarkers(u, list)],
+        draw: [(u) => drawLineMarkers(u, list)],
       },
     };
   }

@@ -15,9 +15,16 @@ import { runTuner } from './tunerun.js';
 
 /** 64-bit FNV-1a of `text`'s UTF-8 bytes, 16 hex digits. */
 export function fnv1a64(text) {
-  let h = 0xcbf29ce484222325n;
-  for (const b of new TextEncoder().encode(text)) h = ((h ^ BigInt(b)) * 0x100000001b3n) & 0xffffffffffffffffn;
-  return h.toString(16).padStart(16, '0');
+  // In two 32-bit halves (BigInt took 30 ms for the shipped report): the prime is
+  // 2^40 + 0x1b3, so h·p mod 2^64 = h·0x1b3 + (lo << 40), every product exact in a double.
+  let hi = 0xcbf29ce4, lo = 0x84222325;
+  for (const b of new TextEncoder().encode(text)) {
+    lo = (lo ^ b) >>> 0;
+    const t = lo * 0x1b3;
+    hi = (Math.imul(hi, 0x1b3) + Math.floor(t / 0x100000000) + (lo << 8)) >>> 0;
+    lo = t >>> 0;
+  }
+  return hi.toString(16).padStart(8, '0') + lo.toString(16).padStart(8, '0');
 }
 
 /** The first path at which `a` and `b` differ ('' when they are equal), with both values. */

@@ -40,8 +40,18 @@ export function markerPath(g, shape, x, y, r) {
 
 /** Strokes (and, but for the cross and plus, fills white inside) the marker: visible on any line. */
 export function drawMarker(g, shape, x, y, r, colour, lineWidth) {
+  drawMarkers(g, shape, [[x, y]], r, colour, lineWidth);
+}
+
+/**
+ * The markers of one line at `points` ([x, y] each) as one path, filled and stroked once
+ * (a canvas rasterises each fill and stroke call on its own: one call per line, not per
+ * marker). A line's markers lie far apart, so the pixels are those of one call per marker.
+ */
+export function drawMarkers(g, shape, points, r, colour, lineWidth) {
+  if (!points.length) return;
   g.beginPath();
-  markerPath(g, shape, x, y, r);
+  for (const [x, y] of points) markerPath(g, shape, x, y, r);
   if (shape !== 'cross' && shape !== 'plus') {
     g.fillStyle = '#fff';
     g.fill();
