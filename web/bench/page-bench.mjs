@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR] [--wall]
+//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR] [--wall] [--raster]
 //   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
 //   --gap MS: pause after each change's next frame (default 400: the idle work a change starts,
 //     the theory figures' own rerun among it, runs inside the change's window and is counted);
@@ -9,7 +9,10 @@
 //     drawing of figures off screen that a burst leaves for the end is counted too;
 //   --root DIR: serve DIR (a web/dist built before, e.g. of another commit, for an A/B in one sitting) instead of building web/dist;
 //   --trace-out PREFIX: with --profile, writes each slider's trace to PREFIX-SLIDER.json (for DevTools);
-//   --profile: one more round of the changes under a Performance trace and a CPU profile, broken down per change.
+//   --profile: one more round of the changes under a Performance trace and a CPU profile, broken down per change;
+//   --raster: only the canvas cost of one chart (the x position chart, at the top): in a fresh page, uPlot's redraw of
+//     it with the lines it has, forced to raster (getImageData of one pixel), as drawn, with 1-px lines, without the
+//     markers and with no lines (axes and grid), alternated over rounds (the software raster this machine has).
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - per slider change (the page driven from here, one change at a time), median and p95 of:
@@ -42,6 +45,7 @@ const HEIGHT = Number(arg('--height', 900));
 const SETTLE = Number(arg('--settle', 1500));
 const PROFILE = process.argv.includes('--profile');
 const WALL = process.argv.includes('--wall');
+const RASTER = process.argv.includes('--raster');
 
 const ROOT = arg('--root', '');
 const root = ROOT || await build({ quiet: true });
@@ -142,7 +146,54 @@ function traceSelf(trace) {
 }
 const top = (m, n, per) => [...m].filter(([, v]) => v / per >= 0.05).sort((a, b) => b[1] - a[1]).slice(0, n).map(([k, v]) => `    ${(v / per).toFixed(2).padStart(7)} ms  ${k}`).join('\n');
 
+/** In the page: ms per redraw + raster of chart `id`, per variant, over `rounds` alternated rounds of `n` each. */
+async function rasterCost({ id, rounds, n }) {
+  const u = [...window.__test.plots].find((p) => p.root.isConnected && p.root.closest('[data-chart]')?.dataset.chart === id);
+  if (!u) return null;
+  const once = async () => {
+    u.redraw(false, false); // the paths as they are: the canvas work only
+    await null; await null; // uPlot commits in a microtask
+    u.ctx.getImageData(0, 0, 1, 1); // the recorded drawing, rasterised now
+  };
+  const widths = u.series.map((x) => x.width);
+  const draw = u.hooks.draw;
+  const VARIANTS = {
+    'as drawn': [() => {}, () => {}],
+    '1-px lines': [() => u.series.forEach((x, i) => { if (i) x.width = 1; }), () => u.series.forEach((x, i) => { x.width = widths[i]; })],
+    'no markers': [() => { u.hooks.draw = []; }, () => { u.hooks.draw = draw; }],
+    'no lines (axes, grid)': [() => u.series.forEach((x, i) => { if (i) x.show = false; }), () => u.series.forEach((x, i) => { if (i) x.show = true; })],
+  };
+  const ms = Object.fromEntries(Object.keys(VARIANTS).map((k) => [k, []]));
+  for (let r = 0; r < rounds; r++) {
+    for (const [k, [on, off]] of Object.entries(VARIANTS)) {
+      on();
+      await once();
+      const t0 = performance.now();
+      for (let i = 0; i < n; i++) await once();
+      ms[k].push((performance.now() - t0) / n);
+      off();
+    }
+  }
+  await once();
+  return { size: `${u.ctx.canvas.width} × ${u.ctx.canvas.height}`, lines: u.series.length - 1, points: u.data[0].length, ms };
+}
+
 try {
+  if (RASTER) {
+    const page = await (await browser.newContext({ viewport: { width: 1440, height: HEIGHT } })).newPage();
+    await instrument(page); // with the uPlot wrapper: the charts are reachable
+    await page.goto(server.url + QUERY);
+    await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
+    await sleep(2500);
+    const r = await page.evaluate(rasterCost, { id: 'x', rounds: 5, n: 20 });
+    if (!r) throw new Error('no chart "x" on the page');
+    console.log(`one chart (x position, canvas ${r.size}, ${r.lines} lines of ${r.points} points), redraw + raster, ms per draw: median of 5 rounds (range)`);
+    for (const [k, xs] of Object.entries(r.ms)) console.log(`  ${k.padEnd(24)} ${q(xs, 0.5).toFixed(2)} (${Math.min(...xs).toFixed(2)}–${Math.max(...xs).toFixed(2)})`);
+    console.log(`(Chromium ${browser.version()}, --disable-gpu: software raster)`);
+    await browser.close();
+    await server.close();
+    process.exit(0);
+  }
   const firsts = [];
   let page;
   for (let i = 0; i < LOADS; i++) {
