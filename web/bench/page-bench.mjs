@@ -10,7 +10,7 @@
 //   --root DIR: serve DIR (a web/dist built before, e.g. of another commit, for an A/B in one sitting) instead of building web/dist;
 //   --trace-out PREFIX: with --profile, writes each slider's trace to PREFIX-SLIDER.json (for DevTools);
 //   --profile: one more round of the changes under a Performance trace and a CPU profile, broken down per change;
-//   --raster: only the canvas cost of one chart (the x position chart, at the top): in a fresh page, uPlot's redraw of
+//   --raster: only the canvas cost of one chart (pos-x, the x position chart at the top): in a fresh page, uPlot's redraw of
 //     it with the lines it has, forced to raster (getImageData of one pixel), as drawn, with 1-px lines, without the
 //     markers and with no lines (axes and grid), alternated over rounds (the software raster this machine has).
 // Builds web/dist, serves it on 127.0.0.1, and prints
@@ -185,9 +185,9 @@ try {
     await page.goto(server.url + QUERY);
     await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
     await sleep(2500);
-    const r = await page.evaluate(rasterCost, { id: 'x', rounds: 5, n: 20 });
-    if (!r) throw new Error('no chart "x" on the page');
-    console.log(`one chart (x position, canvas ${r.size}, ${r.lines} lines of ${r.points} points), redraw + raster, ms per draw: median of 5 rounds (range)`);
+    const r = await page.evaluate(rasterCost, { id: 'pos-x', rounds: 5, n: 20 });
+    if (!r) throw new Error('no chart "pos-x" on the page');
+    console.log(`one chart (pos-x, canvas ${r.size}, ${r.lines} lines of ${r.points} points), redraw + raster, ms per draw: median of 5 rounds (range)`);
     for (const [k, xs] of Object.entries(r.ms)) console.log(`  ${k.padEnd(24)} ${q(xs, 0.5).toFixed(2)} (${Math.min(...xs).toFixed(2)}–${Math.max(...xs).toFixed(2)})`);
     console.log(`(Chromium ${browser.version()}, --disable-gpu: software raster)`);
     await browser.close();
