@@ -64,7 +64,12 @@ async function start(core) {
 
   let study = null; // the Study panel (study.js)
   let tune = null; // the Tune panel and the fair section (tune.js)
-  const studyQuery = () => ({ study: study?.param(), smetric: study?.smetric(), tune: tune?.param() });
+  // Until the panels are built (after the first plot), the address keeps what it gave them.
+  const studyQuery = () => ({
+    study: study ? study.param() : studyText,
+    smetric: study ? study.smetric() : smetric,
+    tune: tune ? tune.param() : tuneText,
+  });
   const query = (extra = {}) => {
     const s = store.get();
     return encodeQuery({ preset: s.preset, ctl: s.ctl, entries: core.presetDiff(s.config, s.preset), ...extra });
@@ -150,11 +155,24 @@ async function start(core) {
   if (window.parent !== window) listen(group);
   follow(page);
   if (!s0.embed) {
-    study = buildStudy($('study-panel'), {
-      cat, store, module: core.module, makeWorker: core.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
-      writeUrl: () => { writeUrl(); refreshShare(page); },
-    });
-    tune = buildTune($('tune-panel'), $('fair-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
+    // The Study and Tune panels and the fair section, far below the plots, are built
+    // once the first runs are drawn (their 100-150 ms of script came before the first plot).
+    const buildPanels = () => {
+      study = buildStudy($('study-panel'), {
+        cat, store, module: core.module, makeWorker: core.makeWorker, mainBusy: () => scheduler.busy, study: studyText, smetric,
+        writeUrl: () => { writeUrl(); refreshShare(page); },
+      });
+      tune = buildTune($('tune-panel'), $('fair-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
+    };
+    const firstDone = (s) => s.shown || s.messages.run.length; // drawn, or failed
+    if (firstDone(store.get())) setTimeout(buildPanels, 0);
+    else {
+      const unsubscribe = store.subscribe((s) => {
+        if (!firstDone(s)) return;
+        unsubscribe();
+        setTimeout(buildPanels, 0); // after the first plot's draw
+      });
+    }
   } else $('study-panel').hidden = $('tune-panel').hidden = $('fair-panel').hidden = true;
   renderMessages($('messages'), store.get().messages, dismiss);
   writeUrl();
