@@ -135,7 +135,7 @@ pub struct RandomDraw {
 
 /// Parses JSON (a value) into `T`, naming the failing field by its dotted path.
 fn parse<T: serde::de::DeserializeOwned>(v: Value) -> Result<T, ConfigError> {
-    serde_path_to_error::deserialize(v).map_err(|e| {
+    serde_path_to_error::deserialize(&v).map_err(|e| {
         let path = e.path().to_string().replace('[', ".").replace(']', "");
         ConfigError::Parse {
             path: if path == "." { "(root)".into() } else { path },

@@ -451,7 +451,7 @@ fn run_number(name: &str, v: f64, max: u64) -> Result<u64, JsError> {
 
 fn read_rows(rows: JsValue) -> Result<Vec<Row>, JsError> {
     let v = read_json(rows, "an array of study rows")?;
-    serde_path_to_error::deserialize(v).map_err(|e| {
+    serde_path_to_error::deserialize(&v).map_err(|e| {
         let path = e.path().to_string().replace('[', ".").replace(']', "");
         let path = path.trim_start_matches('.');
         let at = if path.is_empty() {
@@ -662,7 +662,7 @@ fn read_as<T: serde::de::DeserializeOwned>(
     root: &str,
 ) -> Result<T, JsError> {
     let v = read_json(v, what)?;
-    serde_path_to_error::deserialize(v).map_err(|e| {
+    serde_path_to_error::deserialize(&v).map_err(|e| {
         let path = e.path().to_string().replace('[', ".").replace(']', "");
         let path = path.trim_start_matches('.');
         let at = match (root, path) {

@@ -175,7 +175,7 @@ impl TuneSpec {
                         .into(),
             });
         }
-        serde_path_to_error::deserialize(v).map_err(|e| {
+        serde_path_to_error::deserialize(&v).map_err(|e| {
             let path = e.path().to_string().replace('[', ".").replace(']', "");
             ConfigError::Parse {
                 path: if path == "." { "(root)".into() } else { path },
