@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the static playground into web/dist/ (serve it from any web server)
-# and checks the Wasm size budget (gzip -9 at most 416 KiB).
+# and checks the Wasm size budget (gzip -9 at most 400 KiB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/wasm-env.sh
@@ -15,9 +15,11 @@ gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)
 # controller (its own step loops, each controller's law being inlined into
 # them), to 328 154; the tuner (CMA-ES, the Tuner and FairRun handles, and
 # above all serde_path_to_error's tracked deserializers of the tune spec and
-# the outcomes) to 406 662. 416 KiB keeps a ceiling on that; the size pass
-# this calls for (path_to_error alone is about 200 KB of code before
-# wasm-opt) is not done yet.
-budget=425984
+# the outcomes) to 406 662; parsing every spec from a borrowed JSON value, so
+# that the types a config, a study and a tune share go through one tracked
+# deserializer, brought it to 397 239. 400 KiB keeps a ceiling on that.
+# (serde_path_to_error costs 16 KB gzip in all: parsing with no path at all
+# gives 381 028 bytes, and the field's path in every message is worth it.)
+budget=409600
 echo "rotorlab_bg.wasm: $raw bytes raw, $gz bytes gzip -9 (budget $budget)"
 [ "$gz" -le "$budget" ] || { echo "the Wasm module is over its $((budget / 1024)) KiB gzip budget" >&2; exit 1; }

@@ -16,8 +16,8 @@ import { fileURLToPath } from 'node:url';
 const here = dirname(fileURLToPath(import.meta.url));
 export const STANDALONE = 'rotorlab-standalone.html';
 // bytes: 1 MB until the tuner came into the module (406 662 bytes of Wasm gzip
-// then, base64 in here); raised until the Wasm size pass brings it back.
-export const BUDGET = 1_250_000;
+// then, base64 in here; 397 239 now, for a page of 1 074 764 bytes).
+export const BUDGET = 1_100_000;
 const ENTRY = 'src/main.js';
 // The data files the page fetches, held as text.
 const DATA = ['data/fair.json'];

@@ -221,7 +221,7 @@ test('a link made before per-column digests (its digest the legacy one) says "re
 test('the single file opens from file://, draws every figure, re-simulates on a slider; the export panel downloads it with the state', async () => {
   const size = statSync(join(web, 'dist', STANDALONE)).size;
   assert.ok(size <= BUDGET, `${STANDALONE}: ${size} bytes`);
-  assert.match(readFileSync(join(repo, 'README.md'), 'utf8'), /`rotorlab-standalone\.html`: [\d ]+ bytes \(budget\s+1 250 000/, 'README gives its size');
+  assert.match(readFileSync(join(repo, 'README.md'), 'utf8'), /`rotorlab-standalone\.html`: [\d ]+ bytes \(budget\s+1 100 000/, 'README gives its size');
   const dir = mkdtempSync(join(tmpdir(), 'rotorlab-file-'));
   copyFileSync(join(web, 'dist', STANDALONE), join(dir, STANDALONE)); // alone in its folder
   const { page, problems, requests, close } = await open(pathToFileURL(join(dir, STANDALONE)).href);
