@@ -102,6 +102,19 @@ test('moving gain sliders (pointer value and keyboard) changes the plots, the IA
   const again = await open(url.search);
   assert.deepEqual((await seen(again.page)).iae, after2.iae);
   await again.close();
+  // The address follows 1 s after the last change, and at once when the page is left.
+  const after3 = await seen(page);
+  await page.locator('#pd-pos-kp-slider').press('ArrowRight');
+  await nextDraw(page, after3.draws);
+  const kp = await page.locator('#pd-pos-kp').inputValue();
+  const left = await page.evaluate(() => {
+    const was = decodeURIComponent(location.search);
+    window.dispatchEvent(new Event('pagehide'));
+    return { was, now: decodeURIComponent(location.search) };
+  });
+  assert.ok(left.now.includes(`controller.pd.gains.x.kp:${kp}`), `${left.now} has kp = ${kp}`);
+  // (On a machine slow enough for the 1-s timer to come first, both already have it.)
+  if (!left.was.includes(`controller.pd.gains.x.kp:${kp}`)) assert.notEqual(left.now, left.was, 'pagehide writes the pending address');
   assert.deepEqual(problems, []);
   await close();
 });
