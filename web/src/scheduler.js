@@ -1,6 +1,7 @@
 // Runs the selected controllers for the newest state. One batch (every selected
 // controller) is in flight at most; while it runs only the newest request is
 // kept. A controller whose run inputs did not change comes from its cache.
+// frameThrottle: a draw in an animation frame at most every so often (the panels' progress).
 import { clone, runKey } from './state.js';
 
 export class Scheduler {
@@ -73,4 +74,26 @@ export class Scheduler {
     if (!bad) this.good = true;
     this.onOutcome({ gen: req.gen, t0: req.t0, messages, runs: draw });
   }
+}
+
+/**
+ * Calls `draw()` in an animation frame, at most once per `everyMs` (the Study and
+ * Tune panels' progress): schedule() while a call waits adds nothing; drawn() counts
+ * a draw made directly; reset() lets the next one come at once.
+ */
+export function frameThrottle(draw, everyMs) {
+  let pending = false;
+  let last = -Infinity;
+  return {
+    schedule() {
+      if (pending) return;
+      pending = true;
+      setTimeout(() => requestAnimationFrame(() => {
+        pending = false;
+        draw();
+      }), Math.max(0, last + everyMs - performance.now()));
+    },
+    drawn() { last = performance.now(); },
+    reset() { last = -Infinity; },
+  };
 }

@@ -6,6 +6,7 @@
 import * as rl from '../pkg/rotorlab.js';
 import { fixed } from './format.js';
 import { cellRuns } from './studyresults.js';
+import { frameThrottle } from './scheduler.js';
 
 // While a study runs, its chunks arrive about 20 times a second; the plots and the
 // status line follow at most every DRAW_MS (the first chunk at once). On two cores the
@@ -24,22 +25,13 @@ export function studyRunner({ pool, form, results, emit, onStart }) {
   const { status, cancelBtn, expCsv, expOut } = form;
   /** @type {import('./studyresults.js').StudyRun | null} */
   let cur = null;
-  let pending = false;
-  let lastDraw = -Infinity;
-
-  const scheduleDraw = () => {
-    if (pending) return;
-    pending = true;
-    const wait = Math.max(0, lastDraw + DRAW_MS - performance.now());
-    setTimeout(() => requestAnimationFrame(() => {
-      pending = false;
-      const run = cur; // the study running now (a new one may have started meanwhile)
-      if (run?.state !== 'running') return;
-      lastDraw = performance.now();
-      status.textContent = `Running: ${run.done} of ${run.info.runs} runs…`;
-      results.draw(run);
-    }), wait);
-  };
+  const throttle = frameThrottle(() => {
+    const run = cur; // the study running now (a new one may have started meanwhile)
+    if (run?.state !== 'running') return;
+    throttle.drawn();
+    status.textContent = `Running: ${run.done} of ${run.info.runs} runs…`;
+    results.draw(run);
+  }, DRAW_MS);
 
   async function start(spec) {
     let plan;
@@ -57,7 +49,7 @@ export function studyRunner({ pool, form, results, emit, onStart }) {
     cur = { spec, plan, info, runsOf: cellRuns(plan, info), rows: new Array(info.runs), done: 0, t0: performance.now(), state: 'running', summary: null, firstMs: null };
     prev?.plan.free(); // nothing reads the previous study's plan any more: its plots are replaced next
     const run = cur;
-    lastDraw = -Infinity;
+    throttle.reset();
     results.setup(run);
     cancelBtn.disabled = false;
     expCsv.disabled = expOut.disabled = true;
@@ -71,7 +63,7 @@ export function studyRunner({ pool, form, results, emit, onStart }) {
         for (const r of rows) run.rows[r.index] = r;
         run.done += rows.length;
         run.firstMs ??= performance.now() - run.t0;
-        scheduleDraw();
+        throttle.schedule();
         emit({ state: 'progress', runs: info.runs, done: run.done, ms: performance.now() - run.t0 });
       });
     } catch (e) {

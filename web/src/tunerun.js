@@ -7,6 +7,7 @@
 // and what came back stays shown. Each step is told on window as `rotorlab:tune`.
 import * as rl from '../pkg/rotorlab.js';
 import { fixed, num } from './format.js';
+import { frameThrottle } from './scheduler.js';
 
 const DRAW_MS = 250;
 
@@ -51,25 +52,15 @@ export function tuneRunner({ pool, form, plots, label, emit, onStart }) {
   const { status, progress, cancelBtn, loadBtn, expOut } = form;
   /** @type {TuneRun | null} */
   let cur = null;
-  let pending = false;
-  let lastDraw = -Infinity;
 
   const drawNow = (run) => {
-    lastDraw = performance.now();
+    throttle.drawn();
     plots.draw(run.tuner.history());
     const p = run.tuner.progress();
     progress.value = p.runs_done / p.runs_total;
     if (run.state === 'running') status.textContent = `Running: ${p.evals_done} of ${p.budget} evaluations (${p.runs_done} of ${p.runs_total} runs)…`;
   };
-  const scheduleDraw = () => {
-    if (pending) return;
-    pending = true;
-    const wait = Math.max(0, lastDraw + DRAW_MS - performance.now());
-    setTimeout(() => requestAnimationFrame(() => {
-      pending = false;
-      if (cur?.state === 'running') drawNow(cur);
-    }), wait);
-  };
+  const throttle = frameThrottle(() => { if (cur?.state === 'running') drawNow(cur); }, DRAW_MS);
 
   async function start(spec) {
     let tuner;
@@ -101,7 +92,7 @@ export function tuneRunner({ pool, form, plots, label, emit, onStart }) {
       run.output = await runTuner(tuner, pool, (done, batch) => {
         if (cur !== run) return;
         if (!batch) loadBtn.disabled = !tuner.best();
-        scheduleDraw();
+        throttle.schedule();
         const p = tuner.progress();
         emit({ state: 'progress', evals: p.evals_done, budget: p.budget, runs: p.runs_total, done, ms: performance.now() - run.t0 });
       }, () => run.cancelled || cur !== run);
