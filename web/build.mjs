@@ -3,10 +3,16 @@
 // the wasm-pack output in pkg/ and uPlot from node_modules, with rotorlab-embed.js
 // (the <rotorlab-figure> element), examples/ and data/ (the fair comparison's shipped
 // report, data/fair.json, which `rotorlab fair --format json --out web/data/fair.json`
-// writes). No bundler: files are copied as
-// they are, and every URL inside them is relative; index.html only gains a
-// modulepreload link per page module, so they load at once, not level by level.
-// Then standalone.mjs writes the single-file page, rotorlab-standalone.html.
+// writes). Files are copied as they are, and every URL inside them is relative.
+// The page itself loads one bundle of its modules, src/page.js (esbuild, not
+// minified, with a source map onto the plain modules beside it): forty modules
+// took a fifth longer to the first plot than one file on the 2-core machine
+// (docs/performance.md). The bundle leaves out, and imports as files, the
+// modules that must stay separate: boot.js (the loader, started from its own
+// script tag ahead of everything, one instance), sim.js, the Wasm package's glue
+// and uPlot (the browser tests wrap these by URL). The <rotorlab-figure> element
+// (rotorlab-embed.js) and the single-file page still use the plain modules in
+// src/. Then standalone.mjs writes the single-file page, rotorlab-standalone.html.
 //   node web/build.mjs [--out DIR]
 import { cp, mkdir, readFile, readdir, rm, stat, writeFile } from 'node:fs/promises';
 import { existsSync } from 'node:fs';
@@ -15,6 +21,39 @@ import { fileURLToPath } from 'node:url';
 import { buildStandalone, BUDGET, STANDALONE } from './standalone.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
+
+// The page's entry in web/index.html (its plain modules, as served from web/ itself),
+// replaced in dist by the bundle.
+const MAIN_SCRIPT = '<script type="module" src="src/main.js"></script>';
+const MAIN_PRELOAD = '<link rel="modulepreload" href="src/main.js">';
+export const PAGE = 'page.js';
+// What the bundle imports as files (relative to src/), as the modules write them.
+export const BUNDLE_EXTERNAL = ['./boot.js', './sim.js', '../pkg/rotorlab.js', '../vendor/uPlot.esm.js'];
+
+/** Writes `out`/src/page.js: main.js and every module it imports but BUNDLE_EXTERNAL, as one ES module. */
+async function bundlePage(out) {
+  let esbuild;
+  try {
+    esbuild = await import('esbuild');
+  } catch {
+    throw new Error('build: esbuild is missing (it bundles the page\'s modules); run `npm ci` in web/ first');
+  }
+  const options = {
+    entryPoints: [join(out, 'src', 'main.js')],
+    outfile: join(out, 'src', PAGE),
+    bundle: true,
+    format: 'esm',
+    external: BUNDLE_EXTERNAL,
+    charset: 'utf8',
+    // The map points at the plain modules copied beside the bundle (no sources inside).
+    sourcemap: 'linked',
+    sourcesContent: false,
+    logLevel: 'silent',
+  };
+  // esbuild rejects with { errors } on a failure, and resolves with { warnings } otherwise.
+  const problems = await esbuild.build(options).then((r) => r.warnings, (e) => e.errors ?? [{ text: e.message }]);
+  if (problems.length) throw new Error(`build: bundling src/main.js: ${problems.map((m) => m.text).join('; ')}`);
+}
 
 /** Copies everything the page needs into `out` (default web/dist); returns `out`. */
 export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
@@ -52,11 +91,13 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   await mkdir(join(out, 'src'), { recursive: true });
   const modules = (await readdir(join(here, 'src'))).filter((f) => f.endsWith('.js')).sort();
   for (const f of modules) await cp(join(here, 'src', f), join(out, 'src', f));
-  const main = '<link rel="modulepreload" href="src/main.js">';
-  const preload = modules.filter((f) => !['main.js', 'boot.js', 'loader.js', 'worker.js'].includes(f)).map((f) => `<link rel="modulepreload" href="src/${f}">`);
+  await bundlePage(out);
   const html = await readFile(join(out, 'index.html'), 'utf8');
-  if (!html.includes(main)) throw new Error(`build: web/index.html has no ${main}`);
-  await writeFile(join(out, 'index.html'), html.replace(main, [main, ...preload].join('\n')));
+  for (const tag of [MAIN_SCRIPT, MAIN_PRELOAD]) if (!html.includes(tag)) throw new Error(`build: web/index.html has no ${tag}`);
+  await writeFile(join(out, 'index.html'), html
+    .replace(MAIN_SCRIPT, `<script type="module" src="src/${PAGE}"></script>`)
+    // (index.html preloads the glue and uPlot itself; boot.js has its own script tag)
+    .replace(MAIN_PRELOAD, [`./${PAGE}`, './sim.js'].map((f) => `<link rel="modulepreload" href="src/${f.slice(2)}">`).join('\n')));
   await cp(join(here, 'examples'), join(out, 'examples'), { recursive: true });
   await cp(join(here, 'data'), join(out, 'data'), { recursive: true });
   const single = await buildStandalone(out);

@@ -1,6 +1,6 @@
 // Writes rotorlab-standalone.html: the playground as one self-contained file that
 // opens from file:// with no server and no network (for an LMS upload or a laptop).
-// No bundler (the lockfile has none, and the page's modules need none): the file
+// It holds the plain modules, not the served page's bundle (build.mjs): the file
 // holds every page module's own text, the Wasm (gzip, base64), uPlot, the styles and
 // the fair comparison's report (data/fair.json, fetched from its Blob URL),
 // and a 20-line loader that turns them into Blob URLs, leaves first, pointing each

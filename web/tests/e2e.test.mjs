@@ -460,7 +460,7 @@ test('no request leaves 127.0.0.1: the page, every figure, a study in its worker
   }));
   const embed = await open('?embed=1&fig=path', { wrap: false });
   const requests = [...main.requests, ...embed.requests];
-  for (const want of ['/src/main.js', '/src/worker.js', '/pkg/rotorlab_bg.wasm', '/vendor/uPlot.esm.js']) {
+  for (const want of ['/src/page.js', '/src/worker.js', '/pkg/rotorlab_bg.wasm', '/vendor/uPlot.esm.js']) {
     assert.ok(requests.some((u) => new URL(u).pathname.endsWith(want)), `the pages asked for ${want}: ${requests.join(' ')}`);
   }
   assert.deepEqual(requests.filter((u) => !inside(u)), []);

@@ -7,7 +7,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import http from 'node:http';
 import { startServer } from '../serve.mjs';
-import { build } from '../build.mjs';
+import { build, BUNDLE_EXTERNAL, PAGE } from '../build.mjs';
 
 let dir, server;
 before(async () => {
@@ -96,11 +96,18 @@ test('build assembles dist with relative URLs only', async () => {
   for (const m of html.matchAll(/(?:src|href)="([^"]*)"/g)) {
     assert.ok(!/^(\/|[a-z]+:\/\/)/i.test(m[1]) || m[1] === 'data:,', `absolute URL ${m[1]} in index.html`);
   }
-  for (const f of await readdir(join(out, 'src'))) {
-    // Every module the page imports is preloaded with main.js (the worker and boot.js are not page imports).
-    if (!['boot.js', 'worker.js'].includes(f)) assert.ok(html.includes(`<link rel="modulepreload" href="src/${f}">`), `no modulepreload of src/${f}`);
+  // The page loads one bundle of its modules, which imports only the modules kept apart
+  // (as files, relative), each preloaded.
+  assert.ok(html.includes(`<script type="module" src="src/${PAGE}"></script>`), 'index.html loads the bundle');
+  assert.ok(!html.includes('src/main.js'), 'index.html still names src/main.js');
+  for (const f of [`src/${PAGE}`, 'src/sim.js', 'pkg/rotorlab.js', 'vendor/uPlot.esm.js']) assert.ok(html.includes(`<link rel="modulepreload" href="${f}">`), `no modulepreload of ${f}`);
+  const bundle = await readFile(join(out, 'src', PAGE), 'utf8');
+  assert.deepEqual([...new Set([...bundle.matchAll(/^import [^"]* from "([^"]*)";$/gm)].map((m) => m[1]))].sort(), [...BUNDLE_EXTERNAL].sort());
+  assert.ok(!/^import\b(?![^"]* from ")/m.test(bundle), 'an import the check above does not read');
+  assert.ok(!bundle.includes('class SimPool'), 'sim.js is inside the bundle (its wrappers in the tests would not apply)');
+  for (const f of (await readdir(join(out, 'src'))).filter((n) => n.endsWith('.js'))) {
     const js = await readFile(join(out, 'src', f), 'utf8');
-    assert.ok(!/https?:\/\/(?!www\.w3\.org\/(?:2000\/svg|1998\/Math\/MathML)')/.test(js), `network URL in src/${f}`); // the SVG and MathML namespaces are names, not requests
+    assert.ok(!/https?:\/\/(?!www\.w3\.org\/(?:2000\/svg|1998\/Math\/MathML)['"])/.test(js), `network URL in src/${f}`); // the SVG and MathML namespaces are names, not requests
     for (const m of js.matchAll(/from '([^']*)'/g)) assert.ok(m[1].startsWith('./') || m[1].startsWith('../'), `${f} imports ${m[1]}`);
   }
 });
