@@ -39,8 +39,10 @@ async function bundlePage(out) {
     throw new Error('build: esbuild is missing (it bundles the page\'s modules); run `npm ci` in web/ first');
   }
   const options = {
-    entryPoints: [join(out, 'src', 'main.js')],
-    outfile: join(out, 'src', PAGE),
+    // Paths (in the map, and the comment above each module) relative to src/, whatever the cwd.
+    absWorkingDir: join(out, 'src'),
+    entryPoints: ['main.js'],
+    outfile: PAGE,
     bundle: true,
     format: 'esm',
     external: BUNDLE_EXTERNAL,

@@ -28,8 +28,10 @@
 //   - and the targets' ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
 //     figure on screen), input → next frame p95 ≤ slowest run + 16 ms.
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { chromium } from 'playwright-core';
-import { build } from '../build.mjs';
+import { build, PAGE } from '../build.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
 
@@ -114,16 +116,47 @@ const AREAS = [
   [/metrics\.js/, 'metrics tables (metrics.js)'], [/readable\.js|figures\.js|format\.js/, 'summaries, series (readable.js, figures.js)'],
   [/core\.js|scheduler\.js|store\.js|state\.js|main\.js|sim\.js|views\.js|sidebar\.js|controls\.js/, 'core, scheduler, store, controls'],
 ];
+// The page's bundle (src/page.js) named back to its modules: the module of each of its
+// lines, from the source map's first segment on the line.
+const B64 = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/';
+function lineSources(mapFile) {
+  let map;
+  try { map = JSON.parse(readFileSync(mapFile, 'utf8')); } catch { return null; }
+  const out = [];
+  let source = 0;
+  for (const line of map.mappings.split(';')) {
+    const seg = line.split(',')[0];
+    if (seg) {
+      // Base64 VLQ: the segment's fields are column, source, …; only the source delta is needed.
+      const fields = [];
+      let value = 0, shift = 0;
+      for (const ch of seg) {
+        const d = B64.indexOf(ch);
+        value += (d & 31) << shift;
+        if (d & 32) { shift += 5; continue; }
+        fields.push(value & 1 ? -(value >>> 1) : value >>> 1);
+        value = 0; shift = 0;
+      }
+      if (fields.length > 1) source += fields[1];
+    }
+    out.push(seg ? map.sources[source] : null);
+  }
+  return out;
+}
+const bundleLines = lineSources(join(root, 'src', `${PAGE}.map`));
 function byArea(profile, fns = new Map()) {
   const self = new Map();
   const dt = profile.timeDeltas;
   const nodes = new Map(profile.nodes.map((nd) => [nd.id, nd]));
   profile.samples.forEach((id, k) => {
     const nd = nodes.get(id);
-    const { url, functionName } = nd.callFrame;
+    const { functionName } = nd.callFrame;
+    let { url } = nd.callFrame;
+    if (url.endsWith(`/src/${PAGE}`) && bundleLines?.[nd.callFrame.lineNumber]) url = url.replace(PAGE, bundleLines[nd.callFrame.lineNumber]);
     const area = url ? (AREAS.find(([re]) => re.test(url))?.[1] ?? `other script (${url.split('/').pop()})`) : `(${functionName || 'native'})`.replace('((', '(').replace('))', ')');
     self.set(area, (self.get(area) ?? 0) + (dt[k + 1] ?? 0) / 1000);
-    const fn = `${functionName || '(anonymous)'} ${url.split('/').pop()}:${nd.callFrame.lineNumber + 1}`;
+    const where = url === nd.callFrame.url ? `${url.split('/').pop()}:${nd.callFrame.lineNumber + 1}` : `${url.split('/').pop()} (${PAGE}:${nd.callFrame.lineNumber + 1})`;
+    const fn = `${functionName || '(anonymous)'} ${where}`;
     if (url) fns.set(fn, (fns.get(fn) ?? 0) + (dt[k + 1] ?? 0) / 1000);
   });
   return self;

@@ -5,6 +5,7 @@ import { mkdtemp, mkdir, writeFile, readFile, readdir, rm } from 'node:fs/promis
 import { existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
 import http from 'node:http';
 import { startServer } from '../serve.mjs';
 import { build, BUNDLE_EXTERNAL, PAGE } from '../build.mjs';
@@ -104,6 +105,7 @@ test('build assembles dist with relative URLs only', async () => {
   const bundle = await readFile(join(out, 'src', PAGE), 'utf8');
   assert.deepEqual([...new Set([...bundle.matchAll(/^import [^"]* from "([^"]*)";$/gm)].map((m) => m[1]))].sort(), [...BUNDLE_EXTERNAL].sort());
   assert.ok(!/^import\b(?![^"]* from ")/m.test(bundle), 'an import the check above does not read');
+  assert.ok(!bundle.includes(out) && !bundle.includes(fileURLToPath(new URL('..', import.meta.url))), 'the bundle names the folder it was built in');
   assert.ok(!bundle.includes('class SimPool'), 'sim.js is inside the bundle (its wrappers in the tests would not apply)');
   for (const f of (await readdir(join(out, 'src'))).filter((n) => n.endsWith('.js'))) {
     const js = await readFile(join(out, 'src', f), 'utf8');
