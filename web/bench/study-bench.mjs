@@ -8,8 +8,10 @@
 // (PerformanceObserver 'longtask': tasks over 50 ms), and, on a second run cancelled
 // after its first cells, the time from the Cancel click to the cancelled state and
 // whether any chunk arrived after it. Per run it also gives the workers' own time in
-// the chunks (the ms each answer carries) against the wall time × workers: what the
-// workers spent waiting for their next chunk. --root DIR serves a web/dist built
+// the chunks (the ms each answer carries) against the wall time × workers (what the
+// workers spent waiting for their next chunk), and the main thread's CPU time while
+// the study runs (CDP TaskDuration: the panel's drawing, on the cores the workers use).
+// --root DIR serves a web/dist built
 // before (an A/B in one sitting); --cli PATH (the rotorlab binary) runs
 // `PATH study examples/studies/gain-map-z.json --threads CORES` before each page run,
 // in the same sitting, and prints the page's time over the CLI's.
@@ -51,6 +53,11 @@ try {
   await page.waitForSelector('#study-run');
   await page.waitForTimeout(1500); // the first plot drawn, the main pool idle
   const cores = await page.evaluate(() => navigator.hardwareConcurrency);
+  // The page's main-thread CPU time (CDP TaskDuration in thread ticks): what the panel's own
+  // drawing takes from the cores the workers run on.
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable', { timeDomain: 'threadTicks' });
+  const taskMs = async () => 1000 * (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'TaskDuration').value;
   await page.selectOption('#study-preset', 'gain-map-z');
   const rows = [];
   const cli = [];
@@ -62,8 +69,10 @@ try {
       cli.push(performance.now() - c0);
     }
     const n = await page.evaluate(() => window.__study.filter((e) => e.state === 'done').length);
+    const cpu0 = await taskMs();
     const t0 = await page.evaluate(() => { window.__long = []; document.getElementById('study-run').click(); return performance.now(); });
     await page.waitForFunction((k) => window.__study.filter((e) => e.state === 'done').length > k, n, { timeout: 120000 });
+    const mainMs = (await taskMs()) - cpu0;
     const r = await page.evaluate((t) => {
       const ev = window.__study.filter((e) => e.at >= t);
       const first = ev.find((e) => e.state === 'progress');
@@ -72,9 +81,10 @@ try {
       const work = window.__chunks.filter((x) => x.at >= t && x.at <= done.at).reduce((a, x) => a + x.ms, 0);
       return { first: first.at - t, firstRuns: first.done, last: done.at - t, chunks: ev.filter((e) => e.state === 'progress').length, long: long.length, longest: Math.max(0, ...long.map((x) => x.ms)), work };
     }, t0);
+    r.main = mainMs;
     rows.push(r);
     const idle = 1 - r.work / (cores * r.last);
-    console.log(`run ${i + 1}: first cells (${r.firstRuns} runs) after ${f(r.first)}, last cell after ${f(r.last)}; ${r.chunks} chunks; workers in their chunks ${f(r.work)} of ${cores} × ${f(r.last)} (${(100 * idle).toFixed(1)} % waiting); main-thread tasks over 50 ms: ${r.long}${r.long ? ` (longest ${r.longest.toFixed(0)} ms)` : ''}${CLI ? `; CLI just before: ${f(cli[i])}` : ''}`);
+    console.log(`run ${i + 1}: first cells (${r.firstRuns} runs) after ${f(r.first)}, last cell after ${f(r.last)}; ${r.chunks} chunks; workers in their chunks ${f(r.work)} of ${cores} × ${f(r.last)} (${(100 * idle).toFixed(1)} % waiting); main thread ${f(r.main)} of CPU (${(100 * r.main / r.last).toFixed(1)} % of a core; the wait for the answer polls it too), tasks over 50 ms: ${r.long}${r.long ? ` (longest ${r.longest.toFixed(0)} ms)` : ''}${CLI ? `; CLI just before: ${f(cli[i])}` : ''}`);
   }
   const med = (k) => rows.map((r) => r[k]).sort((a, b) => a - b)[Math.floor(rows.length / 2)];
   console.log(`441-run sweep on ${cores} workers: median first cells ${f(med('first'))}, median last cell ${f(med('last'))}`);
