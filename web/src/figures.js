@@ -55,14 +55,25 @@ export const theoryRun = (runs) => runs.find((r) => r.theory?.stability);
 // decades below the line's largest (uPlot's log ticks loop forever near subnormals).
 const positive = (a) => {
   let max = 0;
-  for (const v of a) if (v > max) max = v;
+  for (let i = 0; i < a.length; i++) if (a[i] > max) max = a[i];
   const floor = Math.max(1e-290, max * 1e-10);
-  return Array.from(a, (v) => (v >= floor ? v : null));
+  const out = [];
+  for (let i = 0; i < a.length; i++) out.push(a[i] >= floor ? a[i] : null);
+  return out;
 };
 const time = (id, title, charts, note) => ({ id, title, note, view: 'time', charts, columns: [...new Set(charts.flatMap((c) => c.columns))] });
 
 /** The figures for a catalogue (rotorlab's `catalogue()`: axes, inputs, columns). */
 export function figureRegistry({ axes, inputs, columns }) {
+  // positive() of each column, kept as long as its run (a run's columns never change):
+  // a figure given the same run again hands its charts the same arrays, which
+  // charts.js then neither compares value by value nor redraws.
+  const positives = new WeakMap();
+  const positiveOf = (a) => {
+    let p = positives.get(a);
+    if (!p) positives.set(a, (p = positive(a)));
+    return p;
+  };
   const unit = (col) => columns.find((c) => c.name === col)?.unit;
   const input = Object.fromEntries(inputs.map((i) => [i.id, i]));
   const pos = axes.filter((a) => a.position);
@@ -134,9 +145,9 @@ export function figureRegistry({ axes, inputs, columns }) {
         series: (runs) => {
           const r = theoryRun(runs);
           return !r ? [] : group.flatMap((a) => [
-            { label: `V_obs ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `v_obs_${a.id}`, data: positive(r.columns[`v_obs_${a.id}`]) },
-            { label: `V3 ${a.symbol} (θ* taken as the final weights)`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DOT, run: r, col: `v3_${a.id}`, data: positive(r.columns[`v3_${a.id}`]) },
-            { label: `Eq. 44 envelope ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `v_bound_${a.id}`, data: positive(r.columns[`v_bound_${a.id}`]) },
+            { label: `V_obs ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 2, run: r, col: `v_obs_${a.id}`, data: positiveOf(r.columns[`v_obs_${a.id}`]) },
+            { label: `V3 ${a.symbol} (θ* taken as the final weights)`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DOT, run: r, col: `v3_${a.id}`, data: positiveOf(r.columns[`v3_${a.id}`]) },
+            { label: `Eq. 44 envelope ${a.symbol}`, stroke: AXIS_COLOURS[a.id], width: 1.5, dash: DASH, run: r, col: `v_bound_${a.id}`, data: positiveOf(r.columns[`v_bound_${a.id}`]) },
           ]).filter((x) => x.data.some((v) => v !== null));
         },
       })), 'V3 needs the ideal weights θ*, which nobody knows: it is taken as the final weights θ̂(T), so it is 0 at the end by construction. The envelope uses the estimated Q (see the panel above); with r* ≤ 0 there is none.'),
