@@ -1,0 +1,125 @@
+#!/usr/bin/env node
+// The page's load, for an A/B of builds in one sitting (a script, not a test):
+//   node web/bench/load-bench.mjs [--rounds 6] [--timeline] DIR [DIR …]
+// Each DIR is a built page (`node web/build.mjs --out DIR` in each checkout). Every
+// round loads each DIR once in a fresh browser context (no HTTP or code cache), in
+// turn, and reads navigation → the first `rotorlab:drawn` event and the main
+// thread's CPU time by then (CDP TaskDuration, thread ticks). Prints each DIR's
+// median and every load.
+// --timeline: one more load of each DIR under a trace: per thread, the ms it was
+// busy in each 100-ms slice up to the first plot, and what the threads besides the
+// main one spent their time on (V8's Wasm compiles, script parsing, the runs), then
+// four more loads in that context, which come from its HTTP and code caches.
+import { readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+import { startServer } from '../serve.mjs';
+import { instrument } from '../tests/inject.mjs';
+
+const args = process.argv.slice(2);
+const flag = (name, def) => { const i = args.indexOf(name); if (i < 0) return def; const v = args[i + 1]; args.splice(i, 2); return v; };
+const ROUNDS = Number(flag('--rounds', 6));
+const TIMELINE = args.includes('--timeline');
+const roots = args.filter((a) => a !== '--timeline');
+if (!roots.length || !(ROUNDS > 0)) {
+  console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] DIR [DIR …]');
+  process.exit(2);
+}
+const servers = await Promise.all(roots.map((root) => startServer({ root, port: 0 })));
+const browser = await chromium.launch({
+  executablePath: '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+});
+const med = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const ms = (x) => `${x.toFixed(0)} ms`;
+
+/** One load in `ctx`: { first, cpu, runs } (ms from navigation; the first runs' own ms). */
+async function load(ctx, url, cdpMetrics = true) {
+  const page = await ctx.newPage();
+  await instrument(page, { wrap: false });
+  const cdp = cdpMetrics ? await ctx.newCDPSession(page) : null;
+  await cdp?.send('Performance.enable', { timeDomain: 'threadTicks' });
+  await page.goto(url);
+  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 30000 });
+  const r = await page.evaluate(() => ({ first: window.__test.firstPlotMs, runs: window.__test.runLog.slice(0, 2).map((x) => `${x.ctl} ${x.ms.toFixed(0)} ms`) }));
+  if (cdp) r.cpu = 1000 * (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'TaskDuration').value;
+  return { ...r, page };
+}
+
+try {
+  const first = roots.map(() => []);
+  const cpu = roots.map(() => []);
+  for (let r = 0; r < ROUNDS; r++) {
+    for (let k = 0; k < roots.length; k++) {
+      const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
+      const x = await load(ctx, servers[k].url);
+      first[k].push(x.first);
+      cpu[k].push(x.cpu);
+      await ctx.close();
+    }
+  }
+  console.log(`navigation → first plot, ${ROUNDS} fresh loads of each, alternated (Chromium ${browser.version()}):`);
+  roots.forEach((root, k) => console.log(`  ${root}: median ${ms(med(first[k]))} [${first[k].map((x) => x.toFixed(0)).join(' ')}]; main thread's CPU by then median ${ms(med(cpu[k]))}`));
+  if (TIMELINE) for (let k = 0; k < roots.length; k++) await timeline(roots[k], servers[k].url);
+} finally {
+  await browser.close();
+  for (const s of servers) await s.close();
+}
+
+async function timeline(root, url) {
+  const path = join(tmpdir(), `rotorlab-load-${process.pid}.json`);
+  const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
+  const page = await ctx.newPage();
+  await instrument(page, { wrap: false });
+  await browser.startTracing(page, { path, categories: ['devtools.timeline', 'v8', 'v8.wasm', 'blink', 'loading'] });
+  await page.goto(url);
+  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 30000 });
+  const r = await page.evaluate(() => ({ first: window.__test.firstPlotMs, runs: window.__test.runLog.slice(0, 2).map((x) => `${x.ctl} at ${x.at.toFixed(0)} ms (${x.ms.toFixed(0)} ms in the worker)`) }));
+  await browser.stopTracing();
+  await page.close();
+  const events = JSON.parse(readFileSync(path, 'utf8')).traceEvents;
+  rmSync(path, { force: true });
+  const names = new Map(events.filter((e) => e.name === 'thread_name').map((e) => [`${e.pid}:${e.tid}`, e.args.name]));
+  const nav = events.find((e) => e.name === 'navigationStart');
+  const t0 = nav ? nav.ts : Math.min(...events.filter((e) => e.ts).map((e) => e.ts));
+  const SLICE = 100;
+  const slices = Math.ceil((r.first + SLICE) / SLICE);
+  const byThread = new Map();
+  const work = new Map(); // what the threads besides the main one did: event name → ms
+  for (const e of events) {
+    if (e.ph !== 'X' || !e.dur || (e.ts - t0) / 1000 > r.first) continue;
+    const name = names.get(`${e.pid}:${e.tid}`) ?? '?';
+    if (!/CrRendererMain|DedicatedWorker|ThreadPool/.test(name)) continue;
+    const key = `${name.replace('ThreadPoolForegroundWorker', 'ThreadPool').replace(' thread', '')} ${e.tid}`;
+    if (!byThread.has(key)) byThread.set(key, []);
+    byThread.get(key).push(e);
+    if (!/CrRendererMain/.test(name) && /^(wasm\.|v8\.parse|V8\.(Maglev|Turbofan)|v8\.callFunction|HandlePostMessage)/.test(e.name)) work.set(e.name, (work.get(e.name) ?? 0) + e.dur / 1000);
+  }
+  console.log(`${root}: one load under a trace, first plot at ${ms(r.first)}; first runs received: ${r.runs.join(', ')}`);
+  console.log(`  ms busy per ${SLICE}-ms slice from navigation (top-level events):`);
+  for (const [key, list] of [...byThread].sort((a, b) => a[0].localeCompare(b[0]))) {
+    list.sort((a, b) => a.ts - b.ts);
+    const busy = new Array(slices).fill(0);
+    let until = -Infinity;
+    for (const e of list) {
+      if (e.ts < until) continue; // nested in the one before
+      until = e.ts + e.dur;
+      const s = (e.ts - t0) / 1000, f = s + e.dur / 1000;
+      for (let b = Math.max(0, Math.floor(s / SLICE)); b < slices && b * SLICE < f; b++) busy[b] += Math.min(f, (b + 1) * SLICE) - Math.max(s, b * SLICE);
+    }
+    const total = busy.reduce((a, b) => a + b, 0);
+    if (total >= 20) console.log(`    ${key.padEnd(24)}${busy.map((x) => String(Math.round(x)).padStart(4)).join('')}  ${ms(total)}`);
+  }
+  console.log(`    ${'slice starts (ms)'.padEnd(24)}${[...Array(slices).keys()].map((b) => String(b * SLICE).padStart(4).slice(-4)).join('')}`);
+  console.log(`  the other threads' work by then: ${[...work].sort((a, b) => b[1] - a[1]).slice(0, 8).map(([k, v]) => `${k} ${ms(v)}`).join(', ')}`);
+  const again = [];
+  for (let i = 0; i < 4; i++) {
+    const x = await load(ctx, url, false);
+    again.push(`${ms(x.first)} (${x.runs.join(', ')})`);
+    await x.page.waitForTimeout(i === 0 ? 4000 : 1500); // the tier-up done and the code cache written
+    await x.page.close();
+  }
+  console.log(`  four more loads in that context (from its HTTP and code caches): ${again.join('; ')}`);
+  await ctx.close();
+}
