@@ -5,9 +5,9 @@
 // report, data/fair.json, which `rotorlab fair --format json --out web/data/fair.json`
 // writes). Files are copied as they are, and every URL inside them is relative.
 // The page itself loads one bundle of its modules, src/page.js (esbuild, not
-// minified, with a source map onto the plain modules beside it): forty modules
-// took a fifth longer to the first plot than one file on the 2-core machine
-// (docs/performance.md). The bundle leaves out, and imports as files, the
+// minified, with a source map onto the plain modules beside it): with its forty
+// modules loaded one by one the first plot came 12-17 % later on the 2-core
+// machine (docs/performance.md). The bundle leaves out, and imports as files, the
 // modules that must stay separate: boot.js (the loader, started from its own
 // script tag ahead of everything, one instance), sim.js, the Wasm package's glue
 // and uPlot (the browser tests wrap these by URL). The <rotorlab-figure> element
@@ -32,12 +32,7 @@ export const BUNDLE_EXTERNAL = ['./boot.js', './sim.js', '../pkg/rotorlab.js', '
 
 /** Writes `out`/src/page.js: main.js and every module it imports but BUNDLE_EXTERNAL, as one ES module. */
 async function bundlePage(out) {
-  let esbuild;
-  try {
-    esbuild = await import('esbuild');
-  } catch {
-    throw new Error('build: esbuild is missing (it bundles the page\'s modules); run `npm ci` in web/ first');
-  }
+  const esbuild = await import('esbuild'); // present: build() checked node_modules/esbuild first
   const options = {
     // Paths (in the map, and the comment above each module) relative to src/, whatever the cwd.
     absWorkingDir: join(out, 'src'),
@@ -54,7 +49,8 @@ async function bundlePage(out) {
   };
   // esbuild rejects with { errors } on a failure, and resolves with { warnings } otherwise.
   const problems = await esbuild.build(options).then((r) => r.warnings, (e) => e.errors ?? [{ text: e.message }]);
-  if (problems.length) throw new Error(`build: bundling src/main.js: ${problems.map((m) => m.text).join('; ')}`);
+  const where = (m) => (m.location ? `src/${m.location.file}:${m.location.line}: ` : '');
+  if (problems.length) throw new Error(`build: bundling src/main.js: ${problems.map((m) => where(m) + m.text).join('; ')}`);
 }
 
 /** Copies everything the page needs into `out` (default web/dist); returns `out`. */
@@ -64,6 +60,7 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
     ['pkg/rotorlab_bg.wasm', 'the Wasm package is missing'],
     ['node_modules/uplot/dist/uPlot.esm.js', 'uPlot is missing'],
     ['node_modules/uplot/dist/uPlot.min.css', 'uPlot is missing'],
+    ['node_modules/esbuild/package.json', 'esbuild (which bundles the page\'s modules) is missing'],
     ['index.html', 'web/index.html is missing'],
     ['data/fair.json', 'the fair comparison\'s report is missing'],
   ];
@@ -98,8 +95,10 @@ export async function build({ out = join(here, 'dist'), quiet = false } = {}) {
   for (const tag of [MAIN_SCRIPT, MAIN_PRELOAD]) if (!html.includes(tag)) throw new Error(`build: web/index.html has no ${tag}`);
   await writeFile(join(out, 'index.html'), html
     .replace(MAIN_SCRIPT, `<script type="module" src="src/${PAGE}"></script>`)
-    // (index.html preloads the glue and uPlot itself; boot.js has its own script tag)
-    .replace(MAIN_PRELOAD, [`./${PAGE}`, './sim.js'].map((f) => `<link rel="modulepreload" href="src/${f.slice(2)}">`).join('\n')));
+    // The bundle and the modules it imports from src/ (index.html preloads the glue
+    // and uPlot itself; boot.js has its own script tag).
+    .replace(MAIN_PRELOAD, [`./${PAGE}`, ...BUNDLE_EXTERNAL.filter((f) => f.startsWith('./') && f !== './boot.js')]
+      .map((f) => `<link rel="modulepreload" href="src/${f.slice(2)}">`).join('\n')));
   await cp(join(here, 'examples'), join(out, 'examples'), { recursive: true });
   await cp(join(here, 'data'), join(out, 'data'), { recursive: true });
   const single = await buildStandalone(out);

@@ -190,10 +190,21 @@ async function rasterCost({ id, rounds, n }) {
   };
   const widths = u.series.map((x) => x.width);
   const draw = u.hooks.draw;
+  // [on, off]: the context's lineJoin held at `join` whatever uPlot sets.
+  const joinsAs = (ctx, join) => {
+    const real = Object.getOwnPropertyDescriptor(CanvasRenderingContext2D.prototype, 'lineJoin');
+    return [
+      () => Object.defineProperty(ctx, 'lineJoin', { configurable: true, get: () => real.get.call(ctx), set: () => real.set.call(ctx, join) }),
+      () => { delete ctx.lineJoin; },
+    ];
+  };
   const VARIANTS = {
     'as drawn': [() => {}, () => {}],
     '1-px lines': [() => u.series.forEach((x, i) => { if (i) x.width = 1; }), () => u.series.forEach((x, i) => { x.width = widths[i]; })],
     'no markers': [() => { u.hooks.draw = []; }, () => { u.hooks.draw = draw; }],
+    // uPlot strokes every line with round joins; the canvas told to join them otherwise
+    'bevel joins': joinsAs(u.ctx, 'bevel'),
+    'miter joins': joinsAs(u.ctx, 'miter'),
     'no lines (axes, grid)': [() => u.series.forEach((x, i) => { if (i) x.show = false; }), () => u.series.forEach((x, i) => { if (i) x.show = true; })],
   };
   const ms = Object.fromEntries(Object.keys(VARIANTS).map((k) => [k, []]));

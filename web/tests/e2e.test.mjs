@@ -464,6 +464,11 @@ test('no request leaves 127.0.0.1: the page, every figure, a study in its worker
     assert.ok(requests.some((u) => new URL(u).pathname.endsWith(want)), `the pages asked for ${want}: ${requests.join(' ')}`);
   }
   assert.deepEqual(requests.filter((u) => !inside(u)), []);
+  // The page's bundle and the modules it leaves out, each loaded once: a second loader
+  // (boot.js inside the bundle) would fetch the Wasm again and start a second pool.
+  const loaded = (end) => main.requests.filter((u) => new URL(u).pathname.endsWith(end)).length;
+  for (const f of ['/src/boot.js', '/src/loader.js', '/src/page.js', '/src/sim.js', '/pkg/rotorlab_bg.wasm']) assert.equal(loaded(f), 1, `the page asked for ${f} ${loaded(f)} times`);
+  assert.equal(loaded('/src/main.js'), 0, 'the page loaded its plain modules');
   assert.deepEqual([...main.problems, ...embed.problems], []);
   await main.close();
   await embed.close();

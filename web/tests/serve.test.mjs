@@ -103,10 +103,18 @@ test('build assembles dist with relative URLs only', async () => {
   assert.ok(!html.includes('src/main.js'), 'index.html still names src/main.js');
   for (const f of [`src/${PAGE}`, 'src/sim.js', 'pkg/rotorlab.js', 'vendor/uPlot.esm.js']) assert.ok(html.includes(`<link rel="modulepreload" href="${f}">`), `no modulepreload of ${f}`);
   const bundle = await readFile(join(out, 'src', PAGE), 'utf8');
-  assert.deepEqual([...new Set([...bundle.matchAll(/^import [^"]* from "([^"]*)";$/gm)].map((m) => m[1]))].sort(), [...BUNDLE_EXTERNAL].sort());
+  // Written out here, not read from build.mjs: boot.js inside the bundle would start a
+  // second loader (twice the workers), sim.js or the glue inside it would escape the tests' wrappers.
+  const kept = ['../pkg/rotorlab.js', '../vendor/uPlot.esm.js', './boot.js', './sim.js'];
+  assert.deepEqual([...BUNDLE_EXTERNAL].sort(), kept);
+  assert.deepEqual([...new Set([...bundle.matchAll(/^import [^"]* from "([^"]*)";$/gm)].map((m) => m[1]))].sort(), kept);
   assert.ok(!/^import\b(?![^"]* from ")/m.test(bundle), 'an import the check above does not read');
-  assert.ok(!bundle.includes(out) && !bundle.includes(fileURLToPath(new URL('..', import.meta.url))), 'the bundle names the folder it was built in');
-  assert.ok(!bundle.includes('class SimPool'), 'sim.js is inside the bundle (its wrappers in the tests would not apply)');
+  for (const [what, text] of [['startLoader', 'loader.js (through boot.js)'], ['class SimPool', 'sim.js'], ['function initSync', 'the Wasm glue'], ['function uPlot(', 'uPlot']]) {
+    assert.ok(!bundle.includes(what), `${text} is inside the bundle`);
+  }
+  const map = await readFile(join(out, 'src', `${PAGE}.map`), 'utf8');
+  for (const text of [bundle, map]) assert.ok(!text.includes(out) && !text.includes(fileURLToPath(new URL('..', import.meta.url))), 'the bundle or its map names the folder it was built in');
+  assert.ok(JSON.parse(map).sources.every((f) => existsSync(join(out, 'src', f))), 'the map names a module not beside it');
   for (const f of (await readdir(join(out, 'src'))).filter((n) => n.endsWith('.js'))) {
     const js = await readFile(join(out, 'src', f), 'utf8');
     assert.ok(!/https?:\/\/(?!www\.w3\.org\/(?:2000\/svg|1998\/Math\/MathML)['"])/.test(js), `network URL in src/${f}`); // the SVG and MathML namespaces are names, not requests
