@@ -217,6 +217,11 @@ fn divergence_reason(s: State, max_tilt: f64, max_pos: f64) -> Option<String> {
 
 /// The step loop. `WORLD` is false when [`World::beyond_paper`] is: the
 /// loop is then compiled without the world models' branches.
+// Never inlined: one function per controller and world, so that a Wasm engine
+// compiles for its top tier only the loops a page runs. Inlined into
+// `ControllerConfig::with_laws`, the five controllers' loops made one 92-KB
+// function, all of it compiled by V8's optimising tier as soon as any one ran.
+#[inline(never)]
 fn run<L: AxisLaw, const WORLD: bool>(
     cfg: &SimConfig,
     laws: PerAxis<L>,
