@@ -18,7 +18,8 @@ gz=$(gzip -9 -c web/pkg/rotorlab_bg.wasm | wc -c)
 # the outcomes) to 406 662; parsing every spec from a borrowed JSON value, so
 # that the types a config, a study and a tune share go through one tracked
 # deserializer, brought it to 397 239; each step loop a function of its own
-# (binaryen's -ocimfs 3000, Cargo.toml) to 395 576. 400 KiB keeps a ceiling on that.
+# (binaryen's -ocimfs 3000, Cargo.toml) to 395 576; one non-generic formatter
+# of a parse error's path (error.rs) for every spec to 394 948. 400 KiB keeps a ceiling on that.
 # (serde_path_to_error costs 16 KB gzip in all: parsing with no path at all
 # gives 381 028 bytes, and the field's path in every message is worth it.)
 budget=409600

@@ -55,6 +55,36 @@ impl ConfigError {
     }
 }
 
+/// `v` as `T` through serde_path_to_error, or where it failed: the field's
+/// dotted path (`rbf_centres.1`, empty at the root; its `[1]` indices written
+/// as the dotted `.1` every other message and `--set` use) and serde's message.
+pub(crate) fn deserialize_at<T: serde::de::DeserializeOwned>(
+    v: &serde_json::Value,
+) -> Result<T, (String, String)> {
+    serde_path_to_error::deserialize(v).map_err(located)
+}
+
+/// [`deserialize_at`]'s error, outside the generic function: compiled once.
+fn located(e: serde_path_to_error::Error<serde_json::Error>) -> (String, String) {
+    let path = e.path().to_string().replace('[', ".").replace(']', "");
+    let path = path.trim_start_matches('.').to_string();
+    (path, e.inner().to_string())
+}
+
+impl ConfigError {
+    /// A parse failure at `path` (from [`deserialize_at`]; `(root)` when empty).
+    pub(crate) fn parse_at(path: String, message: String) -> Self {
+        Self::Parse {
+            path: if path.is_empty() {
+                "(root)".into()
+            } else {
+                path
+            },
+            message,
+        }
+    }
+}
+
 /// The rules that validation is written with: each failure names the dotted
 /// path, the value as the user wrote it and what is allowed.
 pub mod rules {

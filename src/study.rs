@@ -33,7 +33,7 @@
 
 use crate::axes::{Axis, PerAxis};
 use crate::error::rules::fmt;
-use crate::error::ConfigError;
+use crate::error::{deserialize_at, ConfigError};
 use crate::metrics::Metrics;
 use crate::random::{draw_stream, Stream, SEED_LIMIT};
 use crate::scenarios::{self, ControllerPreset};
@@ -135,13 +135,7 @@ pub struct RandomDraw {
 
 /// Parses JSON (a value) into `T`, naming the failing field by its dotted path.
 fn parse<T: serde::de::DeserializeOwned>(v: Value) -> Result<T, ConfigError> {
-    serde_path_to_error::deserialize(&v).map_err(|e| {
-        let path = e.path().to_string().replace('[', ".").replace(']', "");
-        ConfigError::Parse {
-            path: if path == "." { "(root)".into() } else { path },
-            message: e.inner().to_string(),
-        }
-    })
+    deserialize_at(&v).map_err(|(path, message)| ConfigError::parse_at(path, message))
 }
 
 impl Study {

@@ -451,16 +451,7 @@ fn run_number(name: &str, v: f64, max: u64) -> Result<u64, JsError> {
 
 fn read_rows(rows: JsValue) -> Result<Vec<Row>, JsError> {
     let v = read_json(rows, "an array of study rows")?;
-    serde_path_to_error::deserialize(&v).map_err(|e| {
-        let path = e.path().to_string().replace('[', ".").replace(']', "");
-        let path = path.trim_start_matches('.');
-        let at = if path.is_empty() {
-            "rows".to_string()
-        } else {
-            format!("rows.{path}")
-        };
-        JsError::new(&format!("{at}: {}", e.inner()))
-    })
+    read_value_as(&v, "rows")
 }
 
 /// A checked, expanded study (`new StudyPlan(spec)`): what it expands to,
@@ -661,17 +652,22 @@ fn read_as<T: serde::de::DeserializeOwned>(
     what: &str,
     root: &str,
 ) -> Result<T, JsError> {
-    let v = read_json(v, what)?;
-    serde_path_to_error::deserialize(&v).map_err(|e| {
-        let path = e.path().to_string().replace('[', ".").replace(']', "");
-        let path = path.trim_start_matches('.');
-        let at = match (root, path) {
+    read_value_as(&read_json(v, what)?, root)
+}
+
+/// `v` as `T`, errors naming the field by its dotted path under `root`.
+fn read_value_as<T: serde::de::DeserializeOwned>(
+    v: &serde_json::Value,
+    root: &str,
+) -> Result<T, JsError> {
+    crate::error::deserialize_at(v).map_err(|(path, message)| {
+        let at = match (root, path.as_str()) {
             ("", "") => "(root)".to_string(),
             ("", p) => p.to_string(),
             (r, "") => r.to_string(),
             (r, p) => format!("{r}.{p}"),
         };
-        JsError::new(&format!("{at}: {}", e.inner()))
+        JsError::new(&format!("{at}: {message}"))
     })
 }
 

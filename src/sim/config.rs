@@ -12,7 +12,7 @@ pub use crate::control::pd::PdConfig;
 pub use crate::control::stability::Epsilon;
 pub use crate::control::{ControllerConfig, ControllerKind};
 use crate::disturbance::Disturbance;
-use crate::error::ConfigError;
+use crate::error::{deserialize_at, ConfigError};
 use crate::model::{Limits, Params, State};
 use crate::reference::Reference;
 use serde::{Deserialize, Serialize};
@@ -173,18 +173,11 @@ impl SimConfig {
     /// Parses a JSON value with serde, reporting the failing field's path.
     pub fn from_full_value(v: Value) -> Result<SimConfig, ConfigError> {
         // From a borrow, so that the value is still there to look into on an error.
-        serde_path_to_error::deserialize(&v).map_err(|e| {
-            // serde_path_to_error writes list indices as `[1]`; every other
-            // message (and --set) uses dotted paths: `rbf_centres.1`.
-            let path = e.path().to_string().replace('[', ".").replace(']', "");
-            let mut message = e.inner().to_string();
+        deserialize_at(&v).map_err(|(path, mut message)| {
             if let Some(Value::Null) = lookup(&v, &path) {
                 message.push_str(" (null, NaN and Infinity are not numbers)");
             }
-            ConfigError::Parse {
-                path: if path == "." { "(root)".into() } else { path },
-                message,
-            }
+            ConfigError::parse_at(path, message)
         })
     }
 

@@ -22,7 +22,7 @@ pub mod cmaes;
 pub mod fair;
 
 use crate::error::rules::fmt;
-use crate::error::ConfigError;
+use crate::error::{deserialize_at, ConfigError};
 use crate::metrics::Metrics;
 use crate::random::SEED_LIMIT;
 use crate::scenarios;
@@ -175,13 +175,7 @@ impl TuneSpec {
                         .into(),
             });
         }
-        serde_path_to_error::deserialize(&v).map_err(|e| {
-            let path = e.path().to_string().replace('[', ".").replace(']', "");
-            ConfigError::Parse {
-                path: if path == "." { "(root)".into() } else { path },
-                message: e.inner().to_string(),
-            }
-        })
+        deserialize_at(&v).map_err(|(path, message)| ConfigError::parse_at(path, message))
     }
 }
 
