@@ -9,7 +9,6 @@
 //
 // With --url it photographs a page that is already served instead of starting
 // its own server on a free port.
-import { createRequire } from 'node:module';
 import { existsSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -17,7 +16,6 @@ import { parseArgs } from 'node:util';
 
 const repo = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const web = join(repo, 'web');
-const { chromium } = createRequire(join(web, 'package.json'))('playwright-core');
 const { startServer } = await import(join(web, 'serve.mjs'));
 
 const { values: opt } = parseArgs({
@@ -37,13 +35,12 @@ if (!opt.url && !existsSync(join(web, 'dist', 'index.html'))) {
   throw new Error('web/dist/index.html is missing: run `bash scripts/build-web.sh` first');
 }
 
-// The same flags as the browser tests: headless, no sandbox (root in a
-// container), no GPU, no network but the page's own server.
-const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
 const server = opt.url ? null : await startServer({ port: 0 });
 const base = opt.url ?? server.url;
-const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ARGS });
+// The browser tests' Chromium and flags.
+const { launchChromium } = await import(join(web, 'tests', 'chromium.mjs'));
+const browser = await launchChromium();
 try {
   const page = await browser.newPage({ viewport: size, deviceScaleFactor: 1, reducedMotion: 'reduce' });
   const problems = [];

@@ -13,7 +13,7 @@
 import { readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium } from 'playwright-core';
+import { launchChromium } from '../tests/chromium.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
 
@@ -27,10 +27,7 @@ if (!roots.length || !(ROUNDS > 0)) {
   process.exit(2);
 }
 const servers = await Promise.all(roots.map((root) => startServer({ root, port: 0 })));
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
+const browser = await launchChromium();
 const med = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const ms = (x) => `${x.toFixed(0)} ms`;
 

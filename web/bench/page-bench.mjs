@@ -30,7 +30,7 @@
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { chromium } from 'playwright-core';
+import { launchChromium } from '../tests/chromium.mjs';
 import { build, PAGE } from '../build.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
@@ -52,10 +52,7 @@ const RASTER = process.argv.includes('--raster');
 const ROOT = arg('--root', '');
 const root = ROOT || await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
+const browser = await launchChromium();
 const q = (xs, p) => { if (!xs.length) return NaN; const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.max(0, Math.ceil(p * s.length) - 1))]; };
 const f = (x) => `${x.toFixed(1)} ms`;
 const mp = (xs) => `median ${f(q(xs, 0.5))}, p95 ${f(q(xs, 0.95))}`;

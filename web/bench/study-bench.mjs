@@ -18,7 +18,7 @@
 import { spawnSync } from 'node:child_process';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launchChromium } from '../tests/chromium.mjs';
 import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
 
@@ -28,10 +28,7 @@ const CLI = arg('--cli', '');
 const repo = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
 const root = arg('--root', '') || await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
+const browser = await launchChromium();
 const f = (x) => `${(x / 1000).toFixed(2)} s`;
 try {
   const page = await browser.newPage({ viewport: { width: 1440, height: 900 } });

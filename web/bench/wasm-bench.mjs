@@ -2,7 +2,7 @@
 // (web/dist/pkg, as the page loads it) on the page's main thread. Not a test:
 //   node web/bench/wasm-bench.mjs [runs=60]
 // after `bash scripts/build-web.sh`.
-import { chromium } from 'playwright-core';
+import { launchChromium } from '../tests/chromium.mjs';
 import { fileURLToPath } from 'node:url';
 import { startServer } from '../serve.mjs';
 import { measure, CONTROLLERS, line } from '../../bench/timing.mjs';
@@ -10,10 +10,7 @@ import { measure, CONTROLLERS, line } from '../../bench/timing.mjs';
 const n = Number(process.argv[2] ?? 60);
 const root = fileURLToPath(new URL('../dist/', import.meta.url));
 const server = await startServer({ root, port: 0 });
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
+const browser = await launchChromium();
 try {
   const page = await browser.newPage();
   await page.goto(server.url);

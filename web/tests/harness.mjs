@@ -11,9 +11,9 @@ import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
 import { build } from '../build.mjs';
 import { startServer } from '../serve.mjs';
+import { launchChromium } from './chromium.mjs';
 import { instrument } from './inject.mjs';
 import { cli } from '../../tests/node/cli.mjs';
 export { cli };
@@ -21,7 +21,6 @@ export { cli };
 export const web = join(dirname(fileURLToPath(import.meta.url)), '..');
 export const repo = join(web, '..');
 
-/** Debian's Chromium, and the flags that keep it headless, offline and quiet. */
 /**
  * The text of `locator` as a reader sees it: scrolled into view first, two frames
  * later (figures and panels off screen are not rendered, content-visibility: auto,
@@ -33,8 +32,8 @@ export async function shownText(locator) {
   return locator.innerText();
 }
 
-export const CHROMIUM = '/usr/bin/chromium';
-export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+// Debian's Chromium, and the flags that keep it headless, offline and quiet.
+export { CHROMIUM, CHROMIUM_ARGS } from './chromium.mjs';
 
 /** The folder for screenshots: $envVar when set, else test-artifacts/ (made if missing). */
 export function shotsDir(envVar) {
@@ -56,7 +55,7 @@ export function useBrowser({ extra = {} } = {}) {
     await build({ quiet: true });
     env.server = await startServer({ root: join(web, 'dist'), port: 0 });
     for (const [name, root] of Object.entries(extra)) env.extra[name] = await startServer({ root, port: 0 });
-    env.browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+    env.browser = await launchChromium();
   });
   after(async () => {
     await env.browser?.close();
