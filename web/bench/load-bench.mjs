@@ -10,24 +10,30 @@
 // busy in each 100-ms slice up to the first plot, and what the threads besides the
 // main one spent their time on (V8's Wasm compiles, script parsing, the runs), then
 // four more loads in that context, which come from its HTTP and code caches.
+// --profile: one more load of each DIR under a CPU profile of its main thread: the self
+// time up to the first plot by area of the page and by function (web/bench/profile.mjs).
+// --gpu: Chromium with a GPU as far as this machine can show one (tests/chromium.mjs GPU_ARGS).
 import { readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { launchChromium } from '../tests/chromium.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
+import { PAGE } from '../build.mjs';
+import { byArea, lineSources, top } from './profile.mjs';
 
 const args = process.argv.slice(2);
 const flag = (name, def) => { const i = args.indexOf(name); if (i < 0) return def; const v = args[i + 1]; args.splice(i, 2); return v; };
 const ROUNDS = Number(flag('--rounds', 6));
-const TIMELINE = args.includes('--timeline');
-const roots = args.filter((a) => a !== '--timeline');
-if (!roots.length || !(ROUNDS > 0)) {
-  console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] DIR [DIR …]');
+const SWITCHES = ['--timeline', '--profile', '--gpu'];
+const [TIMELINE, PROFILE, GPU] = SWITCHES.map((s) => args.includes(s));
+const roots = args.filter((a) => !SWITCHES.includes(a));
+if (!roots.length || !(ROUNDS > 0) || roots.some((a) => a.startsWith('--'))) {
+  console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] [--profile] [--gpu] DIR [DIR …]');
   process.exit(2);
 }
 const servers = await Promise.all(roots.map((root) => startServer({ root, port: 0 })));
-const browser = await launchChromium();
+const browser = await launchChromium({ gpu: GPU });
 const med = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const ms = (x) => `${x.toFixed(0)} ms`;
 
@@ -59,9 +65,34 @@ try {
   console.log(`navigation → first plot, ${ROUNDS} fresh loads of each, alternated (Chromium ${browser.version()}):`);
   roots.forEach((root, k) => console.log(`  ${root}: median ${ms(med(first[k]))} [${first[k].map((x) => x.toFixed(0)).join(' ')}]; main thread's CPU by then median ${ms(med(cpu[k]))}`));
   if (TIMELINE) for (let k = 0; k < roots.length; k++) await timeline(roots[k], servers[k].url);
+  if (PROFILE) for (let k = 0; k < roots.length; k++) await profiled(roots[k], servers[k].url);
 } finally {
   await browser.close();
   for (const s of servers) await s.close();
+}
+
+/** One fresh load of `root` under a CPU profile of its main thread, to the first plot. */
+async function profiled(root, url) {
+  const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
+  const page = await ctx.newPage();
+  await instrument(page, { wrap: false });
+  const cdp = await ctx.newCDPSession(page);
+  await cdp.send('Profiler.enable');
+  await cdp.send('Profiler.setSamplingInterval', { interval: 200 });
+  await cdp.send('Profiler.start');
+  await page.goto(url);
+  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 30000 });
+  const { profile } = await cdp.send('Profiler.stop');
+  const first = await page.evaluate(() => window.__test.firstPlotMs);
+  await ctx.close();
+  const fns = new Map();
+  const areas = byArea(profile, lineSources(join(root, 'src', `${PAGE}.map`)), fns);
+  areas.delete('(idle)');
+  const busy = [...areas.values()].reduce((a, b) => a + b, 0);
+  console.log(`${root}: one load under a CPU profile of the main thread (0.2-ms samples), first plot at ${ms(first)}; ${ms(busy)} of samples not idle, by area:`);
+  console.log(top(areas, 24, 1));
+  console.log('  the script functions with the most self time:');
+  console.log(top(fns, 20, 1));
 }
 
 async function timeline(root, url) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Browser benchmark of the playground (a script, not a test):
-//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR] [--wall] [--raster]
+//   node web/bench/page-bench.mjs [--changes 20] [--warmup 5] [--loads 5] [--url '?query'] [--slider ID,ID] [--scroll ID] [--gap MS] [--height PX] [--settle MS] [--profile] [--root DIR] [--wall] [--raster] [--gpu]
 //   --scroll ID: scroll element ID into view first (e.g. fig-stability: the theory figures on screen);
 //   --gap MS: pause after each change's next frame (default 400: the idle work a change starts,
 //     the theory figures' own rerun among it, runs inside the change's window and is counted);
@@ -13,6 +13,8 @@
 //   --raster: only the canvas cost of one chart (pos-x, the x position chart at the top): in a fresh page, uPlot's redraw of
 //     it with the lines it has, forced to raster (getImageData of one pixel), as drawn, with 1-px lines, without the
 //     markers and with no lines (axes and grid), alternated over rounds (the software raster this machine has).
+//   --gpu: Chromium with a GPU as far as this machine can show one (SwiftShader: tests/chromium.mjs GPU_ARGS): the
+//     canvas drawing is recorded on the main thread and rastered in the GPU process, as on a machine with a GPU.
 // Builds web/dist, serves it on 127.0.0.1, and prints
 //   - navigation → first complete plot (performance.now() at the first `rotorlab:drawn` event, whose origin is navigation start)
 //   - per slider change (the page driven from here, one change at a time), median and p95 of:
@@ -34,6 +36,7 @@ import { launchChromium } from '../tests/chromium.mjs';
 import { build, PAGE } from '../build.mjs';
 import { startServer } from '../serve.mjs';
 import { instrument } from '../tests/inject.mjs';
+import { byArea, lineSources, top } from './profile.mjs';
 
 const arg = (name, def) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : def; };
 const CHANGES = Number(arg('--changes', 20));
@@ -48,11 +51,13 @@ const SETTLE = Number(arg('--settle', 1500));
 const PROFILE = process.argv.includes('--profile');
 const WALL = process.argv.includes('--wall');
 const RASTER = process.argv.includes('--raster');
+const GPU = process.argv.includes('--gpu');
 
 const ROOT = arg('--root', '');
 const root = ROOT || await build({ quiet: true });
 const server = await startServer({ root, port: 0 });
-const browser = await launchChromium();
+const bundleLines = lineSources(join(root, 'src', `${PAGE}.map`));
+const browser = await launchChromium({ gpu: GPU });
 const q = (xs, p) => { if (!xs.length) return NaN; const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.max(0, Math.ceil(p * s.length) - 1))]; };
 const f = (x) => `${x.toFixed(1)} ms`;
 const mp = (xs) => `median ${f(q(xs, 0.5))}, p95 ${f(q(xs, 0.95))}`;
@@ -106,58 +111,6 @@ async function changes(page, cdp, id, n, from) {
   return out;
 }
 
-// The profile's self time per change, by what it is: the modules of the page (by file), uPlot, the GC, native work.
-const AREAS = [
-  [/uPlot/, 'uPlot (its script: paths, canvas calls)'], [/charts\.js/, 'charts.js (time figures)'], [/path3d\.js/, '3-D view (path3d.js)'],
-  [/rbfmap\.js/, 'RBF map (rbfmap.js)'], [/law\.js/, 'the law in MathML (law.js)'], [/theory\.js|theorypage\.js/, 'theory panels (theory.js)'],
-  [/metrics\.js/, 'metrics tables (metrics.js)'], [/readable\.js|figures\.js|format\.js/, 'summaries, series (readable.js, figures.js)'],
-  [/core\.js|scheduler\.js|store\.js|state\.js|main\.js|sim\.js|views\.js|sidebar\.js|controls\.js/, 'core, scheduler, store, controls'],
-];
-// The page's bundle (src/page.js) named back to its modules: the module of each of its
-// lines, from the source map's first segment on the line.
-const B64 = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/';
-function lineSources(mapFile) {
-  let map;
-  try { map = JSON.parse(readFileSync(mapFile, 'utf8')); } catch { return null; }
-  const out = [];
-  let source = 0;
-  for (const line of map.mappings.split(';')) {
-    const seg = line.split(',')[0];
-    if (seg) {
-      // Base64 VLQ: the segment's fields are column, source, …; only the source delta is needed.
-      const fields = [];
-      let value = 0, shift = 0;
-      for (const ch of seg) {
-        const d = B64.indexOf(ch);
-        value += (d & 31) << shift;
-        if (d & 32) { shift += 5; continue; }
-        fields.push(value & 1 ? -(value >>> 1) : value >>> 1);
-        value = 0; shift = 0;
-      }
-      if (fields.length > 1) source += fields[1];
-    }
-    out.push(seg ? map.sources[source] : null);
-  }
-  return out;
-}
-const bundleLines = lineSources(join(root, 'src', `${PAGE}.map`));
-function byArea(profile, fns = new Map()) {
-  const self = new Map();
-  const dt = profile.timeDeltas;
-  const nodes = new Map(profile.nodes.map((nd) => [nd.id, nd]));
-  profile.samples.forEach((id, k) => {
-    const nd = nodes.get(id);
-    const { functionName } = nd.callFrame;
-    let { url } = nd.callFrame;
-    if (url.endsWith(`/src/${PAGE}`) && bundleLines?.[nd.callFrame.lineNumber]) url = url.replace(PAGE, bundleLines[nd.callFrame.lineNumber]);
-    const area = url ? (AREAS.find(([re]) => re.test(url))?.[1] ?? `other script (${url.split('/').pop()})`) : `(${functionName || 'native'})`.replace('((', '(').replace('))', ')');
-    self.set(area, (self.get(area) ?? 0) + (dt[k + 1] ?? 0) / 1000);
-    const where = url === nd.callFrame.url ? `${url.split('/').pop()}:${nd.callFrame.lineNumber + 1}` : `${url.split('/').pop()} (${PAGE}:${nd.callFrame.lineNumber + 1})`;
-    const fn = `${functionName || '(anonymous)'} ${where}`;
-    if (url) fns.set(fn, (fns.get(fn) ?? 0) + (dt[k + 1] ?? 0) / 1000);
-  });
-  return self;
-}
 // Self time of the trace's events on the page's main thread, by name.
 function traceSelf(trace) {
   const ev = JSON.parse(trace.toString()).traceEvents;
@@ -174,7 +127,6 @@ function traceSelf(trace) {
   }
   return self;
 }
-const top = (m, n, per) => [...m].filter(([, v]) => v / per >= 0.05).sort((a, b) => b[1] - a[1]).slice(0, n).map(([k, v]) => `    ${(v / per).toFixed(2).padStart(7)} ms  ${k}`).join('\n');
 
 /** In the page: ms per redraw + raster of chart `id`, per variant, over `rounds` alternated rounds of `n` each. */
 async function rasterCost({ id, rounds, n }) {
@@ -301,7 +253,7 @@ try {
       if (arg('--trace-out', '')) (await import('node:fs')).writeFileSync(`${arg('--trace-out')}-${slider}.json`, trace);
       console.log(`  profile of ${CHANGES} more changes (CPU profile at 0.1 ms, self time per change, by area):`);
       const fns = new Map();
-      console.log(top(byArea(profile, fns), 24, CHANGES));
+      console.log(top(byArea(profile, bundleLines, fns), 24, CHANGES));
       console.log('  the script functions with the most self time per change:');
       console.log(top(fns, 16, CHANGES));
       console.log('  trace, main thread, self time per change by event:');

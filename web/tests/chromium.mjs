@@ -7,5 +7,15 @@ import { chromium } from 'playwright-core';
 export const CHROMIUM = '/usr/bin/chromium';
 export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
-/** A browser started with those flags. */
-export const launchChromium = () => chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+/** The flags in place of --disable-gpu for a machine with a GPU, as far as one without can
+ * show it: ANGLE over SwiftShader, Chromium's CPU implementation of Vulkan, in the GPU
+ * process. Canvas, raster and compositing are then "hardware accelerated" (chrome://gpu),
+ * so a page's main thread records its canvas drawing and the GPU process rasters it, as on
+ * a machine with a GPU; the raster still takes CPU, on the GPU process's thread. */
+export const GPU_ARGS = ['--use-angle=swiftshader', '--enable-unsafe-swiftshader'];
+
+/** A browser started with those flags; `gpu`: with GPU_ARGS instead of --disable-gpu. */
+export const launchChromium = ({ gpu = false } = {}) => chromium.launch({
+  executablePath: CHROMIUM,
+  args: gpu ? [...CHROMIUM_ARGS.filter((a) => a !== '--disable-gpu'), ...GPU_ARGS] : CHROMIUM_ARGS,
+});
