@@ -34,14 +34,15 @@ export class ChartContext {
   constructor() {
     this.syncing = false; // a zoom being passed on to the other charts of its key
     this.chartsOf = new Map(); // sync key → its charts
-    this.watched = new Map(); // element → (onScreen) => void
+    this.watched = new Map(); // element → (onScreen, time) => void
     this.later = new Set(); // () => void: draws a chart off screen whose newest data waits
     this.io = typeof IntersectionObserver === 'undefined' ? null : new IntersectionObserver((entries) => {
-      for (const e of entries) this.watched.get(e.target)?.(e.isIntersecting);
+      for (const e of entries) this.watched.get(e.target)?.(e.isIntersecting, e.time);
     }, { rootMargin: `${MARGIN}px` });
   }
 
-  /** Calls `onScreen(boolean)` whenever `el` comes into view or leaves it (at once with true, without an observer). */
+  /** Calls `onScreen(boolean, time)` whenever `el` comes into view or leaves it (`time`: when the observer saw it,
+   * performance.now(); at once with true, without an observer). */
   watch(el, onScreen) {
     this.watched.set(el, onScreen);
     if (this.io) this.io.observe(el);
@@ -267,14 +268,18 @@ export class Figure {
       box.append(empty, readout);
       this.el.append(box);
       // next: the newest data, until drawn (the chart off screen); visible: null until the observer reports
-      const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0, next: null, visible: null };
+      // measuredAt: when update() last measured it (observer reports from before then are ignored)
+      const slot = { def: c, box, empty, readout, plot: null, sig: '', points: 0, next: null, visible: null, measuredAt: -Infinity };
       slot.drawLater = () => this.drawSlot(slot);
       onKeys(box, (key, e) => this.key(slot, key, e.shiftKey));
       return slot;
     });
     this.slots.forEach((slot, i) => {
       slot.i = i;
-      context.watch(slot.box, (on) => {
+      this.hold(slot);
+      context.watch(slot.box, (on, time) => {
+        // A report computed before the figure's first runs were placed is out of date.
+        if (time < slot.measuredAt) return;
         slot.visible = on;
         if (!on) return;
         if (this.pending) this.flush(); // the figure's newest runs (views.js makes it lazy)
@@ -312,9 +317,21 @@ export class Figure {
     return this.height + (i === this.slots.length - 1 ? 34 : 0);
   }
 
+  /**
+   * Holds chart `s`'s height on its box (none while it shows only its placeholder), so
+   * the page is laid out as it will be before the chart is drawn: nothing below moves
+   * when the charts come, and a chart that will be off screen is found so at the first
+   * runs and not drawn for the first plot.
+   */
+  hold(s) {
+    const v = s.empty.hidden ? `${this.heightOf(s.i)}px` : '';
+    if (s.box.style.minHeight !== v) s.box.style.minHeight = v;
+  }
+
   resize() {
     const w = this.width();
     this.slots.forEach((s, i) => {
+      this.hold(s);
       if (s.plot && (s.plot.width !== w || s.plot.height !== this.heightOf(i))) s.plot.setSize({ width: w, height: this.heightOf(i) });
     });
   }
@@ -369,6 +386,9 @@ export class Figure {
    * number of points per chart drawn now.
    */
   update(runs) {
+    // The observer's first report saw this figure without its summary and legend, so
+    // the first runs measure where the charts are now (as laid out, the heights held).
+    const measure = this.runs === null;
     this.runs = runs;
     if (this.describe) {
       const text = runs.length ? this.describe(runs) : '';
@@ -386,6 +406,12 @@ export class Figure {
         if (!legend.has(k)) legend.set(k, ser);
       }
       s.next = { list, runs };
+    }
+    // The legend before the charts, so the page is laid out as it will be when each is
+    // found on screen or not.
+    this.renderLegend([...legend.values()]);
+    for (const s of this.slots) {
+      if (measure) [s.visible, s.measuredAt] = [onScreen(s.box), performance.now()];
       if ((s.visible ?? onScreen(s.box)) !== false) {
         this.drawSlot(s);
         points[s.def.id] = s.points;
@@ -394,7 +420,6 @@ export class Figure {
         this.context.later.add(s.drawLater);
       }
     }
-    this.renderLegend([...legend.values()]);
     return points;
   }
 
@@ -416,11 +441,13 @@ export class Figure {
         s.points = 0;
         s.empty.textContent = s.def.empty ?? 'No data.';
         s.empty.hidden = false;
+        this.hold(s);
       }
       s.box.dataset.points = s.points; // what the page shows, for tests and embedders
       return;
     }
     s.empty.hidden = true;
+    this.hold(s);
     const rows = Math.max(...list.map((ser) => ser.data.length));
     const t = runs.reduce((a, r) => (r.columns.t.length > a.length ? r.columns.t : a), runs[0].columns.t);
     // Runs cut short by divergence are padded with gaps.

@@ -85,7 +85,7 @@ async function start(core) {
   $('version').textContent = `rotorlab ${page.version}`;
   const root = $('figures');
   const onCursor = (idx) => { for (const v of views) v.setMarker?.(idx); };
-  const theory = theoryViews({ page, charts: core.charts, onCursor, views: () => views, busy: () => scheduler.busy });
+  const theory = theoryViews({ page, charts: core.charts, onCursor, views: () => views, busy: () => scheduler.busy, drawn: () => flushIdle() });
   const ctx = { group, parent: root, onCursor, panel: $('metrics-panel'), ...theory.context };
   const wanted = s0.embed ? FIGURES.filter((f) => f.id === s0.fig) : FIGURES;
   const shown = [];

@@ -20,9 +20,10 @@ export const theoryBase = (runs) => runs.find((r) => r.ctl === 'proposed') ?? ru
  * Feeds the theory views. pool.run(ctl, config) runs a config; busy() says a batch
  * is running or waiting; views: the theory views (with .el and .setRuns(runs)).
  * shown(runs) after each draw; the views get the drawn runs with the proposed one
- * replaced by its theory run (the same config with theory.record and weights_every).
+ * replaced by its theory run (the same config with theory.record and weights_every);
+ * drawn() after the views take runs.
  */
-export function theoryFeed({ pool, busy, views, delay = 250 }) {
+export function theoryFeed({ pool, busy, views, drawn = () => {}, delay = 250 }) {
   let want = null; // { key, base, runs }
   let have = null; // { key, result }
   let timer = null;
@@ -41,6 +42,7 @@ export function theoryFeed({ pool, busy, views, delay = 250 }) {
     if (t && t === given) return;
     given = t;
     for (const v of views) v.setRuns(runs);
+    drawn();
   };
   const merged = () => want.runs.map((r) => (r === want.base ? have.result : r));
   function schedule(ms = delay) {

@@ -7,8 +7,9 @@ import { el } from './controls.js';
 import { theoryFeed } from './theory.js';
 import { percent } from './format.js';
 
-/** page: main.js's ({ cat, pool, controls, store }); charts: the core's ChartContext; views() → every view of the page. */
-export function theoryViews({ page, charts, onCursor, views, busy }) {
+/** page: main.js's ({ cat, pool, controls, store }); charts: the core's ChartContext; views() → every view of the page;
+ * drawn() after the theory views take a run (what they leave off screen is drawn when idle). */
+export function theoryViews({ page, charts, onCursor, views, busy, drawn }) {
   const { cat, pool, controls } = page;
   const owned = new Set();
   let law = null;
@@ -57,7 +58,7 @@ export function theoryViews({ page, charts, onCursor, views, busy }) {
           },
         });
       }
-      feed = theoryFeed({ pool, busy, views: [...owned] });
+      feed = theoryFeed({ pool, busy, views: [...owned], drawn });
     },
     owns: (v) => owned.has(v),
     shown: (runs) => feed?.shown(runs),

@@ -78,14 +78,39 @@ const quiet = async (page, ms = 1200) => {
   }
 };
 
+// The page's idle callbacks are held until released, so that what is off screen waits for sure.
+const holdIdle = () => {
+  const real = window.requestIdleCallback;
+  const held = [];
+  window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
+  window.__idle = { held, release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
+};
+
+test('the first plot draws only the charts on screen, which stay put when the others are drawn', async () => {
+  const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [holdIdle] });
+  // Each chart box: its top, whether it is within the observer's 40-px margin of the viewport, whether it has a chart.
+  const boxes = () => page.evaluate(() => [...document.querySelectorAll('.chart[data-chart]')].map((b) => {
+    const r = b.getBoundingClientRect();
+    return { id: b.dataset.chart, top: Math.round(r.top + scrollY), height: Math.round(r.height), near: r.bottom >= -40 && r.top <= innerHeight + 40, drawn: !!b.querySelector('.u-over') };
+  }));
+  const first = await boxes();
+  const drawn = first.filter((b) => b.drawn).map((b) => b.id);
+  assert.deepEqual(drawn, first.filter((b) => b.near).map((b) => b.id), 'drawn at first: the charts on screen');
+  assert.ok(drawn.length >= 3 && first.length > drawn.length + 4, JSON.stringify(first));
+  await page.evaluate(() => window.__idle.release());
+  await page.waitForFunction(() => !document.querySelector('.chart[data-stale]'), null, { timeout: 15000 });
+  const later = await boxes();
+  assert.ok(later.filter((b) => b.drawn).length > drawn.length, 'the others are drawn when the page is idle');
+  // Each box held its chart's height before the chart came, so the charts on screen
+  // stay where they were (what moves below is the figures' summaries, filled as they update).
+  assert.deepEqual(later.map((b) => [b.id, b.height]), first.map((b) => [b.id, b.height]), 'every chart box kept its height');
+  const at = (list) => list.filter((b) => drawn.includes(b.id)).map((b) => [b.id, b.top]);
+  assert.deepEqual(at(later), at(first), 'the charts drawn first did not move');
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('after a burst of slider changes every drawn line is the run’s column for the controls as they are, or its chart says it is updating', async () => {
-  // The page's idle callbacks are held until released, so that what is off screen waits for sure.
-  const holdIdle = () => {
-    const real = window.requestIdleCallback;
-    const held = [];
-    window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
-    window.__idle = { held, release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
-  };
   const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [holdIdle] });
   const sliders = ['pd-pos-kp-slider', 'proposed-pos-k1-slider'];
   // A burst: 16 changes, 0–40 ms apart, of both controllers' gains (a drag, and a second control).
@@ -121,7 +146,10 @@ test('after a burst of slider changes every drawn line is the run’s column for
     await page.locator(`#${id}`).scrollIntoViewIfNeeded();
     await page.waitForTimeout(150);
   }
-  await page.waitForFunction(() => !document.querySelector('[data-stale]'), null, { timeout: 15000 });
+  await page.waitForFunction(() => !document.querySelector('[data-stale]'), null, { timeout: 15000 }).catch(async (e) => {
+    const left = await page.evaluate(() => [...document.querySelectorAll('[data-stale]')].map((x) => x.dataset.chart ?? x.id));
+    throw new Error(`still marked as updating: ${left.join(', ')} (${e.message})`);
+  });
   const all = await page.evaluate(compareCharts);
   assert.equal(all.theory, true, 'the theory run was made');
   assert.deepEqual(all.charts.filter((c) => !c.ok || c.stale), [], 'every chart shows the newest runs');

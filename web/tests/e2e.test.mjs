@@ -211,6 +211,8 @@ test('RBF centres survive a count of 1; hints are described; plots zoom from the
 
 test('hovering a chart reads out t and every series there, on every synced chart', async () => {
   const { page, problems, close } = await open();
+  // u1 is below the fold: drawn once the page is idle, then it follows the cursor too.
+  await page.locator('[data-chart="u1"] .u-over').waitFor({ state: 'attached' });
   const over = page.locator('[data-chart="pos-x"] .u-over');
   const box = await over.boundingBox();
   await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
