@@ -3,8 +3,9 @@
 // `require('rotorlab')` and `import … from 'rotorlab'` each run scenario B and get the
 // CLI's digest, typed code compiles under `tsc --strict` with moduleResolution node16
 // and bundler (and misuse does not compile), the example tests pass with `node --test` and
-// with vitest, and a page that imports 'rotorlab' and 'rotorlab/embed', bundled by esbuild,
-// gets the same digest in Chromium and draws a <rotorlab-figure> that fires `rotorlab-run`.
+// with vitest, and a page that imports 'rotorlab' and 'rotorlab/embed', bundled by esbuild
+// and built by Vite, gets the same digest in Chromium and draws a <rotorlab-figure> that
+// fires `rotorlab-run`.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -211,42 +212,41 @@ test("under both runners the grader fails a student's gains that miss the task (
   assert.match(failed[0].failureMessages.join('\n'), /U1 saturated for 1\.9\d* s \(at most 1\.5 s\)/);
 });
 
-// The page as docs/package.md tells an esbuild user to make it: the bundle in a folder of
-// its own (app/), the package's pkg/, src/, vendor/ and style.css copied beside it, and
-// configure({ base }) pointing the element there (esbuild follows no new URL(…)). Without
-// configure() the element would look for its worker and Wasm beside the bundle's parent.
-test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs scenario B in Chromium with the CLI's digest and draws a figure that fires rotorlab-run", async () => {
-  const dist = path.join(project, 'dist');
-  const app = path.join(dist, 'app');
-  fs.writeFileSync(path.join(project, 'page.js'), [
-    "import * as rl from 'rotorlab';",
-    "import { configure } from 'rotorlab/embed';",
+// A page that imports 'rotorlab' and 'rotorlab/embed': it runs scenario B itself, and each
+// <rotorlab-figure> run is simulated again here (`configure`: the esbuild form, which says
+// where the package's files are, and tries the options configure() must refuse).
+const pageSource = ({ configure }) => [
+  "import * as rl from 'rotorlab';",
+  configure ? "import { configure } from 'rotorlab/embed';" : "import 'rotorlab/embed';",
+  ...(configure ? [
     'const refused = (o) => { try { configure(o); return null; } catch (e) { return e.message; } };',
     "window.refusals = [refused({ bse: '/' }), refused({ base: 42 }), refused({ base: 'http://[' })];",
     "configure({ base: new URL('./', import.meta.url) });",
-    "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
-    'document.body.dataset.digest = run.digest();',
-    'run.free();',
-    // The figure's run, and the same config simulated here: one result.
-    "document.addEventListener('rotorlab-run', (e) => {",
-    '  const again = rl.simulate(e.detail.config);',
-    '  window.runs.push({ ...e.detail, config: null, here: { digest: again.digest(), iae: again.iae } });',
-    '  again.free();',
-    "  window.late = refused({ base: '/elsewhere/' });",
-    '});',
-  ].join('\n'));
-  const esbuild = fromWeb('esbuild');
-  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: app, logLevel: 'silent' });
-  const pkg = path.join(project, 'node_modules/rotorlab');
-  for (const f of ['pkg', 'src', 'vendor', 'style.css']) fs.cpSync(path.join(pkg, f), path.join(app, f), { recursive: true });
-  fs.writeFileSync(path.join(dist, 'index.html'), [
-    '<!doctype html><link rel="icon" href="data:,"><script>window.runs = [];</script>',
-    '<body><rotorlab-figure id="f" fig="position" preset="B" controllers="proposed"></rotorlab-figure>',
-    '<script type="module" src="app/page.js"></script></body>',
-  ].join('\n'));
-  const bundle = fs.readFileSync(path.join(app, 'page.js'), 'utf8');
-  assert.ok(!/from ['"]rotorlab/.test(bundle), 'the package is inside the bundle');
-  assert.ok(bundle.includes('customElements.define("rotorlab-figure"'), 'the element is inside the bundle');
+  ] : []),
+  "const run = rl.simulate(rl.defaultConfig('B', 'proposed'));",
+  'document.body.dataset.digest = run.digest();',
+  'run.free();',
+  // The figure's run, and the same config simulated here: one result.
+  "document.addEventListener('rotorlab-run', (e) => {",
+  '  const again = rl.simulate(e.detail.config);',
+  '  window.runs.push({ ...e.detail, config: null, here: { digest: again.digest(), iae: again.iae } });',
+  '  again.free();',
+  ...(configure ? ["  window.late = refused({ base: '/elsewhere/' });"] : []),
+  '});',
+].join('\n');
+
+const pageHtml = (script) => [
+  '<!doctype html><link rel="icon" href="data:,"><script>window.runs = [];</script>',
+  '<body><rotorlab-figure id="f" fig="position" preset="B" controllers="proposed"></rotorlab-figure>',
+  `<script type="module" src="${script}"></script></body>`,
+].join('\n');
+
+/**
+ * Serves `dist` and opens it in Chromium: the page's run has the CLI's digest, the figure's
+ * run is its config's run and is drawn with both style sheets, nothing fails (no error, no
+ * failed request); then `more(page)`.
+ */
+async function checkPage(dist, more = async () => {}) {
   const server = await startServer({ root: dist, port: 0 });
   const browser = await fromWeb('playwright-core').chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
   try {
@@ -265,7 +265,33 @@ test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs
     assert.deepEqual(ev.metrics.iae, ev.here.iae);
     const points = await page.evaluate(() => document.getElementById('f').shadowRoot.querySelector('[data-chart="pos-x"]')?.dataset.points);
     assert.equal(points, '3000', 'the position figure drew the run');
-    assert.ok(await page.evaluate(() => document.getElementById('f').shadowRoot.querySelectorAll('link[rel=stylesheet]').length === 2));
+    const sheets = await page.evaluate(() => [...document.getElementById('f').shadowRoot.querySelectorAll('link[rel=stylesheet]')].map((l) => !!l.sheet));
+    assert.deepEqual(sheets, [true, true], "uPlot's and rotorlab's style sheets are loaded");
+    await more(page);
+    assert.deepEqual(problems, []);
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+}
+
+// The page as docs/package.md tells an esbuild user to make it: the bundle in a folder of
+// its own (app/), the package's pkg/, src/, vendor/ and style.css copied beside it, and
+// configure({ base }) pointing the element there (esbuild follows no new URL(…)). Without
+// configure() the element would look for its worker and Wasm beside the bundle's parent.
+test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs scenario B in Chromium with the CLI's digest and draws a figure that fires rotorlab-run", async () => {
+  const dist = path.join(project, 'dist');
+  const app = path.join(dist, 'app');
+  fs.writeFileSync(path.join(project, 'page.js'), pageSource({ configure: true }));
+  const esbuild = fromWeb('esbuild');
+  await esbuild.build({ absWorkingDir: project, entryPoints: ['page.js'], bundle: true, format: 'esm', platform: 'browser', outdir: app, logLevel: 'silent' });
+  const pkg = path.join(project, 'node_modules/rotorlab');
+  for (const f of ['pkg', 'src', 'vendor', 'style.css']) fs.cpSync(path.join(pkg, f), path.join(app, f), { recursive: true });
+  fs.writeFileSync(path.join(dist, 'index.html'), pageHtml('app/page.js'));
+  const bundle = fs.readFileSync(path.join(app, 'page.js'), 'utf8');
+  assert.ok(!/from ['"]rotorlab/.test(bundle), 'the package is inside the bundle');
+  assert.ok(bundle.includes('customElements.define("rotorlab-figure"'), 'the element is inside the bundle');
+  await checkPage(dist, async (page) => {
     // configure() names what it refuses, and is refused once the figures have started.
     assert.deepEqual(await page.evaluate(() => window.refusals), [
       'rotorlab configure: "bse" is not an option (the one option is base)',
@@ -273,9 +299,22 @@ test("a page importing 'rotorlab' and 'rotorlab/embed', bundled by esbuild, runs
       'rotorlab configure: base = "http://[": must be the URL of a folder (absolute, or relative to the page), or null',
     ]);
     assert.equal(await page.evaluate(() => window.late), 'rotorlab configure: the figures have started; call configure() before the first one starts');
-    assert.deepEqual(problems, []);
-  } finally {
-    await browser.close();
-    await server.close();
-  }
+  });
+});
+
+// The page as a Vite user makes it, with no configuration at all: Vite follows the
+// package's new URL(…, import.meta.url) forms, so it emits the Wasm, the worker and the
+// style sheets itself (Vite comes with vitest, pinned in web/package-lock.json).
+test("a page importing 'rotorlab' and 'rotorlab/embed', built by Vite with no configuration, runs scenario B in Chromium with the CLI's digest and draws a figure that fires rotorlab-run", async () => {
+  const src = path.join(project, 'vite-app');
+  const dist = path.join(project, 'dist-vite');
+  fs.mkdirSync(src);
+  fs.writeFileSync(path.join(src, 'page.js'), pageSource({ configure: false }));
+  fs.writeFileSync(path.join(src, 'index.html'), pageHtml('./page.js'));
+  const { build, version: viteVersion } = await import(fromWeb.resolve('vite'));
+  await build({ root: src, configFile: false, logLevel: 'silent', build: { outDir: dist, emptyOutDir: true } });
+  const emitted = fs.readdirSync(path.join(dist, 'assets'));
+  assert.ok(emitted.some((f) => /^rotorlab_bg-.*\.wasm$/.test(f)), `Vite ${viteVersion} emitted the Wasm: ${emitted}`);
+  assert.ok(emitted.some((f) => /^worker-.*\.js$/.test(f)), `Vite ${viteVersion} emitted the worker: ${emitted}`);
+  await checkPage(dist);
 });
