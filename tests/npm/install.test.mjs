@@ -242,9 +242,9 @@ const pageHtml = (script) => [
 ].join('\n');
 
 /**
- * Serves `dist` and opens it in Chromium: the page's run has the CLI's digest, the figure's
- * run is its config's run and is drawn with both style sheets, nothing fails (no error, no
- * failed request); then `more(page)`.
+ * Serves `dist` and opens it in Chromium: the page's run has the CLI's digest, the Wasm is
+ * fetched once for both entries, the figure's run is its config's run and is drawn with both
+ * style sheets, nothing fails (no error, no failed request); then `more(page)`.
  */
 async function checkPage(dist, more = async () => {}) {
   const server = await startServer({ root: dist, port: 0 });
@@ -255,9 +255,12 @@ async function checkPage(dist, more = async () => {}) {
     page.on('pageerror', (e) => problems.push(e.message));
     page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
     page.on('response', (r) => { if (r.status() >= 400) problems.push(`${r.status()} ${r.url()}`); });
+    const wasm = [];
+    page.on('request', (r) => { if (/\.wasm$/.test(new URL(r.url()).pathname)) wasm.push(r.url()); });
     await page.goto(server.url);
     await page.waitForFunction(() => document.body.dataset.digest && window.runs.length > 0, null, { timeout: 30000 });
     assert.equal(await page.evaluate(() => document.body.dataset.digest), cliDigest());
+    assert.equal(wasm.length, 1, `the Wasm is fetched once for both entries: ${wasm}`);
     const [ev] = await page.evaluate(() => window.runs);
     assert.equal(ev.group, null);
     assert.deepEqual(ev.runs.map((r) => r.ctl), ['proposed']);

@@ -38,20 +38,36 @@ export function startLoader(base = null) {
     if (base) return new Worker(workerUrl, { type: 'module' });
     return new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
   }
-  const compile = () => WebAssembly.compileStreaming(fetch(wasm)).catch(async (e) => {
-    if (e instanceof WebAssembly.CompileError) throw e;
-    // A server without application/wasm: compile from the bytes.
-    const r = await fetch(wasm);
-    if (!r.ok) throw new Error(`could not load ${wasm.origin === location.origin ? wasm.pathname : wasm.href} (HTTP ${r.status})`);
-    return WebAssembly.compile(await r.arrayBuffer());
-  });
   const loader = {
     module: WebAssembly.validate(new Uint8Array(SIMD_PROBE))
-      ? compile()
+      ? compileWasm(wasm)
       : Promise.reject(new Error('this browser does not run WebAssembly SIMD, which rotorlab needs: use Chrome or Edge 91, Firefox 89, Safari 16.4 or later')),
     makeWorker, // replaces a worker that failed
     workers: Array.from({ length: size }, makeWorker),
   };
   loader.module.catch(() => {}); // reported by whoever awaits it (core.js)
   return loader;
+}
+
+/**
+ * The module at `url`, compiled once per page: every caller with the same URL (the
+ * element's loader, and the package's `rotorlab` entry, which initialises the main
+ * thread's instance with it) gets the same WebAssembly.Module, fetched and compiled once.
+ * @param {URL} url
+ * @returns {Promise<WebAssembly.Module>}
+ */
+export function compileWasm(url) {
+  const cache = (globalThis[Symbol.for('rotorlab.wasm')] ??= new Map()); // href → Promise<Module>
+  if (!cache.has(url.href)) {
+    const p = WebAssembly.compileStreaming(fetch(url)).catch(async (e) => {
+      if (e instanceof WebAssembly.CompileError) throw e;
+      // A server without application/wasm: compile from the bytes.
+      const r = await fetch(url);
+      if (!r.ok) throw new Error(`could not load ${url.origin === location.origin ? url.pathname : url.href} (HTTP ${r.status})`);
+      return WebAssembly.compile(await r.arrayBuffer());
+    });
+    p.catch(() => cache.delete(url.href)); // a later caller tries again
+    cache.set(url.href, p);
+  }
+  return cache.get(url.href);
 }
