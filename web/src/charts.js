@@ -49,6 +49,14 @@ export class ChartContext {
     else onScreen(true);
   }
 
+  /** After `el` was measured by hand: the observer starts again from a fresh first report,
+   * since it reports only changes from what it last saw, which the measurement may contradict. */
+  rewatch(el) {
+    if (!this.io) return;
+    this.io.unobserve(el);
+    this.io.observe(el);
+  }
+
   /** The charts of sync key `key`. */
   group(key) {
     if (!this.chartsOf.has(key)) this.chartsOf.set(key, new Set());
@@ -108,11 +116,11 @@ export class ChartContext {
         more = step();
         last = performance.now() - t;
       } while (more && performance.now() - t0 + last <= slice && deadline.timeRemaining() > last);
-      if (more) timer = setTimeout(() => requestIdleCallback(idle, { timeout: 1000 }), 0);
+      if (more) timer = setTimeout(() => whenIdle(idle, { timeout: 1000 }), 0);
     };
     return () => {
       clearTimeout(timer);
-      timer = setTimeout(() => requestIdleCallback(idle, { timeout: 1000 }), quiet);
+      timer = setTimeout(() => whenIdle(idle, { timeout: 1000 }), quiet);
     };
   }
 
@@ -128,6 +136,11 @@ export class ChartContext {
     return true;
   }
 }
+
+/** requestIdleCallback, or where a browser has none (Safari), a task soon after with a 4-ms budget. */
+export const whenIdle = (fn, opts) => (typeof requestIdleCallback === 'function'
+  ? requestIdleCallback(fn, opts)
+  : setTimeout(() => { const t0 = performance.now(); fn({ didTimeout: false, timeRemaining: () => Math.max(0, 4 - (performance.now() - t0)) }); }, 1));
 
 // Whether `el` is within the observer's margin of the viewport: for a draw before the observer's first report.
 const MARGIN = 40;
@@ -318,13 +331,14 @@ export class Figure {
   }
 
   /**
-   * Holds chart `s`'s height on its box (none while it shows only its placeholder), so
+   * Holds chart `s`'s height on its box (none while it shows, or will show, only its placeholder), so
    * the page is laid out as it will be before the chart is drawn: nothing below moves
    * when the charts come, and a chart that will be off screen is found so at the first
    * runs and not drawn for the first plot.
    */
   hold(s) {
-    const v = s.empty.hidden ? `${this.heightOf(s.i)}px` : '';
+    const lines = s.next ? s.next.list.length > 0 : s.empty.hidden; // what it will show, or shows
+    const v = lines ? `${this.heightOf(s.i)}px` : '';
     if (s.box.style.minHeight !== v) s.box.style.minHeight = v;
   }
 
@@ -386,8 +400,8 @@ export class Figure {
    * number of points per chart drawn now.
    */
   update(runs) {
-    // The observer's first report saw this figure without its summary and legend, so
-    // the first runs measure where the charts are now (as laid out, the heights held).
+    // The observer may have seen this figure before its summary and legend came, so the
+    // first runs measure where the charts are now (as laid out, the heights held).
     const measure = this.runs === null;
     this.runs = runs;
     if (this.describe) {
@@ -406,12 +420,16 @@ export class Figure {
         if (!legend.has(k)) legend.set(k, ser);
       }
       s.next = { list, runs };
+      this.hold(s);
     }
     // The legend before the charts, so the page is laid out as it will be when each is
-    // found on screen or not.
+    // found on screen or not; every chart measured before any is drawn (one layout).
     this.renderLegend([...legend.values()]);
+    if (measure) {
+      for (const s of this.slots) [s.visible, s.measuredAt] = [onScreen(s.box), performance.now()];
+      for (const s of this.slots) this.context.rewatch(s.box);
+    }
     for (const s of this.slots) {
-      if (measure) [s.visible, s.measuredAt] = [onScreen(s.box), performance.now()];
       if ((s.visible ?? onScreen(s.box)) !== false) {
         this.drawSlot(s);
         points[s.def.id] = s.points;

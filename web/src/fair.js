@@ -10,6 +10,7 @@
 // the page says whether it equals the shipped one.
 import * as rl from '../pkg/rotorlab.js';
 import { el } from './controls.js';
+import { whenIdle } from './charts.js';
 import { fixed, num } from './format.js';
 import { runTuner } from './tunerun.js';
 
@@ -114,7 +115,7 @@ export function buildFair(root, { pool, url = new URL('../data/fair.json', impor
     shipped = { text, report };
     const same = report.version === rl.version();
     // Drawn when the page is idle: the main figures' first runs come first.
-    await new Promise((ok) => requestIdleCallback(ok, { timeout: 2000 }));
+    await new Promise((ok) => whenIdle(ok, { timeout: 2000 }));
     meta.textContent = `Shipped with this build: rotorlab ${report.version}${same ? '' : ` (this page is rotorlab ${rl.version()})`}, ${report.options.budget} evaluations per controller, seed ${report.options.seed}; data/fair.json, digest ${fnv1a64(text)} (64-bit FNV-1a of the file).`;
     if (!job) show(report); // a recompute started meanwhile shows its own
     emit({ state: 'shown', version: report.version, budget: report.options.budget });

@@ -110,6 +110,16 @@ test('the first plot draws only the charts on screen, which stay put when the ot
   await close();
 });
 
+test('without requestIdleCallback (Safari has none), the charts off screen are drawn when the page is idle', async () => {
+  const noIdle = () => { window.requestIdleCallback = undefined; };
+  const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [noIdle] });
+  await page.waitForFunction(() => !document.querySelector('.chart[data-stale]'), null, { timeout: 15000 });
+  const idle = await page.evaluate(compareCharts);
+  assert.deepEqual(idle.charts.filter((c) => !c.ok), [], 'every time chart shows the newest runs');
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('after a burst of slider changes every drawn line is the run’s column for the controls as they are, or its chart says it is updating', async () => {
   const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [holdIdle] });
   const sliders = ['pd-pos-kp-slider', 'proposed-pos-k1-slider'];
