@@ -72,10 +72,10 @@ writeFileSync(join(out, 'index.js'), [
   '// rotorlab for bundlers and pages: the web build, initialised here, so that an import',
   '// gives a ready module (no init() to call). The Wasm is fetched from pkg/ beside this',
   '// file; a bundler that follows new URL(…, import.meta.url) emits it with the bundle.',
-  "// Compiled by the element's loader, so that a page that also uses 'rotorlab/embed'",
-  '// fetches and compiles it once.',
+  "// Compiled as the element's loader compiles it (src/wasm.js), so that a page that also",
+  "// uses 'rotorlab/embed' fetches and compiles it once.",
   "import init from './pkg/rotorlab.js';",
-  "import { compileWasm } from './src/loader.js';",
+  "import { compileWasm } from './src/wasm.js';",
   '',
   "await init({ module_or_path: await compileWasm(new URL('./pkg/rotorlab_bg.wasm', import.meta.url)) });",
   '',
@@ -111,7 +111,7 @@ copy(join(web, 'node_modules/uplot/dist/uPlot.min.css'), 'vendor/uPlot.min.css')
 copy(join(web, 'node_modules/uplot/LICENSE'), 'vendor/uPlot.LICENSE');
 copy(join(web, 'style.css'), 'style.css');
 copy(join(web, 'rotorlab-embed.d.ts'), 'rotorlab-embed.d.ts');
-if (!element.has('src/loader.js')) throw new Error('package.mjs: index.js imports src/loader.js, which the element no longer brings');
+if (!element.has('src/wasm.js')) throw new Error('package.mjs: index.js imports src/wasm.js, which the element no longer brings');
 for (const a of assets) if (!existsSync(join(out, a))) throw new Error(`package.mjs: the element names ${a} (new URL), which the package does not hold`);
 
 copy(join(root, 'LICENSE-MIT'), 'LICENSE-MIT');

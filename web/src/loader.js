@@ -5,7 +5,9 @@
 // literal forms below are what they look for). Given `base`, the URL of a folder laid
 // out as the hosted one (pkg/, src/: the built folder, or the npm package's), they
 // are found there instead: for a bundler that follows neither (esbuild), whose bundle
-// has its own import.meta.url. No imports, so boot.js starts it at once.
+// has its own import.meta.url. It imports only wasm.js (which imports nothing; the
+// page preloads both), so boot.js starts it at once.
+import { compileWasm } from './wasm.js';
 
 /** The module uses 128-bit SIMD. A 29-byte module whose function returns a v128
  * (i8x16.splat of 0) validates only where the browser supports it. */
@@ -49,25 +51,3 @@ export function startLoader(base = null) {
   return loader;
 }
 
-/**
- * The module at `url`, compiled once per page: every caller with the same URL (the
- * element's loader, and the package's `rotorlab` entry, which initialises the main
- * thread's instance with it) gets the same WebAssembly.Module, fetched and compiled once.
- * @param {URL} url
- * @returns {Promise<WebAssembly.Module>}
- */
-export function compileWasm(url) {
-  const cache = (globalThis[Symbol.for('rotorlab.wasm')] ??= new Map()); // href → Promise<Module>
-  if (!cache.has(url.href)) {
-    const p = WebAssembly.compileStreaming(fetch(url)).catch(async (e) => {
-      if (e instanceof WebAssembly.CompileError) throw e;
-      // A server without application/wasm: compile from the bytes.
-      const r = await fetch(url);
-      if (!r.ok) throw new Error(`could not load ${url.origin === location.origin ? url.pathname : url.href} (HTTP ${r.status})`);
-      return WebAssembly.compile(await r.arrayBuffer());
-    });
-    p.catch(() => cache.delete(url.href)); // a later caller tries again
-    cache.set(url.href, p);
-  }
-  return cache.get(url.href);
-}
