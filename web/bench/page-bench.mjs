@@ -30,7 +30,6 @@
 //   - and the targets' ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
 //     figure on screen), input → next frame p95 ≤ slowest run + 16 ms.
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
-import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchChromium } from '../tests/chromium.mjs';
 import { build, PAGE } from '../build.mjs';
