@@ -54,6 +54,8 @@ test('scrubbing the shared cursor moves the RBF map and the quadrotor; the mapâ€
   const { page, problems, close } = await open();
   await theoryShown(page, '#fig-rbfmap');
   await page.waitForFunction(() => document.querySelector('canvas.rbfmap')?.dataset.t);
+  // The 3-D view is off screen here: drawn when the page is idle (it keeps the cursor until then).
+  await page.waitForFunction(() => document.querySelector('canvas.path3d')?.dataset.quads);
   const state = () => page.evaluate(() => ({
     mapT: Number(document.querySelector('canvas.rbfmap').dataset.t), snap: Number(document.querySelector('canvas.rbfmap').dataset.snapshot),
     quadT: Number(document.querySelector('canvas.path3d').dataset.quadT), quads: Number(document.querySelector('canvas.path3d').dataset.quads),
