@@ -16,7 +16,7 @@ import { fileURLToPath } from 'node:url';
 const here = dirname(fileURLToPath(import.meta.url));
 export const STANDALONE = 'rotorlab-standalone.html';
 // bytes: 1 MB until the tuner came into the module (406 662 bytes of Wasm gzip
-// then, base64 in here; 394 948 now, for a page of 1 073 345 bytes).
+// then, base64 in here; 394 948 now, for a page of 1 076 948 bytes).
 export const BUDGET = 1_100_000;
 const ENTRY = 'src/main.js';
 // The data files the page fetches, held as text.

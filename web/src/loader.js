@@ -50,4 +50,3 @@ export function startLoader(base = null) {
   loader.module.catch(() => {}); // reported by whoever awaits it (core.js)
   return loader;
 }
-
