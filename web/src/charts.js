@@ -158,16 +158,48 @@ export function stale(el, on, figure = false) {
   if (figure) el.setAttribute('aria-busy', String(on));
 }
 
-/** Whether uPlot data `a` and `b` hold the same columns, value for value (Object.is). */
-function sameData(a, b) {
-  if (a.length !== b.length) return false;
-  for (let k = 0; k < a.length; k++) {
-    const x = a[k], y = b[k];
-    if (x === y) continue;
-    if (!x || !y || x.length !== y.length) return false;
-    for (let i = 0; i < x.length; i++) if (!Object.is(x[i], y[i])) return false;
-  }
+/** Whether columns `x` and `y` hold the same values (Object.is). */
+function sameColumn(x, y) {
+  if (x === y) return true;
+  if (!x || !y || x.length !== y.length) return false;
+  for (let i = 0; i < x.length; i++) if (!Object.is(x[i], y[i])) return false;
   return true;
+}
+
+/**
+ * uPlot data `next`, with each column that holds the same values as `drawn`'s replaced
+ * by `drawn`'s own array (so keptLinear knows its line is unchanged); `drawn` itself
+ * when every column is the same.
+ */
+function keepSame(drawn, next) {
+  let same = drawn.length === next.length;
+  const data = next.map((col, k) => {
+    if (sameColumn(drawn[k], col)) return drawn[k];
+    same = false;
+    return col;
+  });
+  return same ? drawn : data;
+}
+
+/**
+ * A series' line paths, from uPlot's own builder (the one it uses by default), kept
+ * while everything they are built from is the same: the time and value arrays (the
+ * same arrays: keepSame), the window drawn, both scales and the plot box. uPlot
+ * rebuilds every series' paths on setData, so without this a change of one controller
+ * would rebuild the unchanged lines of the others too. The kept paths are the ones the
+ * builder would return, so the pixels are the same.
+ */
+function keptLinear() {
+  const build = uPlot.paths.linear();
+  let kept = null;
+  const paths = (u, i, i0, i1) => {
+    const x = u.scales.x, y = u.scales[u.series[i].scale], b = u.bbox;
+    const key = [u.data[0], u.data[i], i0, i1, x.min, x.max, y.min, y.max, b.left, b.top, b.width, b.height];
+    paths.kept = !!kept?.key.every((v, j) => v === key[j]); // whether the last draw kept them (for tests)
+    if (!paths.kept) kept = { key, paths: build(u, i, i0, i1) };
+    return kept.paths;
+  };
+  return paths;
 }
 
 /** Writes t and each series' value at the cursor into `el` (hidden off the plot). */
@@ -473,8 +505,10 @@ export class Figure {
     s.list = list;
     const sig = list.map((ser) => `${ser.label}|${ser.stroke}|${ser.dash}|${ser.marker}`).join(';');
     if (s.plot && s.sig === sig) {
-      // The same lines with the same values (a run from the cache, a change elsewhere): nothing to redraw.
-      if (!sameData(s.plot.data, data)) s.plot.setData(data);
+      // The same lines: each column with the same values as drawn stays the array drawn, so its
+      // paths are kept (keptLinear); when all do (a run from the cache, a change elsewhere), nothing is redrawn.
+      const kept = keepSame(s.plot.data, data);
+      if (kept !== s.plot.data) s.plot.setData(kept);
     } else {
       s.plot?.destroy();
       this.charts.delete(s.plot);
@@ -517,7 +551,7 @@ export class Figure {
         { ...axisStyle, label: last ? 't (s)' : undefined, labelSize: last ? 24 : 0, size: last ? 40 : 30 },
         { ...axisStyle, label: def.y, labelSize: 22, size: axisSize, ...(def.log && { values: (u, splits) => splits.map(logTick) }) },
       ],
-      series: [{ label: 't' }, ...list.map((ser) => ({ label: ser.label, stroke: ser.stroke, width: ser.width, dash: ser.dash, points: { show: false } }))],
+      series: [{ label: 't' }, ...list.map((ser) => ({ label: ser.label, stroke: ser.stroke, width: ser.width, dash: ser.dash, points: { show: false }, paths: keptLinear() }))],
       hooks: {
         setScale: [(u, key) => {
           const ctx = fig.context;

@@ -120,6 +120,54 @@ test('without requestIdleCallback (Safari has none), the charts off screen are d
   await close();
 });
 
+// In the page: each chart on screen drawn again with every line's paths built afresh by uPlot's
+// own builder, against the pixels it shows. Returns { charts, kept, differ }: the charts compared,
+// the lines they had drawn from kept paths, and the ids of the charts whose pixels changed.
+async function keptPixels() {
+  const { default: uPlot } = await import('/vendor/uPlot.esm.js'); // the page's uPlot module
+  const out = { charts: 0, kept: 0, differ: [] };
+  for (const u of window.__test.plots) {
+    const box = u.root.closest('[data-chart]');
+    if (!u.root.isConnected || 'stale' in box.dataset) continue;
+    const r = box.getBoundingClientRect();
+    if (r.bottom < 0 || r.top > innerHeight) continue;
+    const { width, height } = u.ctx.canvas;
+    const before = u.ctx.getImageData(0, 0, width, height).data;
+    const own = u.series.map((s) => s.paths);
+    out.kept += own.filter((p) => p?.kept).length;
+    u.series.forEach((s, i) => { if (i > 0) s.paths = uPlot.paths.linear(); });
+    u.redraw(true);
+    await new Promise((go) => setTimeout(go)); // uPlot draws in a microtask
+    const after = u.ctx.getImageData(0, 0, width, height).data;
+    u.series.forEach((s, i) => { s.paths = own[i]; });
+    u.redraw(true);
+    await new Promise((go) => setTimeout(go));
+    out.charts++;
+    if (before.some((v, i) => v !== after[i])) out.differ.push(box.dataset.chart);
+  }
+  return out;
+}
+
+test('a line left unchanged by a change keeps its paths, and draws the pixels uPlot would build afresh', async () => {
+  const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true });
+  await quiet(page, 600);
+  let kept = 0;
+  // A proposed gain leaves PD's lines and the references as they were, a PD gain the proposed
+  // lines and the references; the scales move with some of the changes and not with others.
+  const steps = [['proposed', 0.35], ['pd', 0.6], ['proposed', 0.62], ['pd', 0.3], ['proposed', 0.41], ['pd', 0.75], ['proposed', 0.8]];
+  for (const [ctl, x] of steps) {
+    await move(page, ctl === 'pd' ? 'pd-pos-kp-slider' : 'proposed-pos-k1-slider', x);
+    await quiet(page, 600);
+    const r = await page.evaluate(keptPixels);
+    assert.ok(r.charts >= 3, `charts on screen compared: ${r.charts}`);
+    assert.deepEqual(r.differ, [], 'the kept paths draw the same pixels as paths built afresh');
+    kept += r.kept;
+  }
+  assert.ok(kept >= steps.length, `lines drawn from kept paths over the changes: ${kept}`);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('after a burst of slider changes every drawn line is the run’s column for the controls as they are, or its chart says it is updating', async () => {
   const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [holdIdle] });
   const sliders = ['pd-pos-kp-slider', 'proposed-pos-k1-slider'];
