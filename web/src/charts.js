@@ -184,7 +184,8 @@ function keepSame(drawn, next) {
 /**
  * A series' line paths, from uPlot's own builder (the one it uses by default), kept
  * while everything they are built from is the same: the time and value arrays (the
- * same arrays: keepSame), the window drawn, both scales and the plot box. uPlot
+ * same arrays: keepSame), the window drawn, both scales, the plot box and the pixel
+ * ratio and size it is drawn at (the builder thins a dense line by pixel). uPlot
  * rebuilds every series' paths on setData, so without this a change of one controller
  * would rebuild the unchanged lines of the others too. The kept paths are the ones the
  * builder would return, so the pixels are the same.
@@ -194,7 +195,7 @@ function keptLinear() {
   let kept = null;
   const paths = (u, i, i0, i1) => {
     const x = u.scales.x, y = u.scales[u.series[i].scale], b = u.bbox;
-    const key = [u.data[0], u.data[i], i0, i1, x.min, x.max, y.min, y.max, b.left, b.top, b.width, b.height];
+    const key = [u.data[0], u.data[i], i0, i1, x.min, x.max, y.min, y.max, b.left, b.top, b.width, b.height, devicePixelRatio, u.width, u.height];
     paths.kept = !!kept?.key.every((v, j) => v === key[j]); // whether the last draw kept them (for tests)
     if (!paths.kept) kept = { key, paths: build(u, i, i0, i1) };
     return kept.paths;

@@ -142,6 +142,7 @@ async function keptPixels() {
     u.series.forEach((s, i) => { s.paths = own[i]; });
     u.redraw(true);
     await new Promise((go) => setTimeout(go));
+    for (const p of own) if (p) p.kept = undefined; // counted again only when a change draws the chart
     out.charts++;
     if (before.some((v, i) => v !== after[i])) out.differ.push(box.dataset.chart);
   }
