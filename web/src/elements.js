@@ -47,6 +47,9 @@ class App {
     this.figures = core.figures;
     this.groups = new Map(); // name → the core's Group, with .first (its first figure's attributes) and .views
     this.anon = 0;
+    // Every figure's view; what is off screen is drawn when the page is idle (or when it comes into view).
+    this.views = [];
+    this.flushIdle = core.charts.idleFlusher(this.views, () => [...this.groups.values()].some((g) => g.scheduler.busy));
   }
 
   /** parseQuery over element attributes (named as the element names them). */
@@ -146,6 +149,7 @@ class View {
     this.renderMessages([]);
     this.controls.sync(group.store.get().config);
     group.views.add(this);
+    if (this.view) app.views.push(this.view);
     const s = group.store.get();
     if (s.shown) this.ran(s, { type: 'ran', gen: s.shown.gen, runs: s.shown.runs, messages: s.messages.run });
   }
@@ -184,6 +188,7 @@ class View {
     this.renderMessages(s.messages.run);
     if (!a.runs) return;
     this.view?.setRuns(a.runs);
+    this.app.flushIdle();
     this.host.dataset.gen = String(a.gen);
     const detail = { group: this.group.name, ...this.group.detail(a.runs, s) };
     this.host.dispatchEvent(new CustomEvent('rotorlab-run', { detail, bubbles: true, composed: true }));

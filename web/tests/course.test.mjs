@@ -106,6 +106,47 @@ test('five <rotorlab-figure>s in two groups on another origin: one module, one r
   await close();
 });
 
+test('a figure off screen follows its group when the page is idle, without coming into view', async () => {
+  // The page's idle callbacks are held until released, so that what is off screen waits for sure.
+  const holdIdle = () => {
+    const real = window.requestIdleCallback;
+    const held = [];
+    window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
+    window.__idle = { release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
+  };
+  const { page, problems, close } = await openPage(env.browser, figuresUrl(), { width: 1280, height: 500, init: [holdIdle] });
+  for (const id of ['a1', 'a2', 'a3']) {
+    await page.locator(`#${id}`).scrollIntoViewIfNeeded();
+    await page.waitForFunction((i) => window.__test.runs.some((r) => r.id === i), id, { timeout: 20000 });
+  }
+  await page.evaluate(() => window.__idle.release());
+  await page.evaluate(() => window.scrollTo(0, 0));
+  // a2 (U1) is below the fold; its charts' state, read from its shadow root.
+  const a2 = () => page.evaluate(() => {
+    const f = document.getElementById('a2');
+    return { top: Math.round(f.getBoundingClientRect().top), stale: f.shadowRoot.querySelectorAll('[data-stale]').length, gen: f.dataset.gen, points: Number(f.shadowRoot.querySelector('[data-chart="u1"]')?.dataset.points) };
+  });
+  await page.waitForFunction(() => !document.getElementById('a2').shadowRoot.querySelector('[data-stale]'), null, { timeout: 15000 });
+  const before = await a2();
+  assert.ok(before.top > 540, `a2 is off screen: its top at ${before.top} px`);
+  await page.evaluate(holdIdle);
+  const n = await page.evaluate(() => window.__test.runs.length);
+  const slider = page.locator('#a1 #rl-proposed-z-k1-slider');
+  await slider.focus();
+  await page.keyboard.press('ArrowRight');
+  await page.waitForFunction((k) => window.__test.runs.length >= k + 3, n);
+  const waiting = await a2();
+  assert.notEqual(waiting.gen, before.gen, 'a2 has the new runs');
+  assert.ok(waiting.stale > 0, 'off screen, it says it is updating until it is drawn');
+  await page.evaluate(() => window.__idle.release());
+  await page.waitForFunction(() => !document.getElementById('a2').shadowRoot.querySelector('[data-stale]'), null, { timeout: 15000 });
+  const idle = await a2();
+  assert.equal(idle.points, 3000, 'drawn');
+  assert.equal(await page.evaluate(() => window.scrollY), 0, 'without coming into view');
+  assert.deepEqual(problems, []);
+  await close();
+});
+
 test('bad attributes get a message naming the attribute, the value and what is allowed', async () => {
   const { page, close } = await open(`${env.extra.pages.url}figures.html`);
   await page.evaluate((src) => {
