@@ -30,7 +30,15 @@ async function open(query = '') {
   return p;
 }
 
-const until = (page, state, n = 1) => page.waitForFunction(([s, k]) => window.__study.filter((e) => e.state === s).length >= k, [state, n], { timeout: 60000 });
+// Until `n` events of `state`; on a timeout, the error says what the panel did and showed.
+const until = (page, state, n = 1) => page.waitForFunction(([s, k]) => window.__study.filter((e) => e.state === s).length >= k, [state, n], { timeout: 60000 }).catch(async (e) => {
+  const seen = await page.evaluate(() => ({
+    events: window.__study.map((x) => `${x.state}${x.runs != null ? ` ${x.done ?? ''}/${x.runs}` : ''}${x.message ? `: ${x.message}` : ''}`),
+    status: document.getElementById('study-status')?.textContent,
+    messages: window.__test.messages(),
+  })).catch(() => null);
+  throw new Error(`waiting for ${n} “${state}” event(s): ${e.message}; the panel: ${JSON.stringify(seen)}`);
+});
 const events = (page) => page.evaluate(() => window.__study);
 
 /** Puts `spec` in the panel's JSON field and presses Run. */
