@@ -21,12 +21,12 @@ const MC = {
 };
 const BIG = { scenario: 'B', controllers: ['proposed'], set: { duration: 30 }, sweep: [{ path: 'controller.proposed.gains.z.k1', linspace: [0.5, 5, 21] }, { path: 'controller.proposed.gains.z.k2', linspace: [0.5, 5, 21] }] };
 
-async function open(query = '') {
+async function open(query = '', init = []) {
   const recordStudy = () => {
     window.__study = [];
     addEventListener('rotorlab:study', (e) => window.__study.push({ ...e.detail, at: performance.now() }));
   };
-  const p = await openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [recordStudy], drawn: true, drawnTimeout: 20000 });
+  const p = await openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [recordStudy, ...init], drawn: true, drawnTimeout: 20000 });
   return p;
 }
 
@@ -150,6 +150,28 @@ test('cancel stops a running study within 0.1 s; bad input shows the core\'s mes
     assert.equal(text, last.message);
     assert.equal(await page.locator('.study-maps canvas').count(), shown, 'the plots shown stay');
   }
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('a study started again while it runs replaces the panel\'s workers and leaves none behind', async () => {
+  // Every worker the page makes, and every one it ends.
+  const countWorkers = () => {
+    window.__workers = { made: 0, ended: 0 };
+    const W = window.Worker;
+    const end = W.prototype.terminate;
+    W.prototype.terminate = function () { window.__workers.ended++; return end.call(this); };
+    window.Worker = class extends W { constructor(...a) { super(...a); window.__workers.made++; } };
+  };
+  const { page, problems, close } = await open('', [countWorkers]);
+  const live = () => page.evaluate(() => window.__workers.made - window.__workers.ended);
+  await runSpec(page, BIG);
+  await until(page, 'progress', 2);
+  const running = await live(); // the page's and the panel's
+  await page.click('#study-run'); // the same study again: the running one is cancelled
+  await until(page, 'done');
+  assert.equal((await events(page)).find((e) => e.state === 'done').runs, 441);
+  assert.equal(await live(), running, 'as many workers as before the restart');
   assert.deepEqual(problems, []);
   await close();
 });
