@@ -99,7 +99,7 @@ export class ChartContext {
   idleFlusher(views, busy, { quiet = 600, slice = 4 } = {}) {
     let timer = null;
     const step = () => {
-      const v = views.find((x) => x.pending);
+      const v = views.find((x) => x.pending && x.el?.isConnected !== false); // a figure taken out of the page waits
       if (v) return v.flush(), true;
       const draw = this.later.values().next().value;
       if (!draw) return false;

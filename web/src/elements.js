@@ -186,9 +186,9 @@ class View {
 
   ran(s, a) {
     this.renderMessages(s.messages.run);
+    this.app.flushIdle(); // after every batch: the idle drawing waits while any group's runs are on their way
     if (!a.runs) return;
     this.view?.setRuns(a.runs);
-    this.app.flushIdle();
     this.host.dataset.gen = String(a.gen);
     const detail = { group: this.group.name, ...this.group.detail(a.runs, s) };
     this.host.dispatchEvent(new CustomEvent('rotorlab-run', { detail, bubbles: true, composed: true }));

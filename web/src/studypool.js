@@ -18,7 +18,6 @@ export class StudyPool {
     this.job = null; // the study being run
     this.keys = new WeakMap(); // spec → its key
     this.nextKey = 1;
-    this.starting = null; // the workers' start while the module is awaited (warm)
   }
 
   /** The key of `spec` (the same object: the same key). */
@@ -27,18 +26,15 @@ export class StudyPool {
     return this.keys.get(spec);
   }
 
-  /**
-   * Starts (or returns) the workers; resolves when all are ready. Callers that come
-   * while the module is awaited share one start (each used to start a set of its own,
-   * and the sets but the last were never ended: a study restarted while it ran left
-   * two idle workers behind).
-   */
-  warm() {
-    this.starting ??= (async () => {
+  /** Starts (or returns) the workers; resolves when all are ready. */
+  async warm() {
+    if (!this.slots.length) {
       const module = await this.module;
+      // Another caller may have started them while the module was awaited (cancel()'s
+      // warm and the next run's): a second set would never be ended.
       if (!this.slots.length) this.slots = Array.from({ length: this.size }, () => this.spawn(module));
-    })().finally(() => { this.starting = null; });
-    return this.starting.then(() => Promise.all(this.slots.map((s) => s.ready)));
+    }
+    return Promise.all(this.slots.map((s) => s.ready));
   }
 
   spawn(module) {

@@ -130,6 +130,7 @@ test('a figure off screen follows its group when the page is idle, without comin
   const before = await a2();
   assert.ok(before.top > 540, `a2 is off screen: its top at ${before.top} px`);
   await page.evaluate(holdIdle);
+  await page.waitForTimeout(1200); // an idle callback asked for before the hold has run (their timeout is 1 s)
   const n = await page.evaluate(() => window.__test.runs.length);
   const slider = page.locator('#a1 #rl-proposed-z-k1-slider');
   await slider.focus();

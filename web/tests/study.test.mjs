@@ -168,9 +168,12 @@ test('a study started again while it runs replaces the panel\'s workers and leav
   await runSpec(page, BIG);
   await until(page, 'progress', 2);
   const running = await live(); // the page's and the panel's
-  await page.click('#study-run'); // the same study again: the running one is cancelled
+  await page.click('#study-run'); // the same study again: the running one is cancelled, its workers ended
   await until(page, 'done');
-  assert.equal((await events(page)).find((e) => e.state === 'done').runs, 441);
+  const ev = await events(page);
+  assert.deepEqual(ev.filter((e) => e.state === 'started' || e.state === 'done').map((e) => e.state), ['started', 'started', 'done'], 'the first study was still running when it was started again');
+  assert.equal(ev.find((e) => e.state === 'done').done, 441, 'every run of the second came back');
+  assert.ok(await page.evaluate(() => window.__workers.ended) >= 1, 'the running study\'s workers were ended');
   assert.equal(await live(), running, 'as many workers as before the restart');
   assert.deepEqual(problems, []);
   await close();
