@@ -27,6 +27,8 @@
 //       the run times of the controllers re-simulated for it (the workers' own timing of each result that arrived
 //         between the input and the draw; the theory run is listed apart) and the slowest of them;
 //       next frame − slowest run: what the page adds to the simulation;
+//   - per slider, the page's idle callbacks during its changes (the drawing of what is off screen, in slices
+//     that start no new step after 4 ms): how many, the time of each (wall clock), and how many took over 4 ms;
 //   - and the targets' ratios read from these: main-thread time ≤ 8 ms (top of the page) or ≤ 25 ms (every
 //     figure on screen), input → next frame p95 ≤ slowest run + 16 ms.
 // It reads the page through its events (and the workers' run times) with the init script of tests/inject.mjs.
@@ -61,6 +63,21 @@ const q = (xs, p) => { if (!xs.length) return NaN; const s = [...xs].sort((a, b)
 const f = (x) => `${x.toFixed(1)} ms`;
 const mp = (xs) => `median ${f(q(xs, 0.5))}, p95 ${f(q(xs, 0.95))}`;
 const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+
+/** In the page, before its scripts: each idle callback's time (window.__idleMs, wall clock). */
+function timeIdle() {
+  const real = window.requestIdleCallback;
+  window.__idleMs = [];
+  if (!real) return;
+  window.requestIdleCallback = (fn, opts) => real((deadline) => {
+    const t0 = performance.now();
+    try {
+      fn(deadline);
+    } finally {
+      window.__idleMs.push(performance.now() - t0);
+    }
+  }, opts);
+}
 
 /** One slider change in the page: resolves when its batch is drawn and the next frame has come. */
 function change({ id, i }) {
@@ -192,6 +209,7 @@ try {
     const ctx = await browser.newContext({ viewport: { width: 1440, height: HEIGHT } });
     page = await ctx.newPage();
     await instrument(page, { wrap: false });
+    await page.addInitScript(timeIdle);
     await page.goto(server.url + QUERY);
     await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 20000 });
     firsts.push(await page.evaluate(() => window.__test.firstPlotMs));
@@ -223,7 +241,9 @@ try {
   for (const slider of SLIDERS) {
     if (!(await page.evaluate((id) => !!document.getElementById(id), slider))) { console.log(`${slider}: no such slider`); continue; }
     await changes(page, cdp, slider, WARMUP, 0);
+    await page.evaluate(() => window.__idleMs.splice(0));
     const res = await changes(page, cdp, slider, CHANGES, WARMUP);
+    const idle = await page.evaluate(() => window.__idleMs.splice(0));
     const col = (k) => res.map((r) => r[k]);
     const slowest = res.map((r) => Math.max(0, ...r.runs.map((x) => x.ms)));
     const ran = {};
@@ -236,6 +256,7 @@ try {
     console.log(`  input → next frame:  ${mp(col('frame'))}`);
     console.log(`  re-simulated: ${Object.entries(ran).map(([k, v]) => `${k} ${v.length}× ${mp(v)}`).join('; ') || 'none'}`);
     console.log(`  next frame − slowest run: ${mp(over)}`);
+    console.log(`  idle callbacks (what is off screen) during the changes: ${idle.length}${idle.length ? `, ${mp(idle)}, longest ${f(Math.max(...idle))}; ${idle.filter((x) => x > 4).length} over 4 ms` : ''}`);
     const target = HEIGHT >= 6000 ? 25 : 8;
     const okTask = q(col('task'), 0.5) <= target;
     const okFrame = q(col('frame'), 0.95) <= q(slowest, 0.95) + 16;
