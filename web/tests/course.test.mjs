@@ -11,7 +11,7 @@ import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { createRequire } from 'node:module';
 import { BUDGET, STANDALONE } from '../standalone.mjs';
-import { cliIae as cliDigits, openPage, repo, shotsDir, useBrowser, web } from './harness.mjs';
+import { cliIae as cliDigits, holdIdle, openPage, repo, shotsDir, useBrowser, web } from './harness.mjs';
 
 const shots = shotsDir('ROTORLAB_SHOTS');
 const axeSource = readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
@@ -107,13 +107,6 @@ test('five <rotorlab-figure>s in two groups on another origin: one module, one r
 });
 
 test('a figure off screen follows its group when the page is idle, without coming into view', async () => {
-  // The page's idle callbacks are held until released, so that what is off screen waits for sure.
-  const holdIdle = () => {
-    const real = window.requestIdleCallback;
-    const held = [];
-    window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
-    window.__idle = { release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
-  };
   const { page, problems, close } = await openPage(env.browser, figuresUrl(), { width: 1280, height: 500, init: [holdIdle] });
   for (const id of ['a1', 'a2', 'a3']) {
     await page.locator(`#${id}`).scrollIntoViewIfNeeded();

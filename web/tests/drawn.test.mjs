@@ -5,7 +5,7 @@
 //   node --test web/tests/drawn.test.mjs
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { openPage, useBrowser } from './harness.mjs';
+import { holdIdle, openPage, useBrowser } from './harness.mjs';
 
 const env = useBrowser();
 
@@ -76,14 +76,6 @@ const quiet = async (page, ms = 1200) => {
     n = now;
     await page.waitForTimeout(ms);
   }
-};
-
-// The page's idle callbacks are held until released, so that what is off screen waits for sure.
-const holdIdle = () => {
-  const real = window.requestIdleCallback;
-  const held = [];
-  window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
-  window.__idle = { held, release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
 };
 
 test('the first plot draws only the charts on screen, which stay put when the others are drawn', async () => {

@@ -90,6 +90,17 @@ export async function openPage(browser, url, { width = 1366, height = 768, wrap 
   return { page, context, problems, requests, close: () => context.close() };
 }
 
+/**
+ * In the page (an `init` script, or page.evaluate): holds the page's idle callbacks, so
+ * that what is off screen waits for sure, until `window.__idle.release()` runs them.
+ */
+export function holdIdle() {
+  const real = window.requestIdleCallback;
+  const held = [];
+  window.requestIdleCallback = (fn, opts) => held.push([fn, opts]);
+  window.__idle = { held, release() { window.requestIdleCallback = real; for (const [fn, opts] of held.splice(0)) real(fn, opts); } };
+}
+
 /** `rotorlab run ARGS --format json --columns none`, parsed. */
 export function cliRun(args) {
   return JSON.parse(cli(['run', ...args, '--format', 'json', '--columns', 'none']));

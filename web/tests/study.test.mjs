@@ -155,16 +155,14 @@ test('cancel stops a running study within 0.1 s; bad input shows the core\'s mes
 });
 
 test('a study started again while it runs replaces the panel\'s workers and leaves none behind', async () => {
-  // Every worker the page makes, and every one it ends.
-  const countWorkers = () => {
-    window.__workers = { made: 0, ended: 0 };
-    const W = window.Worker;
-    const end = W.prototype.terminate;
-    W.prototype.terminate = function () { window.__workers.ended++; return end.call(this); };
-    window.Worker = class extends W { constructor(...a) { super(...a); window.__workers.made++; } };
+  // Every worker the page ends (inject.mjs counts those it makes: __test.workers).
+  const countEnded = () => {
+    window.__ended = 0;
+    const end = Worker.prototype.terminate;
+    Worker.prototype.terminate = function () { window.__ended++; return end.call(this); };
   };
-  const { page, problems, close } = await open('', [countWorkers]);
-  const live = () => page.evaluate(() => window.__workers.made - window.__workers.ended);
+  const { page, problems, close } = await open('', [countEnded]);
+  const live = () => page.evaluate(() => window.__test.workers - window.__ended);
   await runSpec(page, BIG);
   await until(page, 'progress', 2);
   const running = await live(); // the page's and the panel's
@@ -173,7 +171,7 @@ test('a study started again while it runs replaces the panel\'s workers and leav
   const ev = await events(page);
   assert.deepEqual(ev.filter((e) => e.state === 'started' || e.state === 'done').map((e) => e.state), ['started', 'started', 'done'], 'the first study was still running when it was started again');
   assert.equal(ev.find((e) => e.state === 'done').done, 441, 'every run of the second came back');
-  assert.ok(await page.evaluate(() => window.__workers.ended) >= 1, 'the running study\'s workers were ended');
+  assert.ok(await page.evaluate(() => window.__ended) >= 1, 'the running study\'s workers were ended');
   assert.equal(await live(), running, 'as many workers as before the restart');
   assert.deepEqual(problems, []);
   await close();
