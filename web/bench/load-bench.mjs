@@ -1,23 +1,29 @@
 #!/usr/bin/env node
 // The page's load, for an A/B of builds in one sitting (a script, not a test):
-//   node web/bench/load-bench.mjs [--rounds 6] [--timeline] DIR [DIR …]
-// Each DIR is a built page (`node web/build.mjs --out DIR` in each checkout). Every
-// round loads each DIR once in a fresh browser context (no HTTP or code cache), in
-// turn, and reads navigation → the first `rotorlab:drawn` event and the main
-// thread's CPU time by then (CDP TaskDuration, thread ticks). Prints each DIR's
-// median and every load.
+//   node web/bench/load-bench.mjs [--rounds 6] [--timeline] [--profile] [--returning] [--gpu] DIR [DIR …]
+// Each DIR is a built page (`node web/build.mjs --out DIR` in each checkout), served by
+// web/serve.mjs in a process of its own, as a user's server is (in this script's
+// process it would share its event loop with the browser's driver). Every round
+// loads each DIR once in a fresh browser context (an incognito profile: no HTTP or
+// code cache), in turn, and reads navigation → the first `rotorlab:drawn` event
+// (the plots drawn), → the frame after it (they are on screen), and the main
+// thread's CPU time read just after that frame (CDP TaskDuration, thread ticks: it
+// counts what the page did in the few ms before the read too). Prints each DIR's
+// medians and every load.
 // --timeline: one more load of each DIR under a trace: per thread, the ms it was
 // busy in each 100-ms slice up to the first plot, and what the threads besides the
-// main one spent their time on (V8's Wasm compiles, script parsing, the runs), then
-// four more loads in that context, which come from its HTTP and code caches.
+// main one spent their time on (V8's Wasm compiles, script parsing, the runs).
 // --profile: one more load of each DIR under a CPU profile of its main thread: the self
 // time up to the first plot by area of the page and by function (web/bench/profile.mjs).
+// --returning: a returning visitor, for each DIR: a browser with a profile on disk
+// (as a user's is), loaded once to fill its caches, then four more loads.
 // --gpu: Chromium with a GPU as far as this machine can show one (tests/chromium.mjs GPU_ARGS).
-import { readFileSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { spawn } from 'node:child_process';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { launchChromium } from '../tests/chromium.mjs';
-import { startServer } from '../serve.mjs';
+import { chromium } from 'playwright-core';
+import { CHROMIUM, CHROMIUM_ARGS, GPU_ARGS, launchChromium } from '../tests/chromium.mjs';
 import { instrument } from '../tests/inject.mjs';
 import { PAGE } from '../build.mjs';
 import { byArea, lineSources, top } from './profile.mjs';
@@ -25,50 +31,93 @@ import { byArea, lineSources, top } from './profile.mjs';
 const args = process.argv.slice(2);
 const flag = (name, def) => { const i = args.indexOf(name); if (i < 0) return def; const v = args[i + 1]; args.splice(i, 2); return v; };
 const ROUNDS = Number(flag('--rounds', 6));
-const SWITCHES = ['--timeline', '--profile', '--gpu'];
-const [TIMELINE, PROFILE, GPU] = SWITCHES.map((s) => args.includes(s));
+const SWITCHES = ['--timeline', '--profile', '--returning', '--gpu'];
+const [TIMELINE, PROFILE, RETURNING, GPU] = SWITCHES.map((s) => args.includes(s));
 const roots = args.filter((a) => !SWITCHES.includes(a));
 if (!roots.length || !(ROUNDS > 0) || roots.some((a) => a.startsWith('--'))) {
-  console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] [--profile] [--gpu] DIR [DIR …]');
+  console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] [--profile] [--returning] [--gpu] DIR [DIR …]');
   process.exit(2);
 }
-const servers = await Promise.all(roots.map((root) => startServer({ root, port: 0 })));
+/** web/serve.mjs on a free port, in a process of its own: { url, close() }. */
+function serve(root) {
+  const child = spawn(process.execPath, [new URL('../serve.mjs', import.meta.url).pathname, '--root', root, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  return new Promise((ok, fail) => {
+    let out = '';
+    child.stdout.on('data', (d) => {
+      out += d;
+      const url = out.match(/http:\/\/\S+/)?.[0];
+      if (url) ok({ url, close: async () => { child.kill(); } });
+    });
+    child.once('exit', (code) => fail(new Error(`serve.mjs --root ${root} ended (${code}) before it served`)));
+  });
+}
+const servers = await Promise.all(roots.map(serve));
 const browser = await launchChromium({ gpu: GPU });
 const med = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const ms = (x) => `${x.toFixed(0)} ms`;
 
-/** One load in `ctx`: { first, cpu, runs } (ms from navigation; the first runs' own ms). */
+/** One load in `ctx`: { first, frame, cpu, runs } (ms from navigation; the first runs' own ms). */
 async function load(ctx, url, cdpMetrics = true) {
   const page = await ctx.newPage();
   await instrument(page, { wrap: false });
   const cdp = cdpMetrics ? await ctx.newCDPSession(page) : null;
   await cdp?.send('Performance.enable', { timeDomain: 'threadTicks' });
   await page.goto(url);
-  await page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 30000 });
-  const r = await page.evaluate(() => ({ first: window.__test.firstPlotMs, runs: window.__test.runLog.slice(0, 2).map((x) => `${x.ctl} ${x.ms.toFixed(0)} ms`) }));
+  await page.waitForFunction(() => window.__test.firstFrameMs, null, { timeout: 30000 });
+  const r = await page.evaluate(() => ({ first: window.__test.firstPlotMs, frame: window.__test.firstFrameMs, runs: window.__test.runLog.slice(0, 2).map((x) => `${x.ctl} ${x.ms.toFixed(0)} ms`) }));
   if (cdp) r.cpu = 1000 * (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'TaskDuration').value;
   return { ...r, page };
 }
 
 try {
   const first = roots.map(() => []);
+  const frame = roots.map(() => []);
   const cpu = roots.map(() => []);
   for (let r = 0; r < ROUNDS; r++) {
     for (let k = 0; k < roots.length; k++) {
       const ctx = await browser.newContext({ viewport: { width: 1440, height: 900 } });
       const x = await load(ctx, servers[k].url);
       first[k].push(x.first);
+      frame[k].push(x.frame);
       cpu[k].push(x.cpu);
       await ctx.close();
     }
   }
   console.log(`navigation → first plot, ${ROUNDS} fresh loads of each, alternated (Chromium ${browser.version()}):`);
-  roots.forEach((root, k) => console.log(`  ${root}: median ${ms(med(first[k]))} [${first[k].map((x) => x.toFixed(0)).join(' ')}]; main thread's CPU by then median ${ms(med(cpu[k]))}`));
+  const list = (xs) => `[${xs.map((x) => x.toFixed(0)).join(' ')}]`;
+  roots.forEach((root, k) => console.log(`  ${root}: drawn, median ${ms(med(first[k]))} ${list(first[k])}; on screen (the next frame), median ${ms(med(frame[k]))} ${list(frame[k])}; main thread's CPU read just after it, median ${ms(med(cpu[k]))}`));
   if (TIMELINE) for (let k = 0; k < roots.length; k++) await timeline(roots[k], servers[k].url);
   if (PROFILE) for (let k = 0; k < roots.length; k++) await profiled(roots[k], servers[k].url);
+  if (RETURNING) for (let k = 0; k < roots.length; k++) await returning(roots[k], servers[k].url);
 } finally {
   await browser.close();
   for (const s of servers) await s.close();
+}
+
+/**
+ * A returning visitor: a browser with its profile in a folder on disk, as a user's is
+ * (the fresh loads' incognito contexts are not: loads again in one of those came
+ * 100-200 ms later than these), loaded once and then four times more, each after the
+ * one before has settled.
+ */
+async function returning(root, url) {
+  const dir = mkdtempSync(join(tmpdir(), 'rotorlab-profile-'));
+  const args = GPU ? [...CHROMIUM_ARGS.filter((a) => a !== '--disable-gpu'), ...GPU_ARGS] : CHROMIUM_ARGS;
+  const ctx = await chromium.launchPersistentContext(dir, { executablePath: CHROMIUM, args, viewport: { width: 1440, height: 900 } });
+  try {
+    const loads = [];
+    for (let i = 0; i < 5; i++) {
+      const x = await load(ctx, url, false);
+      loads.push(x);
+      await x.page.waitForTimeout(3000); // the tier-up done and the caches written
+      await x.page.close();
+    }
+    const show = (x) => `${ms(x.frame)} (${x.runs.join(', ')})`;
+    console.log(`${root}: a returning visitor (a profile on disk), the first plot on screen: first visit ${show(loads[0])}; then ${loads.slice(1).map(show).join('; ')}; median of the four ${ms(med(loads.slice(1).map((x) => x.frame)))}`);
+  } finally {
+    await ctx.close();
+    rmSync(dir, { recursive: true, force: true });
+  }
 }
 
 /** One fresh load of `root` under a CPU profile of its main thread, to the first plot. */
@@ -141,13 +190,5 @@ async function timeline(root, url) {
   }
   console.log(`    ${'slice starts (ms)'.padEnd(24)}${[...Array(slices).keys()].map((b) => String(b * SLICE).padStart(4).slice(-4)).join('')}`);
   console.log(`  the other threads' work by then: ${[...work].sort((a, b) => b[1] - a[1]).slice(0, 8).map(([k, v]) => `${k} ${ms(v)}`).join(', ')}`);
-  const again = [];
-  for (let i = 0; i < 4; i++) {
-    const x = await load(ctx, url, false);
-    again.push(`${ms(x.first)} (${x.runs.join(', ')})`);
-    await x.page.waitForTimeout(i === 0 ? 4000 : 1500); // the tier-up done and the code cache written
-    await x.page.close();
-  }
-  console.log(`  four more loads in that context (from its HTTP and code caches): ${again.join('; ')}`);
   await ctx.close();
 }

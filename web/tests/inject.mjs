@@ -12,11 +12,13 @@
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
 function setup({ timeoutMs }) {
-  const t = { drawn: [], failed: null, firstPlotMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], posted: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
+  const t = { drawn: [], failed: null, firstPlotMs: null, firstFrameMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], posted: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
   window.__test = t;
   addEventListener('rotorlab:drawn', (e) => {
     t.drawn.push(e.detail);
-    t.firstPlotMs ??= performance.now();
+    if (t.firstPlotMs !== null) return;
+    t.firstPlotMs = performance.now();
+    requestAnimationFrame(() => { t.firstFrameMs = performance.now(); }); // the frame that shows it
   });
   addEventListener('rotorlab:failed', (e) => { t.failed = e.detail.message; });
   // <rotorlab-figure>: every rotorlab-run event (they bubble out of the shadow root).
