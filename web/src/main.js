@@ -18,6 +18,8 @@ import { buildTune } from './tune.js';
 import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
+/** The longest the sidebar waits for the first plot (see start()). */
+const SIDE_WAIT_MS = 400;
 
 /** Draws `runs` (visible figures now, the rest when idle or shown), then tells the embedder (a copy of the results). */
 async function draw(views, { gen, t0, runs }, embed) {
@@ -108,10 +110,26 @@ async function start(core) {
     for (const id of ['sidebar', 'notes-panel', ...(metricsView ? [] : ['metrics-panel'])]) $(id).hidden = true;
     window.addEventListener('resize', () => fitEmbed(views[0]));
   } else {
-    buildSidebar($('sidebar'), page);
-    renderNotes($('notes'), rl.paperNotes());
     $('embed-bar').hidden = true;
   }
+  // Where the sidebar (the controls and the share panel) stands beside the plots, it and
+  // the paper's notes are built once the first plot is on screen: built before it, their
+  // script and the layout of their few hundred elements shared the two cores with the
+  // first runs, and the first plot came 40-60 ms later (docs/performance.md). Where it
+  // stands above them (a narrow window), it is built now, or it would push them down
+  // once drawn. A first run that takes long (a long duration in the address) does not
+  // hold the controls back: they come at the latest SIDE_WAIT_MS after the page was built.
+  let sideBuilt = s0.embed;
+  const buildSide = () => {
+    if (sideBuilt) return;
+    sideBuilt = true;
+    buildSidebar($('sidebar'), page);
+    renderNotes($('notes'), rl.paperNotes());
+    follow(page);
+  };
+  const beside = getComputedStyle($('sidebar')).position === 'sticky'; // style.css: above the plots, it is static
+  if (beside) setTimeout(buildSide, SIDE_WAIT_MS);
+  else buildSide();
   const metricSel = $('metric');
   metricSel.replaceChildren(...METRICS.map(([k, n]) => el('option', { value: k, text: n })));
   metricSel.addEventListener('change', () => store.dispatch({ type: 'metric', metric: metricSel.value }));
@@ -153,7 +171,7 @@ async function start(core) {
     if (s.config !== prev.config) theory.sync(s.config);
   });
   if (window.parent !== window) listen(group);
-  follow(page);
+  if (s0.embed) follow(page);
   if (!s0.embed) {
     // The Study and Tune panels and the fair section, far below the plots, are built
     // once the first runs are drawn (their 100-150 ms of script came before the first plot).
@@ -165,12 +183,17 @@ async function start(core) {
       tune = buildTune($('tune-panel'), $('fair-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
     };
     const firstDone = (s) => s.shown || s.messages.run.length; // drawn, or failed
-    if (firstDone(store.get())) setTimeout(buildPanels, 0);
+    // After the frame that shows the first plot (or its failure): the sidebar, then the panels.
+    const afterFirst = () => requestAnimationFrame(() => setTimeout(() => {
+      buildSide();
+      buildPanels();
+    }, 0));
+    if (firstDone(store.get())) afterFirst();
     else {
       const unsubscribe = store.subscribe((s) => {
         if (!firstDone(s)) return;
         unsubscribe();
-        setTimeout(buildPanels, 0); // after the first plot's draw
+        afterFirst();
       });
     }
   } else $('study-panel').hidden = $('tune-panel').hidden = $('fair-panel').hidden = true;

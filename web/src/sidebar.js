@@ -31,6 +31,7 @@ export function follow(page) {
     showUncontrolled(page, s, controlled);
   };
   sync(page.store.get());
+  if (page.store.get().shown) refreshExport(page.store.get().shown.runs); // drawn before the sidebar was built
   refreshShare(page);
   let shareTimer = null; // the share panel follows the address, a moment after the last change
   page.store.subscribe((s, prev, action) => {

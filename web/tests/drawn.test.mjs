@@ -102,6 +102,55 @@ test('the first plot draws only the charts on screen, which stay put when the ot
   await close();
 });
 
+// In the page (an init script): when the sidebar was first filled (`window.__side`: the draws by
+// then, the time, and whether the first plot's frame had come), and where the first chart was at
+// the first draw and when the sidebar came (`window.__chart0`, `window.__chart1`: left, top, width).
+function watchSidebar() {
+  const rect = () => {
+    const r = document.querySelector('.chart[data-chart] canvas')?.getBoundingClientRect();
+    return r && [r.left, r.top + scrollY, r.width].map(Math.round);
+  };
+  addEventListener('rotorlab:drawn', () => { window.__chart0 ??= rect(); });
+  addEventListener('DOMContentLoaded', () => {
+    const side = document.getElementById('sidebar');
+    new MutationObserver((_, obs) => {
+      obs.disconnect();
+      const t = window.__test;
+      window.__side = { drawn: t.drawn.length, at: performance.now(), afterFrame: t.firstFrameMs !== null };
+      window.__chart1 = rect();
+    }).observe(side, { childList: true });
+  });
+}
+
+test('beside the plots the sidebar is built after the first plot is on screen and moves no chart; above them it comes first; a slow first run does not hold it back', async () => {
+  const wide = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [watchSidebar] });
+  await wide.page.waitForFunction(() => window.__side && document.querySelector('#export-run option'), null, { timeout: 15000 });
+  const w = await wide.page.evaluate(() => ({ side: window.__side, c0: window.__chart0, c1: window.__chart1, exportRuns: [...document.querySelectorAll('#export-run option')].map((o) => o.value), ctl: window.__test.drawn[0].runs.map((r) => r.ctl) }));
+  assert.equal(w.side.drawn, 1, 'built after the first draw');
+  assert.ok(w.side.afterFrame, 'and after the frame that shows it');
+  assert.deepEqual(w.c1, w.c0, 'the first chart kept its place and width');
+  assert.deepEqual(w.exportRuns, w.ctl, 'the export lists the runs drawn before the sidebar was built');
+  // It follows the controls from then on: a slider change draws again.
+  await wide.page.locator('#pd-pos-kp-slider').fill('4');
+  await wide.page.waitForFunction(() => window.__test.drawn.length > 1, null, { timeout: 15000 });
+  assert.deepEqual(wide.problems, []);
+  await wide.close();
+
+  const narrow = await openPage(env.browser, env.server.url, { width: 800, height: 900, drawn: true, init: [watchSidebar] });
+  assert.equal((await narrow.page.evaluate(() => window.__side)).drawn, 0, 'above the plots, built before they are drawn');
+  assert.deepEqual(narrow.problems, []);
+  await narrow.close();
+
+  // A first run of the most steps a config may ask for (3 million) takes seconds: the controls come long before its plot.
+  const slow = await openPage(env.browser, `${env.server.url}?ctl=proposed&set=duration:600;dt:0.0002`, { width: 1440, height: 900, init: [watchSidebar] });
+  await slow.page.waitForFunction(() => window.__side, null, { timeout: 15000 });
+  assert.equal((await slow.page.evaluate(() => window.__side)).drawn, 0, 'the sidebar came before the first plot');
+  assert.equal(await slow.page.locator('#pd-pos-kp-slider').count(), 1);
+  await slow.page.waitForFunction(() => window.__test.drawn.length, null, { timeout: 60000 });
+  assert.deepEqual(slow.problems, []);
+  await slow.close();
+});
+
 test('without requestIdleCallback (Safari has none), the charts off screen are drawn when the page is idle', async () => {
   const noIdle = () => { window.requestIdleCallback = undefined; };
   const { page, problems, close } = await openPage(env.browser, env.server.url, { width: 1440, height: 900, drawn: true, init: [noIdle] });
