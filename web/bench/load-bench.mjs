@@ -6,10 +6,11 @@
 // process it would share its event loop with the browser's driver). Every round
 // loads each DIR once in a fresh browser context (an incognito profile: no HTTP or
 // code cache), in turn, and reads navigation → the first `rotorlab:drawn` event
-// (the plots drawn), → the frame after it (they are on screen), and the main
-// thread's CPU time read just after that frame (CDP TaskDuration, thread ticks: it
-// counts what the page did in the few ms before the read too). Prints each DIR's
-// medians and every load.
+// (the plots drawn), → the next frame (its requestAnimationFrame callback, just
+// before the plots are painted), and the main thread's CPU time when the bench reads
+// it after that frame (CDP TaskDuration, thread ticks). That read comes a few ms
+// later, and counts what the page did meanwhile: since the sidebar is built after the
+// first plot, its build too. Prints each DIR's medians and every load.
 // --timeline: one more load of each DIR under a trace: per thread, the ms it was
 // busy in each 100-ms slice up to the first plot, and what the threads besides the
 // main one spent their time on (V8's Wasm compiles, script parsing, the runs).
@@ -20,6 +21,7 @@
 // --gpu: Chromium with a GPU as far as this machine can show one (tests/chromium.mjs GPU_ARGS).
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { spawn } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
@@ -38,22 +40,29 @@ if (!roots.length || !(ROUNDS > 0) || roots.some((a) => a.startsWith('--'))) {
   console.error('usage: node web/bench/load-bench.mjs [--rounds N] [--timeline] [--profile] [--returning] [--gpu] DIR [DIR …]');
   process.exit(2);
 }
-/** web/serve.mjs on a free port, in a process of its own: { url, close() }. */
+/** web/serve.mjs on a free port, in a process of its own (ended with this one): { url, close() }. */
 function serve(root) {
-  const child = spawn(process.execPath, [new URL('../serve.mjs', import.meta.url).pathname, '--root', root, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const child = spawn(process.execPath, [fileURLToPath(new URL('../serve.mjs', import.meta.url)), '--root', root, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const end = () => child.kill();
+  process.once('exit', end);
   return new Promise((ok, fail) => {
     let out = '';
     child.stdout.on('data', (d) => {
       out += d;
-      const url = out.match(/http:\/\/\S+/)?.[0];
-      if (url) ok({ url, close: async () => { child.kill(); } });
+      const url = out.match(/(http:\/\/\S+)\n/)?.[1]; // its first line, whole
+      if (url) ok({ url, close: async () => { process.off('exit', end); end(); } });
     });
     child.once('exit', (code) => fail(new Error(`serve.mjs --root ${root} ended (${code}) before it served`)));
   });
 }
-const servers = await Promise.all(roots.map(serve));
-const browser = await launchChromium({ gpu: GPU });
-const med = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const servers = [];
+let browser = null;
+/** The median (of an even count, the mean of the middle two). */
+const med = (xs) => {
+  const s = [...xs].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+};
 const ms = (x) => `${x.toFixed(0)} ms`;
 
 /** One load in `ctx`: { first, frame, cpu, runs } (ms from navigation; the first runs' own ms). */
@@ -70,6 +79,8 @@ async function load(ctx, url, cdpMetrics = true) {
 }
 
 try {
+  for (const root of roots) servers.push(await serve(root));
+  browser = await launchChromium({ gpu: GPU });
   const first = roots.map(() => []);
   const frame = roots.map(() => []);
   const cpu = roots.map(() => []);
@@ -90,7 +101,7 @@ try {
   if (PROFILE) for (let k = 0; k < roots.length; k++) await profiled(roots[k], servers[k].url);
   if (RETURNING) for (let k = 0; k < roots.length; k++) await returning(roots[k], servers[k].url);
 } finally {
-  await browser.close();
+  await browser?.close();
   for (const s of servers) await s.close();
 }
 

@@ -18,8 +18,8 @@ import { buildTune } from './tune.js';
 import { theoryViews } from './theorypage.js';
 
 const $ = (id) => document.getElementById(id);
-/** The longest the sidebar waits for the first plot (see start()). */
-const SIDE_WAIT_MS = 400;
+/** The longest the sidebar, and then the panels, wait for the first plot (see start()). */
+const SIDE_WAIT_MS = 1000;
 
 /** Draws `runs` (visible figures now, the rest when idle or shown), then tells the embedder (a copy of the results). */
 async function draw(views, { gen, t0, runs }, embed) {
@@ -123,9 +123,13 @@ async function start(core) {
   const buildSide = () => {
     if (sideBuilt) return;
     sideBuilt = true;
-    buildSidebar($('sidebar'), page);
-    renderNotes($('notes'), rl.paperNotes());
-    follow(page);
+    try {
+      buildSidebar($('sidebar'), page);
+      renderNotes($('notes'), rl.paperNotes());
+      follow(page);
+    } catch (e) {
+      fatal(e); // as when it was built with the page
+    }
   };
   const beside = getComputedStyle($('sidebar')).position === 'sticky'; // style.css: above the plots, it is static
   if (beside) setTimeout(buildSide, SIDE_WAIT_MS);
@@ -183,11 +187,19 @@ async function start(core) {
       tune = buildTune($('tune-panel'), $('fair-panel'), { cat, store, pool: study.pool, tune: tuneText, writeUrl: () => { writeUrl(); refreshShare(page); } });
     };
     const firstDone = (s) => s.shown || s.messages.run.length; // drawn, or failed
-    // After the frame that shows the first plot (or its failure): the sidebar, then the panels.
-    const afterFirst = () => requestAnimationFrame(() => setTimeout(() => {
+    // After the frame that shows the first plot (or its failure): the sidebar, then the
+    // panels, each in a task of its own. A hidden tab has no frames: then a timer.
+    let panelsBuilt = false;
+    const panels = () => {
+      if (panelsBuilt) return;
+      panelsBuilt = true;
       buildSide();
-      buildPanels();
-    }, 0));
+      setTimeout(buildPanels, 0);
+    };
+    const afterFirst = () => {
+      requestAnimationFrame(() => setTimeout(panels, 0));
+      setTimeout(panels, SIDE_WAIT_MS);
+    };
     if (firstDone(store.get())) afterFirst();
     else {
       const unsubscribe = store.subscribe((s) => {
