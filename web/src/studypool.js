@@ -8,10 +8,14 @@
 // fresh workers are started for the next study. Each study (each spec object) has a
 // key; a worker plans a key's study once (a StudyPlan) and keeps it for its chunks.
 // runConfigs() runs a list of full configs the same way (the Tune panel's batches).
+// A worker that does not start, or does not answer a chunk or a call, within
+// `timeoutMs` (a chunk is about `chunkMs` of work, one run at least: a few seconds at
+// most), stops what it was doing with a message, as a worker that fails does; the
+// workers are ended, and the next study starts a fresh set.
 export class StudyPool {
   /** makeWorker() → a Worker running worker.js; module: Promise of the compiled Wasm module. */
-  constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false }) {
-    Object.assign(this, { makeWorker, module, chunkMs, yieldTo });
+  constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false, timeoutMs = 60000 }) {
+    Object.assign(this, { makeWorker, module, chunkMs, yieldTo, timeoutMs });
     this.size = Math.max(1, Math.min(16, size));
     this.slots = [];
     this.nextId = 1;
@@ -39,11 +43,12 @@ export class StudyPool {
 
   spawn(module) {
     const w = this.makeWorker();
-    const slot = { w, busy: null };
+    const slot = { w, busy: null, call: null, timer: null };
     slot.ready = new Promise((ok, fail) => {
+      slot.notReady = fail;
       w.onmessage = ({ data }) => {
-        if (data.type === 'ready') return ok();
-        if (data.id === -1) return fail(new Error(data.message));
+        if (data.type === 'ready') return this.quiet(slot), ok();
+        if (data.id === -1) return this.quiet(slot), fail(new Error(data.message));
         this.receive(slot, data);
       };
       w.onerror = (e) => {
@@ -51,20 +56,51 @@ export class StudyPool {
         fail(new Error(`study worker failed: ${e.message || 'could not start'}`));
         this.failed(slot, `study worker failed: ${e.message || 'could not start'}`);
       };
+      w.onmessageerror = () => this.failed(slot, 'a study worker sent a reply that could not be read');
     });
     slot.ready.catch(() => {});
+    this.watch(slot, 'start');
     w.postMessage({ type: 'init', module });
     return slot;
   }
 
-  /** Ends every worker now (pending and running chunks are dropped). */
-  terminate() {
+  /** Starts `slot`'s watchdog for what it was just given (`what`: 'start', 'chunk' or 'call'). */
+  watch(slot, what) {
+    clearTimeout(slot.timer);
+    slot.timer = setTimeout(() => this.stalled(slot, what), this.timeoutMs);
+  }
+
+  /** `slot` has answered: its watchdog stops. */
+  quiet(slot) {
+    clearTimeout(slot.timer);
+    slot.timer = null;
+  }
+
+  /** `slot` did not answer in time: what it was doing stops with a message, and the workers with it. */
+  stalled(slot, what) {
+    slot.timer = null;
+    const s = this.timeoutMs / 1000;
+    const why = what === 'start' ? `a study worker did not start within ${s} s` : `a study worker did not answer within ${s} s`;
+    slot.notReady(new Error(why)); // no-op once it was ready
+    if (!this.slots.includes(slot)) return;
+    const job = this.job;
+    this.terminate(why); // also fails the calls waiting
+    if (job && (slot.busy?.job === job || what === 'start')) {
+      this.job = null;
+      clearTimeout(this.retry);
+      job.fail(new Error(`${why}; the study was stopped (the next one starts fresh workers)`));
+    }
+  }
+
+  /** Ends every worker now (pending and running chunks are dropped; waiting calls fail with `why`). */
+  terminate(why = 'cancelled') {
     for (const s of this.slots) {
-      s.w.onmessage = s.w.onerror = null;
+      this.quiet(s);
+      s.w.onmessage = s.w.onerror = s.w.onmessageerror = null;
       s.w.terminate();
     }
     this.slots = [];
-    for (const c of this.calls?.values() ?? []) c.fail(new Error('cancelled'));
+    for (const c of this.calls?.values() ?? []) c.fail(new Error(why));
     this.calls?.clear();
   }
 
@@ -150,6 +186,7 @@ export class StudyPool {
       const to = Math.min(job.total, from + this.chunkSize(job));
       job.next = to;
       s.busy = { id: this.nextId++, from, to, job };
+      this.watch(s, 'chunk');
       if (job.configs) s.w.postMessage({ type: 'study', op: 'outcomes', id: s.busy.id, configs: job.configs.slice(from, to) });
       else s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, key: this.keyOf(job.spec), spec: job.spec, from, to });
     }
@@ -162,12 +199,14 @@ export class StudyPool {
       if (call) {
         this.calls.delete(data.id);
         slot.call = null;
+        if (!slot.busy) this.quiet(slot);
         if (data.type === 'error') call.fail(new Error(data.message));
         else call.done(data.result);
       }
       return;
     }
     slot.busy = null;
+    if (!slot.call) this.quiet(slot);
     const job = chunk.job;
     if (job !== this.job) return;
     if (data.type === 'error') return this.finish(new Error(data.message));
@@ -197,6 +236,7 @@ export class StudyPool {
     return new Promise((done, fail) => {
       this.calls.set(id, { done, fail });
       slot.call = id;
+      if (!slot.busy) this.watch(slot, 'call');
       slot.w.postMessage({ type: 'study', op, id, key: this.keyOf(spec), spec, rows });
     });
   }

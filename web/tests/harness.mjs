@@ -69,11 +69,14 @@ export function useBrowser({ extra = {} } = {}) {
  * A page in a fresh context, on `url`. Collects `problems` (console errors, page
  * errors) and `requests` (every URL the context asked for, from the start); adds the
  * `init` scripts, then inject.mjs's instruments (`wrap`, `timeoutMs`: see there).
- * With `drawn`, waits for the first draw (or a failure, which fails the test).
+ * With `clock`, the context's clock is Playwright's (it runs as time does, until the
+ * test moves it: context.clock.fastForward). With `drawn`, waits for the first draw
+ * (or a failure, which fails the test).
  * @returns {Promise<{ page: import('playwright-core').Page, context: import('playwright-core').BrowserContext, problems: string[], requests: string[], close: () => Promise<void> }>}
  */
-export async function openPage(browser, url, { width = 1366, height = 768, wrap = true, timeoutMs = null, reducedMotion, bypassCSP = false, init = [], drawn = false, drawnTimeout = 15000 } = {}) {
+export async function openPage(browser, url, { width = 1366, height = 768, wrap = true, timeoutMs = null, reducedMotion, bypassCSP = false, init = [], drawn = false, drawnTimeout = 15000, clock = false } = {}) {
   const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true, bypassCSP, ...(reducedMotion && { reducedMotion }) });
+  if (clock) await context.clock.install();
   const page = await context.newPage();
   const problems = [];
   const requests = [];

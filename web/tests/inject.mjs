@@ -2,7 +2,8 @@
 // page only dispatches its documented events and shows its state in the DOM.
 //   - an init script: window.__test records every `rotorlab:drawn`, `rotorlab:failed` and
 //     `rotorlab-run` event, counts the workers and the simulations they ran, keeps each one's time (runLog: every result, when it came) and the config of every run asked for (posted), and reads the messages, the charts'
-//     points (data-points) and, with the wrappers, the charts' data;
+//     points (data-points) and, with the wrappers, the charts' data; it puts the faults of
+//     __test.studyFaults on the Study panel's next chunks (worker.js's wrapper obeys them);
 //   - wrappers served in place of shipped modules (page.route), each importing the real
 //     module from `<path>?real`:
 //       vendor/uPlot.esm.js  records every chart, so tests can read its data and time window;
@@ -12,7 +13,7 @@
 //       pkg/rotorlab.js      simulate() (a RuntimeError, where the worker meets real traps).
 
 function setup({ timeoutMs }) {
-  const t = { drawn: [], failed: null, firstPlotMs: null, firstFrameMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], posted: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
+  const t = { drawn: [], failed: null, firstPlotMs: null, firstFrameMs: null, plots: new Set(), faults: [], runMs: {}, runLog: [], posted: [], studyFaults: [], timeoutMs, pool: null, workers: 0, results: 0, runs: [] };
   window.__test = t;
   addEventListener('rotorlab:drawn', (e) => {
     t.drawn.push(e.detail);
@@ -27,6 +28,7 @@ function setup({ timeoutMs }) {
   window.Worker = class extends Worker {
     postMessage(m, ...rest) {
       if (m?.type === 'run') t.posted.push({ ctl: m.ctl, config: m.config }); // every run the page asked for
+      if (m?.type === 'study' && m.op === 'rows' && t.studyFaults.length) m = { ...m, fault: t.studyFaults.shift() }; // the Study panel's next chunks
       return super.postMessage(m, ...rest);
     }
 

@@ -21,12 +21,12 @@ const MC = {
 };
 const BIG = { scenario: 'B', controllers: ['proposed'], set: { duration: 30 }, sweep: [{ path: 'controller.proposed.gains.z.k1', linspace: [0.5, 5, 21] }, { path: 'controller.proposed.gains.z.k2', linspace: [0.5, 5, 21] }] };
 
-async function open(query = '', init = []) {
+async function open(query = '', init = [], options = {}) {
   const recordStudy = () => {
     window.__study = [];
     addEventListener('rotorlab:study', (e) => window.__study.push({ ...e.detail, at: performance.now() }));
   };
-  const p = await openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [recordStudy, ...init], drawn: true, drawnTimeout: 20000 });
+  const p = await openPage(env.browser, env.server.url + query, { width: 1400, height: 1000, wrap: false, init: [recordStudy, ...init], drawn: true, drawnTimeout: 20000, ...options });
   return p;
 }
 
@@ -154,25 +154,26 @@ test('cancel stops a running study within 0.1 s; bad input shows the core\'s mes
   await close();
 });
 
+// In the page (an init script): every worker the page ends (inject.mjs counts those it makes: __test.workers).
+function countEnded() {
+  window.__ended = 0;
+  const end = Worker.prototype.terminate;
+  Worker.prototype.terminate = function () { window.__ended++; return end.call(this); };
+}
+const live = (page) => page.evaluate(() => window.__test.workers - window.__ended);
+
 test('a study started again while it runs replaces the panel\'s workers and leaves none behind', async () => {
-  // Every worker the page ends (inject.mjs counts those it makes: __test.workers).
-  const countEnded = () => {
-    window.__ended = 0;
-    const end = Worker.prototype.terminate;
-    Worker.prototype.terminate = function () { window.__ended++; return end.call(this); };
-  };
   const { page, problems, close } = await open('', [countEnded]);
-  const live = () => page.evaluate(() => window.__test.workers - window.__ended);
   await runSpec(page, BIG);
   await until(page, 'progress', 2);
-  const running = await live(); // the page's and the panel's
+  const running = await live(page); // the page's and the panel's
   await page.click('#study-run'); // the same study again: the running one is cancelled, its workers ended
   await until(page, 'done');
   const ev = await events(page);
   assert.deepEqual(ev.filter((e) => e.state === 'started' || e.state === 'done').map((e) => e.state), ['started', 'started', 'done'], 'the first study was still running when it was started again');
   assert.equal(ev.find((e) => e.state === 'done').done, 441, 'every run of the second came back');
   assert.ok(await page.evaluate(() => window.__ended) >= 1, 'the running study\'s workers were ended');
-  assert.equal(await live(), running, 'as many workers as before the restart');
+  assert.equal(await live(page), running, 'as many workers as before the restart');
   assert.deepEqual(problems, []);
   await close();
 });
@@ -240,6 +241,31 @@ test('every parameter the panel offers is a field the core accepts, over the who
   });
   assert.ok(r.n > 40, `${r.n} parameters`);
   assert.deepEqual(r.bad, []);
+  assert.deepEqual(problems, []);
+  await close();
+});
+
+test('a study whose worker stops answering is stopped after a minute, with a message; the next study runs in fresh workers', async () => {
+  // worker.js's test wrapper (wrap) obeys the fault; Playwright's clock moves the page a minute on.
+  const { page, context, problems, close } = await open('', [countEnded], { wrap: true, clock: true });
+  await page.evaluate(() => window.__test.studyFaults.push('hang'));
+  await runSpec(page, SWEEP);
+  await until(page, 'progress'); // the other worker's chunks come back; the one that hangs never does
+  await page.waitForTimeout(1000);
+  const stuck = await events(page);
+  assert.equal(stuck.filter((e) => ['done', 'failed'].includes(e.state)).length, 0, 'waiting on the worker that hangs');
+  assert.ok(stuck.at(-1).done < 6, JSON.stringify(stuck.at(-1)));
+  const running = await live(page); // the page's and the panel's
+  await context.clock.fastForward('01:01');
+  await until(page, 'failed');
+  assert.match(await page.textContent('#study-general-err'), /^a study worker did not answer within 60 s; the study was stopped/);
+  assert.equal(await live(page), running - 2, 'the panel\'s two workers were ended');
+  // The next study starts two fresh ones and runs to the end.
+  await page.evaluate(() => window.__study.splice(0));
+  await runSpec(page, SWEEP);
+  await until(page, 'done');
+  assert.equal((await events(page)).find((e) => e.state === 'done').runs, 6);
+  assert.equal(await live(page), running, 'two fresh study workers, no more');
   assert.deepEqual(problems, []);
   await close();
 });
