@@ -10,8 +10,8 @@
 // runConfigs() runs a list of full configs the same way (the Tune panel's batches).
 // A worker that does not start, or does not answer a chunk or a call, within
 // `timeoutMs` (a chunk is about `chunkMs` of work, one run at least: a few seconds at
-// most), stops what it was doing with a message, as a worker that fails does; the
-// workers are ended, and the next study starts a fresh set.
+// most) stops the running job (a study, a batch) and the waiting calls with a message;
+// the workers are ended, and the next run starts a fresh set.
 export class StudyPool {
   /** makeWorker() → a Worker running worker.js; module: Promise of the compiled Wasm module. */
   constructor({ makeWorker, module, size = navigator.hardwareConcurrency || 2, chunkMs = 100, yieldTo = () => false, timeoutMs = 60000 }) {
@@ -30,7 +30,7 @@ export class StudyPool {
     return this.keys.get(spec);
   }
 
-  /** Starts (or returns) the workers; resolves when all are ready. */
+  /** Starts (or returns) the workers; resolves when all are ready. A set that fails to start is ended. */
   async warm() {
     if (!this.slots.length) {
       const module = await this.module;
@@ -38,17 +38,21 @@ export class StudyPool {
       // warm and the next run's): a second set would never be ended.
       if (!this.slots.length) this.slots = Array.from({ length: this.size }, () => this.spawn(module));
     }
-    return Promise.all(this.slots.map((s) => s.ready));
+    const set = this.slots;
+    return Promise.all(set.map((s) => s.ready)).catch((e) => {
+      if (this.slots === set) this.terminate(e.message); // the next run starts a fresh set
+      throw e;
+    });
   }
 
   spawn(module) {
     const w = this.makeWorker();
-    const slot = { w, busy: null, call: null, timer: null };
+    const slot = { w, busy: null };
     slot.ready = new Promise((ok, fail) => {
       slot.notReady = fail;
       w.onmessage = ({ data }) => {
-        if (data.type === 'ready') return this.quiet(slot), ok();
-        if (data.id === -1) return this.quiet(slot), fail(new Error(data.message));
+        if (data.type === 'ready') return clearTimeout(slot.startTimer), ok();
+        if (data.id === -1) return clearTimeout(slot.startTimer), fail(new Error(data.message));
         this.receive(slot, data);
       };
       w.onerror = (e) => {
@@ -59,48 +63,47 @@ export class StudyPool {
       w.onmessageerror = () => this.failed(slot, 'a study worker sent a reply that could not be read');
     });
     slot.ready.catch(() => {});
-    this.watch(slot, 'start');
+    slot.startTimer = this.watchdog(slot, 'start');
     w.postMessage({ type: 'init', module });
     return slot;
   }
 
-  /** Starts `slot`'s watchdog for what it was just given (`what`: 'start', 'chunk' or 'call'). */
-  watch(slot, what) {
-    clearTimeout(slot.timer);
-    slot.timer = setTimeout(() => this.stalled(slot, what), this.timeoutMs);
+  /** The watchdog of what `slot` was just given (`what`: 'start', 'chunk' or 'call'): cleared by its answer. */
+  watchdog(slot, what) {
+    return setTimeout(() => this.stalled(slot, what), this.timeoutMs);
   }
 
-  /** `slot` has answered: its watchdog stops. */
-  quiet(slot) {
-    clearTimeout(slot.timer);
-    slot.timer = null;
-  }
-
-  /** `slot` did not answer in time: what it was doing stops with a message, and the workers with it. */
+  /** `slot` did not answer in time: the running job (a study, a batch) and the waiting calls stop with a message, and the workers end. */
   stalled(slot, what) {
-    slot.timer = null;
-    const s = this.timeoutMs / 1000;
-    const why = what === 'start' ? `a study worker did not start within ${s} s` : `a study worker did not answer within ${s} s`;
-    slot.notReady(new Error(why)); // no-op once it was ready
     if (!this.slots.includes(slot)) return;
+    const why = `a study worker did not ${what === 'start' ? 'start' : 'answer'} within ${this.timeoutMs / 1000} s`;
+    slot.notReady(new Error(why)); // nothing once it was ready
+    this.stop(why);
+  }
+
+  /** Ends the workers, fails the waiting calls and the running job with `why`. */
+  stop(why) {
     const job = this.job;
-    this.terminate(why); // also fails the calls waiting
-    if (job && (slot.busy?.job === job || what === 'start')) {
-      this.job = null;
-      clearTimeout(this.retry);
-      job.fail(new Error(`${why}; the study was stopped (the next one starts fresh workers)`));
-    }
+    this.terminate(why);
+    if (!job) return;
+    this.job = null;
+    clearTimeout(this.retry);
+    job.fail(new Error(`${why}; stopped, and the workers ended (the next run starts fresh ones)`));
   }
 
   /** Ends every worker now (pending and running chunks are dropped; waiting calls fail with `why`). */
   terminate(why = 'cancelled') {
     for (const s of this.slots) {
-      this.quiet(s);
+      clearTimeout(s.startTimer);
+      clearTimeout(s.busy?.timer);
       s.w.onmessage = s.w.onerror = s.w.onmessageerror = null;
       s.w.terminate();
     }
     this.slots = [];
-    for (const c of this.calls?.values() ?? []) c.fail(new Error(why));
+    for (const c of this.calls?.values() ?? []) {
+      clearTimeout(c.timer);
+      c.fail(new Error(why));
+    }
     this.calls?.clear();
   }
 
@@ -185,8 +188,7 @@ export class StudyPool {
       const from = job.next;
       const to = Math.min(job.total, from + this.chunkSize(job));
       job.next = to;
-      s.busy = { id: this.nextId++, from, to, job };
-      this.watch(s, 'chunk');
+      s.busy = { id: this.nextId++, from, to, job, timer: this.watchdog(s, 'chunk') };
       if (job.configs) s.w.postMessage({ type: 'study', op: 'outcomes', id: s.busy.id, configs: job.configs.slice(from, to) });
       else s.w.postMessage({ type: 'study', op: 'rows', id: s.busy.id, key: this.keyOf(job.spec), spec: job.spec, from, to });
     }
@@ -198,15 +200,14 @@ export class StudyPool {
       const call = this.calls?.get(data.id);
       if (call) {
         this.calls.delete(data.id);
-        slot.call = null;
-        if (!slot.busy) this.quiet(slot);
+        clearTimeout(call.timer);
         if (data.type === 'error') call.fail(new Error(data.message));
         else call.done(data.result);
       }
       return;
     }
     slot.busy = null;
-    if (!slot.call) this.quiet(slot);
+    clearTimeout(chunk.timer);
     const job = chunk.job;
     if (job !== this.job) return;
     if (data.type === 'error') return this.finish(new Error(data.message));
@@ -219,24 +220,25 @@ export class StudyPool {
     this.pump();
   }
 
+  /** `slot`'s worker failed: if it had a chunk of the running job or a call, they stop with `why` (a start's failure: warm() rejects). */
   failed(slot, why) {
-    const job = slot.busy?.job;
-    if (job && job === this.job) {
-      this.terminate();
-      this.finish(new Error(why));
-    }
+    clearTimeout(slot.startTimer);
+    if (!this.slots.includes(slot)) return;
+    const mine = (slot.busy && slot.busy.job === this.job) || [...(this.calls?.values() ?? [])].some((c) => c.slot === slot);
+    if (!mine) return;
+    const job = slot.busy?.job === this.job ? this.job : null;
+    this.terminate(why);
+    if (job) this.finish(new Error(why));
   }
 
   /** One call on an idle worker (op 'summary' | 'output' | 'csv'); resolves to its result. */
   async call(op, spec, rows) {
     await this.warm();
     this.calls ??= new Map();
-    const slot = this.slots.find((s) => !s.busy && !s.call) ?? this.slots[0];
+    const slot = this.slots.find((s) => !s.busy && ![...this.calls.values()].some((c) => c.slot === s)) ?? this.slots[0];
     const id = this.nextId++;
     return new Promise((done, fail) => {
-      this.calls.set(id, { done, fail });
-      slot.call = id;
-      if (!slot.busy) this.watch(slot, 'call');
+      this.calls.set(id, { done, fail, slot, timer: this.watchdog(slot, 'call') });
       slot.w.postMessage({ type: 'study', op, id, key: this.keyOf(spec), spec, rows });
     });
   }

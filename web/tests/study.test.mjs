@@ -249,23 +249,24 @@ test('a study whose worker stops answering is stopped after a minute, with a mes
   // worker.js's test wrapper (wrap) obeys the fault; Playwright's clock moves the page a minute on.
   const { page, context, problems, close } = await open('', [countEnded], { wrap: true, clock: true });
   await page.evaluate(() => window.__test.studyFaults.push('hang'));
+  const size = await page.evaluate(() => Math.max(1, Math.min(16, navigator.hardwareConcurrency || 2))); // the panel's workers (studypool.js)
   await runSpec(page, SWEEP);
-  await until(page, 'progress'); // the other worker's chunks come back; the one that hangs never does
-  await page.waitForTimeout(1000);
+  await until(page, 'started');
+  await page.waitForTimeout(1500); // the other workers' chunks come back; the one that hangs never does
   const stuck = await events(page);
   assert.equal(stuck.filter((e) => ['done', 'failed'].includes(e.state)).length, 0, 'waiting on the worker that hangs');
   assert.ok(stuck.at(-1).done < 6, JSON.stringify(stuck.at(-1)));
   const running = await live(page); // the page's and the panel's
   await context.clock.fastForward('01:01');
   await until(page, 'failed');
-  assert.match(await page.textContent('#study-general-err'), /^a study worker did not answer within 60 s; the study was stopped/);
-  assert.equal(await live(page), running - 2, 'the panel\'s two workers were ended');
-  // The next study starts two fresh ones and runs to the end.
+  assert.match(await page.textContent('#study-general-err'), /^a study worker did not answer within 60 s; stopped, and the workers ended/);
+  assert.equal(await live(page), running - size, 'the panel\'s workers were ended');
+  // The next study starts fresh ones and runs to the end.
   await page.evaluate(() => window.__study.splice(0));
   await runSpec(page, SWEEP);
   await until(page, 'done');
   assert.equal((await events(page)).find((e) => e.state === 'done').runs, 6);
-  assert.equal(await live(page), running, 'two fresh study workers, no more');
+  assert.equal(await live(page), running, 'a fresh set of study workers, no more');
   assert.deepEqual(problems, []);
   await close();
 });
