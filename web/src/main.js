@@ -115,7 +115,7 @@ async function start(core) {
   // Where the sidebar (the controls and the share panel) stands beside the plots, it and
   // the paper's notes are built once the first plot is on screen: built before it, their
   // script and the layout of their few hundred elements shared the two cores with the
-  // first runs, and the first plot came 40-60 ms later (docs/performance.md). Where it
+  // first runs, and the first plot came up to 65 ms later (docs/performance.md). Where it
   // stands above them (a narrow window), it is built now, or it would push them down
   // once drawn. A first run that takes long (a long duration in the address) does not
   // hold the controls back: they come at the latest SIDE_WAIT_MS after the page was built.
