@@ -209,7 +209,7 @@ export class StudyPool {
     slot.busy = null;
     clearTimeout(chunk.timer);
     const job = chunk.job;
-    if (job !== this.job) return;
+    if (job !== this.job) return this.pump(); // a previous job's chunk: this worker is free for the current one
     if (data.type === 'error') return this.finish(new Error(data.message));
     const n = chunk.to - chunk.from;
     const per = data.ms / n;
