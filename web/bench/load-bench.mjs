@@ -25,7 +25,7 @@ import { fileURLToPath } from 'node:url';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
-import { CHROMIUM, CHROMIUM_ARGS, GPU_ARGS, launchChromium } from '../tests/chromium.mjs';
+import { CHROMIUM, chromiumArgs, launchChromium } from '../tests/chromium.mjs';
 import { instrument } from '../tests/inject.mjs';
 import { PAGE } from '../build.mjs';
 import { byArea, lineSources, top } from './profile.mjs';
@@ -113,8 +113,7 @@ try {
  */
 async function returning(root, url) {
   const dir = mkdtempSync(join(tmpdir(), 'rotorlab-profile-'));
-  const args = GPU ? [...CHROMIUM_ARGS.filter((a) => a !== '--disable-gpu'), ...GPU_ARGS] : CHROMIUM_ARGS;
-  const ctx = await chromium.launchPersistentContext(dir, { executablePath: CHROMIUM, args, viewport: { width: 1440, height: 900 } });
+  const ctx = await chromium.launchPersistentContext(dir, { executablePath: CHROMIUM, args: chromiumArgs({ gpu: GPU }), viewport: { width: 1440, height: 900 } });
   try {
     const loads = [];
     for (let i = 0; i < 5; i++) {

@@ -78,17 +78,18 @@ export class StudyPool {
     if (!this.slots.includes(slot)) return;
     const why = `a study worker did not ${what === 'start' ? 'start' : 'answer'} within ${this.timeoutMs / 1000} s`;
     slot.notReady(new Error(why)); // nothing once it was ready
-    this.stop(why);
+    this.stop(`${why}; stopped, and the workers ended (the next run starts fresh ones)`);
   }
 
-  /** Ends the workers, fails the waiting calls and the running job with `why`. */
+  /** Ends the workers; the waiting calls and the running job fail with `why`. */
   stop(why) {
-    const job = this.job;
     this.terminate(why);
-    if (!job) return;
-    this.job = null;
-    clearTimeout(this.retry);
-    job.fail(new Error(`${why}; stopped, and the workers ended (the next run starts fresh ones)`));
+    this.finish(new Error(why));
+  }
+
+  /** Whether a call waits on `slot`. */
+  hasCall(slot) {
+    return [...(this.calls?.values() ?? [])].some((c) => c.slot === slot);
   }
 
   /** Ends every worker now (pending and running chunks are dropped; waiting calls fail with `why`). */
@@ -220,22 +221,18 @@ export class StudyPool {
     this.pump();
   }
 
-  /** `slot`'s worker failed: if it had a chunk of the running job or a call, they stop with `why` (a start's failure: warm() rejects). */
+  /** `slot`'s worker failed: if it had a chunk of the running job or a call, all stop with `why` (a start's failure: warm() rejects). */
   failed(slot, why) {
     clearTimeout(slot.startTimer);
     if (!this.slots.includes(slot)) return;
-    const mine = (slot.busy && slot.busy.job === this.job) || [...(this.calls?.values() ?? [])].some((c) => c.slot === slot);
-    if (!mine) return;
-    const job = slot.busy?.job === this.job ? this.job : null;
-    this.terminate(why);
-    if (job) this.finish(new Error(why));
+    if ((slot.busy && slot.busy.job === this.job) || this.hasCall(slot)) this.stop(why);
   }
 
   /** One call on an idle worker (op 'summary' | 'output' | 'csv'); resolves to its result. */
   async call(op, spec, rows) {
     await this.warm();
     this.calls ??= new Map();
-    const slot = this.slots.find((s) => !s.busy && ![...this.calls.values()].some((c) => c.slot === s)) ?? this.slots[0];
+    const slot = this.slots.find((s) => !s.busy && !this.hasCall(s)) ?? this.slots[0];
     const id = this.nextId++;
     return new Promise((done, fail) => {
       this.calls.set(id, { done, fail, slot, timer: this.watchdog(slot, 'call') });

@@ -14,8 +14,8 @@ export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--
  * a machine with a GPU; the raster still takes CPU, on the GPU process's thread. */
 export const GPU_ARGS = ['--use-angle=swiftshader', '--enable-unsafe-swiftshader'];
 
-/** A browser started with those flags; `gpu`: with GPU_ARGS instead of --disable-gpu. */
-export const launchChromium = ({ gpu = false } = {}) => chromium.launch({
-  executablePath: CHROMIUM,
-  args: gpu ? [...CHROMIUM_ARGS.filter((a) => a !== '--disable-gpu'), ...GPU_ARGS] : CHROMIUM_ARGS,
-});
+/** Those flags; `gpu`: with GPU_ARGS instead of --disable-gpu. */
+export const chromiumArgs = ({ gpu = false } = {}) => (gpu ? [...CHROMIUM_ARGS.filter((a) => a !== '--disable-gpu'), ...GPU_ARGS] : CHROMIUM_ARGS);
+
+/** A browser started with chromiumArgs({ gpu }). */
+export const launchChromium = ({ gpu = false } = {}) => chromium.launch({ executablePath: CHROMIUM, args: chromiumArgs({ gpu }) });
